@@ -1,0 +1,90 @@
+//! Per-frame cost of posing faces: evaluating `FacePose`s on a 53-target ARKit rig (the
+//! ICT-FaceKit layout) and writing them into `MorphWeights`, for 1,000 characters.
+//!
+//! `cargo bench --bench pose`
+
+use std::hint::black_box;
+use std::sync::Arc;
+
+use bevy::ecs::schedule::Schedule;
+use bevy::mesh::morph::MorphWeights;
+use bevy::prelude::*;
+use bevy_sketch_face::prelude::*;
+use bevy_sketch_face::rig::{ArkitSpelling, CompiledRig, EvalScratch, FaceRig, presets::ARKIT_52};
+use bevy_sketch_face::runtime::{BoundMorphNode, apply_face_poses};
+use criterion::{Criterion, criterion_group, criterion_main};
+
+const CHARACTERS: usize = 1000;
+
+/// ICT-FaceKit's 53 names: ARKit with `_L/_R`, `browInnerUp` and `cheekPuff` split, no tongue.
+fn ict_names() -> Vec<String> {
+    let mut names: Vec<String> = ARKIT_52
+        .iter()
+        .map(|n| ArkitSpelling::UnderscoreLR.spell(n))
+        .filter(|n| !matches!(n.as_str(), "browInnerUp" | "cheekPuff" | "tongueOut"))
+        .collect();
+    names.extend(["browInnerUp_L", "browInnerUp_R", "cheekPuff_L", "cheekPuff_R"].map(String::from));
+    names
+}
+
+/// A varied pose per character: three expressions and a speech shape, all changing.
+fn pose_for(i: usize, frame: usize) -> FacePose {
+    let e = |k: usize| Expression::ALL[(i + frame + k) % Expression::COUNT];
+    let mut pose = FacePose::mixed(e(0), e(3), e(5));
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 0.3;
+    pose.mouth_shapes[(i + frame) % MouthShape::COUNT] = 0.7;
+    pose
+}
+
+fn bench(c: &mut Criterion) {
+    let names = ict_names();
+    assert_eq!(names.len(), 53);
+    let (rig, _) = FaceRig::build(&names, None);
+    let compiled = CompiledRig::compile(&rig, &names);
+
+    // The core: evaluate 1,000 poses into weight buffers.
+    let poses: Vec<FacePose> = (0..CHARACTERS).map(|i| pose_for(i, 0)).collect();
+    let mut scratch: Vec<EvalScratch> = (0..CHARACTERS).map(|_| EvalScratch::default()).collect();
+    let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); CHARACTERS];
+    c.bench_function("evaluate 1000 poses (53 targets)", |b| {
+        b.iter(|| {
+            for i in 0..CHARACTERS {
+                compiled.evaluate(black_box(&poses[i]), &mut scratch[i], &mut outputs[i]);
+            }
+            black_box(&outputs);
+        })
+    });
+
+    // The Bevy system: every pose changed every frame, written into each character's
+    // `MorphWeights` (one node of 53 weights, in a node order unlike the rig's).
+    let compiled = Arc::new(compiled);
+    let (_, report) = FaceRig::build(&names, None);
+    let report = Arc::new(report);
+    let mut world = World::new();
+    let mut characters = Vec::new();
+    for i in 0..CHARACTERS {
+        let node = world.spawn(MorphWeights::new(vec![0.0; 53], None).unwrap()).id();
+        let map = (0..53u16).map(|local| (local, (52 - local) as u32)).collect();
+        let binding = FaceBinding::new(compiled.clone(), report.clone(), vec![BoundMorphNode { entity: node, map }]);
+        characters.push(world.spawn((pose_for(i, 0), binding)).id());
+    }
+    let mut schedule = Schedule::default();
+    schedule.add_systems(apply_face_poses);
+    schedule.run(&mut world);
+    let mut frame = 0;
+    c.bench_function("apply_face_poses, 1000 characters, all changed", |b| {
+        b.iter(|| {
+            frame += 1;
+            for (i, &entity) in characters.iter().enumerate() {
+                *world.get_mut::<FacePose>(entity).unwrap() = pose_for(i, frame);
+            }
+            schedule.run(&mut world);
+        })
+    });
+    c.bench_function("apply_face_poses, 1000 characters, unchanged", |b| {
+        b.iter(|| schedule.run(&mut world))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

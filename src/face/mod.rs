@@ -1,0 +1,275 @@
+//! The face vocabulary every other module speaks: the three sketchable regions, the seven
+//! expressions of each region's database, the mouth's speech shapes, and [`FacePose`], the
+//! per-region mix that the rig turns into morph weights.
+//!
+//! Nothing here knows about a particular character; [`crate::rig`] maps these names onto a
+//! character's own morph targets.
+
+use bevy::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// A part of the face that gets its own stroke and its own expression (the paper's key model).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect)]
+pub enum FaceRegion {
+    /// The character's own left eye (and brow): on the viewer's right when it faces the camera.
+    LeftEye,
+    /// The character's own right eye (and brow).
+    RightEye,
+    /// Mouth, jaw and cheeks.
+    Mouth,
+}
+
+impl FaceRegion {
+    /// All regions, in index order.
+    pub const ALL: [FaceRegion; 3] = [FaceRegion::LeftEye, FaceRegion::RightEye, FaceRegion::Mouth];
+    /// Number of regions.
+    pub const COUNT: usize = 3;
+
+    /// Dense index, `0..COUNT`.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Lower-case name used in files and on screen.
+    pub const fn name(self) -> &'static str {
+        match self {
+            FaceRegion::LeftEye => "left_eye",
+            FaceRegion::RightEye => "right_eye",
+            FaceRegion::Mouth => "mouth",
+        }
+    }
+}
+
+/// One entry of a region's expression database.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect)]
+pub enum Expression {
+    /// The rest face: every region's `N` in the blend formula.
+    Neutral,
+    Happy,
+    Sad,
+    Angry,
+    Surprised,
+    Afraid,
+    Disgusted,
+}
+
+impl Expression {
+    /// All expressions, in index order (neutral first).
+    pub const ALL: [Expression; 7] = [
+        Expression::Neutral,
+        Expression::Happy,
+        Expression::Sad,
+        Expression::Angry,
+        Expression::Surprised,
+        Expression::Afraid,
+        Expression::Disgusted,
+    ];
+    /// Number of expressions, neutral included.
+    pub const COUNT: usize = 7;
+
+    /// Dense index, `0..COUNT`.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Lower-case name used in files and on screen.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Expression::Neutral => "neutral",
+            Expression::Happy => "happy",
+            Expression::Sad => "sad",
+            Expression::Angry => "angry",
+            Expression::Surprised => "surprised",
+            Expression::Afraid => "afraid",
+            Expression::Disgusted => "disgusted",
+        }
+    }
+
+    /// Parses [`Expression::name`] (case-insensitive).
+    pub fn from_name(name: &str) -> Option<Expression> {
+        Expression::ALL.into_iter().find(|e| e.name().eq_ignore_ascii_case(name))
+    }
+}
+
+/// Rhubarb Lip Sync's mouth shapes (Preston Blair / Hanna-Barbera), `X` being rest.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect)]
+pub enum MouthShape {
+    /// Closed lips: P, B, M.
+    A,
+    /// Slightly open, clenched teeth: most consonants, EE.
+    B,
+    /// Open: EH, AE.
+    C,
+    /// Wide open: AA.
+    D,
+    /// Slightly rounded: AO, ER.
+    E,
+    /// Puckered: UW, OW, W.
+    F,
+    /// Upper teeth on the lower lip: F, V.
+    G,
+    /// Tongue raised behind the upper teeth: long L.
+    H,
+    /// Rest, mouth relaxed and closed.
+    X,
+}
+
+impl MouthShape {
+    /// All shapes, in index order (`X` last).
+    pub const ALL: [MouthShape; 9] = [
+        MouthShape::A,
+        MouthShape::B,
+        MouthShape::C,
+        MouthShape::D,
+        MouthShape::E,
+        MouthShape::F,
+        MouthShape::G,
+        MouthShape::H,
+        MouthShape::X,
+    ];
+    /// Number of shapes, rest included.
+    pub const COUNT: usize = 9;
+
+    /// Dense index, `0..COUNT`.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The single letter Rhubarb writes for this shape.
+    pub const fn letter(self) -> char {
+        match self {
+            MouthShape::A => 'A',
+            MouthShape::B => 'B',
+            MouthShape::C => 'C',
+            MouthShape::D => 'D',
+            MouthShape::E => 'E',
+            MouthShape::F => 'F',
+            MouthShape::G => 'G',
+            MouthShape::H => 'H',
+            MouthShape::X => 'X',
+        }
+    }
+
+    /// Parses a Rhubarb letter (case-insensitive).
+    pub fn from_letter(letter: char) -> Option<MouthShape> {
+        MouthShape::ALL.into_iter().find(|s| s.letter().eq_ignore_ascii_case(&letter))
+    }
+}
+
+/// What a face should show this frame, in the face vocabulary: per-region expression weights
+/// (the paper's `a_i`), mouth-shape weights on top of the mouth region, and direct per-target
+/// overrides. Systems write it; the rig's apply system turns it into `MorphWeights`.
+///
+/// Weights are not required to sum to one: each one scales its pose's offset from neutral
+/// (`B_new = N + sum_i a_i (B_i - N)`), and the result is clamped per target.
+#[derive(Component, Clone, Debug, PartialEq, Serialize, Deserialize, Reflect)]
+#[reflect(Component, Default, Clone, Debug)]
+pub struct FacePose {
+    /// `expressions[region][expression]`, each in `[0, 1]`. The neutral column is ignored by the
+    /// blend (neutral is the origin) but kept so a recogniser can report it.
+    pub expressions: [[f32; Expression::COUNT]; FaceRegion::COUNT],
+    /// Weights of the speech shapes, indexed by [`MouthShape::index`]; added to the mouth region.
+    pub mouth_shapes: [f32; MouthShape::COUNT],
+    /// Weights forced onto named targets after the blend (e.g. a gaze or a blink layer). An
+    /// override replaces whatever the blend computed for that target.
+    pub overrides: Vec<(String, f32)>,
+}
+
+impl Default for FacePose {
+    fn default() -> Self {
+        FacePose::NEUTRAL
+    }
+}
+
+impl FacePose {
+    /// Every region neutral, mouth at rest, no overrides.
+    pub const NEUTRAL: FacePose = FacePose {
+        expressions: [[0.0; Expression::COUNT]; FaceRegion::COUNT],
+        mouth_shapes: [0.0; MouthShape::COUNT],
+        overrides: Vec::new(),
+    };
+
+    /// The whole face showing one expression at full weight.
+    pub fn uniform(expression: Expression) -> FacePose {
+        let mut pose = FacePose::NEUTRAL;
+        for region in FaceRegion::ALL {
+            pose.set_expression(region, expression);
+        }
+        pose
+    }
+
+    /// Three regions, three expressions (the paper's key model).
+    pub fn mixed(left_eye: Expression, right_eye: Expression, mouth: Expression) -> FacePose {
+        let mut pose = FacePose::NEUTRAL;
+        pose.set_expression(FaceRegion::LeftEye, left_eye);
+        pose.set_expression(FaceRegion::RightEye, right_eye);
+        pose.set_expression(FaceRegion::Mouth, mouth);
+        pose
+    }
+
+    /// Shows exactly `expression` at full weight in `region`, clearing its other weights.
+    pub fn set_expression(&mut self, region: FaceRegion, expression: Expression) {
+        let row = &mut self.expressions[region.index()];
+        *row = [0.0; Expression::COUNT];
+        row[expression.index()] = 1.0;
+    }
+
+    /// Weight of one expression in one region.
+    pub fn expression_weight(&self, region: FaceRegion, expression: Expression) -> f32 {
+        self.expressions[region.index()][expression.index()]
+    }
+
+    /// The expression with the largest weight in `region` (neutral when all are zero).
+    pub fn dominant_expression(&self, region: FaceRegion) -> Expression {
+        let row = &self.expressions[region.index()];
+        let mut best = Expression::Neutral;
+        let mut best_weight = 0.0;
+        for expression in Expression::ALL.into_iter().skip(1) {
+            if row[expression.index()] > best_weight {
+                best_weight = row[expression.index()];
+                best = expression;
+            }
+        }
+        best
+    }
+
+    /// Shows exactly one speech shape at full weight (X clears the mouth shapes).
+    pub fn set_mouth_shape(&mut self, shape: MouthShape) {
+        self.mouth_shapes = [0.0; MouthShape::COUNT];
+        if shape != MouthShape::X {
+            self.mouth_shapes[shape.index()] = 1.0;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn indices_are_dense_and_names_round_trip() {
+        for (i, e) in Expression::ALL.into_iter().enumerate() {
+            assert_eq!(e.index(), i);
+            assert_eq!(Expression::from_name(e.name()), Some(e));
+        }
+        for (i, s) in MouthShape::ALL.into_iter().enumerate() {
+            assert_eq!(s.index(), i);
+            assert_eq!(MouthShape::from_letter(s.letter()), Some(s));
+        }
+        for (i, r) in FaceRegion::ALL.into_iter().enumerate() {
+            assert_eq!(r.index(), i);
+        }
+        assert_eq!(Expression::from_name("HAPPY"), Some(Expression::Happy));
+        assert_eq!(Expression::from_name("bored"), None);
+    }
+
+    #[test]
+    fn mixed_pose_sets_one_expression_per_region() {
+        let pose = FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised);
+        assert_eq!(pose.dominant_expression(FaceRegion::LeftEye), Expression::Happy);
+        assert_eq!(pose.dominant_expression(FaceRegion::RightEye), Expression::Sad);
+        assert_eq!(pose.dominant_expression(FaceRegion::Mouth), Expression::Surprised);
+        assert_eq!(pose.expression_weight(FaceRegion::LeftEye, Expression::Sad), 0.0);
+        assert_eq!(FacePose::default().dominant_expression(FaceRegion::Mouth), Expression::Neutral);
+    }
+}

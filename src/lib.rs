@@ -1,0 +1,55 @@
+//! # bevy_sketch_face
+//!
+//! Pose a 3D character's face with three quick strokes (left eye, right eye, mouth) and turn a
+//! voice recording into a talking, emoting face, after "Data-driven Facial Animation Using Sketch
+//! Interface" (Ju, Ahn, Lee).
+//!
+//! Add [`SketchFacePlugin`], spawn a character with [`FaceCharacter`](runtime::FaceCharacter)
+//! next to its `WorldAssetRoot`, and write its [`FacePose`](face::FacePose):
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use bevy_sketch_face::prelude::*;
+//!
+//! fn setup(mut commands: Commands, assets: Res<AssetServer>) {
+//!     commands.spawn((
+//!         WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset("characters/kiko.glb"))),
+//!         FaceCharacter::default(),
+//!         FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised),
+//!     ));
+//! }
+//! App::new().add_plugins((DefaultPlugins, SketchFacePlugin::default())).add_systems(Startup, setup).run();
+//! ```
+//!
+//! The algorithmic core ([`face`], [`rig`]) is free of ECS types; the Bevy layer ([`runtime`])
+//! stays thin.
+
+pub mod face;
+pub mod io;
+pub mod rig;
+pub mod runtime;
+// (modules: one line each, keep sorted)
+
+use bevy::app::{PluginGroup, PluginGroupBuilder};
+
+/// Everything this crate adds to an app, as a plugin group: add it once, configure it with
+/// [`SketchFacePlugin::set`] like `DefaultPlugins`, or disable parts.
+#[derive(Default)]
+pub struct SketchFacePlugin {
+    /// Settings of the face runtime.
+    pub runtime: runtime::FaceRuntimeSettings,
+}
+
+impl PluginGroup for SketchFacePlugin {
+    fn build(self) -> PluginGroupBuilder {
+        PluginGroupBuilder::start::<Self>().add(runtime::FaceRuntimePlugin { settings: self.runtime })
+    }
+}
+
+/// The types most users need: `use bevy_sketch_face::prelude::*;`.
+pub mod prelude {
+    pub use crate::SketchFacePlugin;
+    pub use crate::face::{Expression, FacePose, FaceRegion, MouthShape};
+    pub use crate::rig::{FaceRig, FaceRigFile, RigReport};
+    pub use crate::runtime::{FaceBinding, FaceCharacter, FaceRigBound, FaceSystems};
+}

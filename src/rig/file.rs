@@ -1,0 +1,226 @@
+//! Rig files (`*.facerig.ron`): an explicit description of a character's face, for characters
+//! no preset recognises, or to override a preset pose by pose.
+//!
+//! ```ron
+//! (
+//!     version: 1,
+//!     // Start from detected presets (`Detect`), from nothing (`Empty`), or from named ones:
+//!     // `Preset(expressions: Some(Arkit(Apple)), speech: Some(OculusVisemes))`.
+//!     base: Empty,
+//!     left_eye: { Happy: { "Key 1": 1.0 } },
+//!     right_eye: { Happy: { "Key 2": 1.0 } },
+//!     mouth: { Surprised: { "Key 3": 0.8 } },
+//!     mouth_shapes: { D: { "Key 4": 1.0 } },
+//! )
+//! ```
+//!
+//! Each entry replaces the base's pose for that region and expression (or speech shape)
+//! entirely. A pose lists target weights; a target the pose does not name stays at the
+//! region's neutral value.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use bevy::asset::{Asset, AssetLoader, LoadContext, io::Reader};
+use bevy::reflect::TypePath;
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::face::{Expression, FaceRegion, MouthShape};
+
+use super::{FaceRig, PresetSource, TargetPose};
+
+/// The rig file format version this crate writes and reads.
+pub const RIG_FILE_VERSION: u32 = 1;
+
+/// Where a rig file starts from before its own entries apply.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub enum RigBase {
+    /// Presets detected from the character's target names.
+    #[default]
+    Detect,
+    /// Nothing: only the file's own poses.
+    Empty,
+    /// Named presets, whatever the names say.
+    Preset {
+        /// Family for the expression poses.
+        expressions: Option<PresetSource>,
+        /// Family for the speech shapes.
+        speech: Option<PresetSource>,
+    },
+}
+
+/// The contents of a `*.facerig.ron` file; a Bevy asset.
+#[derive(Asset, TypePath, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaceRigFile {
+    /// Format version, [`RIG_FILE_VERSION`].
+    pub version: u32,
+    /// Optional display name of the rig.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// What the file starts from.
+    #[serde(default)]
+    pub base: RigBase,
+    /// Poses of the character's left eye, replacing the base's.
+    #[serde(default)]
+    pub left_eye: BTreeMap<Expression, TargetPose>,
+    /// Poses of the character's right eye.
+    #[serde(default)]
+    pub right_eye: BTreeMap<Expression, TargetPose>,
+    /// Expression poses of the mouth.
+    #[serde(default)]
+    pub mouth: BTreeMap<Expression, TargetPose>,
+    /// Speech shapes.
+    #[serde(default)]
+    pub mouth_shapes: BTreeMap<MouthShape, TargetPose>,
+}
+
+/// What can go wrong with a rig file.
+#[derive(Debug, Error)]
+pub enum RigFileError {
+    /// Not readable or writable.
+    #[error("rig file {path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Not valid RON for a rig file (a corrupt file, or another kind of file).
+    #[error(
+        "rig file is not a valid face rig ({0}); it must be a RON `(version: 1, ...)` structure \
+         as described in the rig module docs"
+    )]
+    Parse(#[from] ron::error::SpannedError),
+    /// Written by a newer or unknown version of the format.
+    #[error("rig file version {found} is not supported (this build reads version {supported}); upgrade bevy_sketch_face or re-save the rig")]
+    Version {
+        /// Version in the file.
+        found: u32,
+        /// Version this build reads.
+        supported: u32,
+    },
+    /// A weight that cannot be a morph weight.
+    #[error("rig file pose {pose}: weight {weight} of target `{target}` must be a finite number in [0, 1]")]
+    Weight {
+        /// Which pose.
+        pose: String,
+        /// Which target.
+        target: String,
+        /// The bad weight.
+        weight: f32,
+    },
+    /// Serialising failed (not expected for valid data).
+    #[error("could not write rig file: {0}")]
+    Serialize(#[from] ron::Error),
+}
+
+impl FaceRigFile {
+    /// Parses and validates a rig file's text.
+    pub fn from_ron(text: &str) -> Result<FaceRigFile, RigFileError> {
+        let file: FaceRigFile = ron::from_str(text)?;
+        file.validate()?;
+        Ok(file)
+    }
+
+    /// Pretty RON text of this rig file.
+    pub fn to_ron(&self) -> Result<String, RigFileError> {
+        Ok(ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())?)
+    }
+
+    /// Reads and validates a rig file from disk.
+    pub fn load(path: impl AsRef<Path>) -> Result<FaceRigFile, RigFileError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| RigFileError::Io { path: path.display().to_string(), source })?;
+        FaceRigFile::from_ron(&text)
+    }
+
+    /// Saves atomically: writes a temporary file beside `path`, then renames it over `path`,
+    /// so a crash never leaves a half-written rig.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), RigFileError> {
+        let path = path.as_ref();
+        let text = self.to_ron()?;
+        crate::io::write_atomic(path, text.as_bytes())
+            .map_err(|source| RigFileError::Io { path: path.display().to_string(), source })
+    }
+
+    /// Checks the version and every weight.
+    pub fn validate(&self) -> Result<(), RigFileError> {
+        if self.version != RIG_FILE_VERSION {
+            return Err(RigFileError::Version { found: self.version, supported: RIG_FILE_VERSION });
+        }
+        let check = |pose: String, targets: &TargetPose| {
+            for (target, &weight) in targets {
+                if !weight.is_finite() || !(0.0..=1.0).contains(&weight) {
+                    return Err(RigFileError::Weight { pose, target: target.clone(), weight });
+                }
+            }
+            Ok(())
+        };
+        for (region, poses) in self.region_poses() {
+            for (e, pose) in poses {
+                check(format!("{}.{}", region.name(), e.name()), pose)?;
+            }
+        }
+        for (s, pose) in &self.mouth_shapes {
+            check(format!("mouth_shapes.{}", s.letter()), pose)?;
+        }
+        Ok(())
+    }
+
+    fn region_poses(&self) -> [(FaceRegion, &BTreeMap<Expression, TargetPose>); 3] {
+        [
+            (FaceRegion::LeftEye, &self.left_eye),
+            (FaceRegion::RightEye, &self.right_eye),
+            (FaceRegion::Mouth, &self.mouth),
+        ]
+    }
+
+    /// Replaces `rig`'s poses with this file's entries.
+    pub(super) fn apply_to(&self, rig: &mut FaceRig) {
+        for (region, poses) in self.region_poses() {
+            for (e, pose) in poses {
+                rig.regions[region.index()][e.index()] = pose.clone();
+            }
+        }
+        for (s, pose) in &self.mouth_shapes {
+            rig.mouth_shapes[s.index()] = pose.clone();
+        }
+    }
+}
+
+/// Loads `*.facerig.ron` files as [`FaceRigFile`] assets.
+#[derive(Default, TypePath)]
+pub struct FaceRigFileLoader;
+
+impl AssetLoader for FaceRigFileLoader {
+    type Asset = FaceRigFile;
+    type Settings = ();
+    type Error = RigFileError;
+
+    async fn load(
+        &self,
+        reader: &mut dyn Reader,
+        _settings: &(),
+        load_context: &mut LoadContext<'_>,
+    ) -> Result<FaceRigFile, RigFileError> {
+        let mut bytes = Vec::new();
+        let path = load_context.path().to_string();
+        reader
+            .read_to_end(&mut bytes)
+            .await
+            .map_err(|source| RigFileError::Io { path: path.clone(), source })?;
+        let text = std::str::from_utf8(&bytes).map_err(|e| RigFileError::Io {
+            path,
+            source: std::io::Error::new(std::io::ErrorKind::InvalidData, e),
+        })?;
+        FaceRigFile::from_ron(text)
+    }
+
+    fn extensions(&self) -> &[&str] {
+        &["facerig.ron"]
+    }
+}
+

@@ -1,0 +1,262 @@
+use super::*;
+use crate::face::FacePose;
+
+fn arkit_names(spelling: ArkitSpelling) -> Vec<String> {
+    presets::ARKIT_52.iter().map(|n| spelling.spell(n)).collect()
+}
+
+fn weights(rig: &FaceRig, names: &[String], pose: &FacePose) -> Vec<(String, f32)> {
+    let compiled = CompiledRig::compile(rig, names);
+    let mut scratch = EvalScratch::default();
+    let mut out = Vec::new();
+    compiled.evaluate(pose, &mut scratch, &mut out);
+    compiled.target_names().iter().cloned().zip(out).collect()
+}
+
+fn weight_of(w: &[(String, f32)], name: &str) -> f32 {
+    w.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no target {name}")).1
+}
+
+#[test]
+fn detects_all_three_arkit_spellings() {
+    for spelling in ArkitSpelling::ALL {
+        let names = arkit_names(spelling);
+        let d = Detection::detect(&names);
+        assert_eq!(d.expressions, Some(PresetSource::Arkit(spelling)), "{spelling:?}");
+        assert_eq!(d.speech, Some(PresetSource::Arkit(spelling)));
+        let (_, report) = FaceRig::build(&names, None);
+        assert!(report.is_complete(), "{spelling:?}\n{report}");
+        assert!(report.has_face_targets());
+    }
+}
+
+#[test]
+fn detects_ict_style_split_targets() {
+    // ICT-FaceKit: `_L/_R`, `browInnerUp` and `cheekPuff` split in halves, no tongueOut.
+    let mut names: Vec<String> = arkit_names(ArkitSpelling::UnderscoreLR)
+        .into_iter()
+        .filter(|n| !matches!(n.as_str(), "browInnerUp" | "cheekPuff" | "tongueOut"))
+        .collect();
+    names.extend(["browInnerUp_L", "browInnerUp_R", "cheekPuff_L", "cheekPuff_R"].map(String::from));
+    let (rig, report) = FaceRig::build(&names, None);
+    assert_eq!(report.detection.expressions, Some(PresetSource::Arkit(ArkitSpelling::UnderscoreLR)));
+    let sad_left = &rig.regions[FaceRegion::LeftEye.index()][Expression::Sad.index()];
+    assert!(sad_left.contains_key("browInnerUp_L") && !sad_left.contains_key("browInnerUp_R"));
+    let sad_right = &rig.regions[FaceRegion::RightEye.index()][Expression::Sad.index()];
+    assert!(sad_right.contains_key("browInnerUp_R") && !sad_right.contains_key("browInnerUp_L"));
+    // Every expression is there; only H (which wants the tongue) is partial.
+    assert!(report.expressions.iter().flatten().all(|r| *r == Realizable::Fully), "{report}");
+    assert!(matches!(report.mouth_shapes[MouthShape::H.index()], Realizable::Partly { .. }));
+    assert_eq!(report.missing_targets, vec!["tongueOut".to_string()]);
+}
+
+#[test]
+fn visemes_drive_speech_when_present() {
+    let mut names = arkit_names(ArkitSpelling::Apple);
+    names.extend(presets::OCULUS_VISEMES.iter().map(|s| s.to_string()));
+    let d = Detection::detect(&names);
+    assert_eq!(d.expressions, Some(PresetSource::Arkit(ArkitSpelling::Apple)));
+    assert_eq!(d.speech, Some(PresetSource::OculusVisemes));
+    let (rig, report) = FaceRig::build(&names, None);
+    assert!(rig.mouth_shapes[MouthShape::D.index()].contains_key("viseme_aa"));
+    assert!(report.is_complete(), "{report}");
+
+    // Visemes alone: speech, no expressions.
+    let only: Vec<String> = presets::OCULUS_VISEMES.iter().map(|s| s.to_string()).collect();
+    let d = Detection::detect(&only);
+    assert_eq!((d.expressions, d.speech), (None, Some(PresetSource::OculusVisemes)));
+    let (_, report) = FaceRig::build(&only, None);
+    assert!(report.has_face_targets());
+    assert!(report.unused_targets.contains(&"viseme_sil".to_string()));
+}
+
+#[test]
+fn detects_vroid_and_bare_vrm_names() {
+    let vroid: Vec<String> = [
+        "Fcl_ALL_Neutral", "Fcl_BRW_Angry", "Fcl_BRW_Joy", "Fcl_BRW_Sorrow", "Fcl_BRW_Surprised",
+        "Fcl_EYE_Angry", "Fcl_EYE_Joy_L", "Fcl_EYE_Joy_R", "Fcl_EYE_Sorrow", "Fcl_EYE_Surprised",
+        "Fcl_MTH_Angry", "Fcl_MTH_Joy", "Fcl_MTH_Sorrow", "Fcl_MTH_Surprised", "Fcl_MTH_A",
+        "Fcl_MTH_I", "Fcl_MTH_U", "Fcl_MTH_E", "Fcl_MTH_O",
+    ]
+    .map(String::from)
+    .to_vec();
+    let d = Detection::detect(&vroid);
+    assert_eq!((d.expressions, d.speech), (Some(PresetSource::VroidFcl), Some(PresetSource::VroidFcl)));
+    let bare: Vec<String> = ["A", "I", "U", "E", "O", "Joy", "Angry", "Sorrow", "Surprised"].map(String::from).to_vec();
+    let d = Detection::detect(&bare);
+    assert_eq!(d.expressions, Some(PresetSource::VrmBare));
+    // Four vowels are not enough to call single letters a VRM rig.
+    let d = Detection::detect(&["A", "I", "U", "E"]);
+    assert_eq!(d, Detection::default());
+}
+
+#[test]
+fn generic_names_get_a_no_face_targets_report() {
+    let names: Vec<String> = (1..=8).map(|i| format!("Key {i}")).collect();
+    let (rig, report) = FaceRig::build(&names, None);
+    assert!(!report.has_face_targets());
+    assert_eq!(report.unused_targets.len(), 8);
+    let text = report.to_string();
+    assert!(text.contains("no face targets"), "{text}");
+    assert!(text.contains("facerig.ron"), "{text}");
+    // Evaluating such a rig moves nothing.
+    let w = weights(&rig, &names, &FacePose::uniform(Expression::Happy));
+    assert!(w.iter().all(|(_, v)| *v == 0.0));
+}
+
+#[test]
+fn shared_target_takes_the_largest_region_value() {
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, _) = FaceRig::build(&names, None);
+    // Left eye surprised wants browInnerUp 0.8, right eye sad 0.8, afraid 0.9.
+    let w = weights(&rig, &names, &FacePose::mixed(Expression::Surprised, Expression::Afraid, Expression::Neutral));
+    assert_eq!(weight_of(&w, "browInnerUp"), 0.9);
+    // One eye alone raises the shared brow as far as it asks, not half.
+    let w = weights(&rig, &names, &FacePose::mixed(Expression::Surprised, Expression::Neutral, Expression::Neutral));
+    assert_eq!(weight_of(&w, "browInnerUp"), 0.8);
+    assert_eq!(weight_of(&w, "eyeWideLeft"), 0.65);
+    assert_eq!(weight_of(&w, "eyeWideRight"), 0.0);
+    // A uniform face equals the expression's full pose: no double counting.
+    let w = weights(&rig, &names, &FacePose::uniform(Expression::Surprised));
+    assert_eq!(weight_of(&w, "browInnerUp"), 0.8);
+    // Within the mouth, speech shapes add to the expression (jawOpen: 0.5 + 0.7, clamped).
+    let mut pose = FacePose::uniform(Expression::Surprised);
+    pose.set_mouth_shape(MouthShape::D);
+    let w = weights(&rig, &names, &pose);
+    assert_eq!(weight_of(&w, "jawOpen"), 1.0);
+}
+
+#[test]
+fn blend_is_the_papers_weighted_sum() {
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, _) = FaceRig::build(&names, None);
+    let mut pose = FacePose::NEUTRAL;
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 0.5;
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Sad.index()] = 0.5;
+    let w = weights(&rig, &names, &pose);
+    assert!((weight_of(&w, "mouthSmileLeft") - 0.425).abs() < 1e-6);
+    assert!((weight_of(&w, "mouthFrownLeft") - 0.375).abs() < 1e-6);
+}
+
+#[test]
+fn clamping_and_exact_zeros() {
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, _) = FaceRig::build(&names, None);
+    let mut pose = FacePose::NEUTRAL;
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 7.0; // clamped to 1
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Sad.index()] = f32::NAN; // ignored
+    pose.expressions[FaceRegion::LeftEye.index()][Expression::Angry.index()] = -3.0; // clamped to 0
+    pose.overrides = vec![("eyeBlinkLeft".into(), 1.5), ("jawLeft".into(), -1.0), ("noSuchTarget".into(), 1.0)];
+    let w = weights(&rig, &names, &pose);
+    assert_eq!(weight_of(&w, "mouthSmileLeft"), 0.85);
+    assert_eq!(weight_of(&w, "eyeBlinkLeft"), 1.0);
+    for (name, value) in &w {
+        assert!((0.0..=1.0).contains(value), "{name} = {value}");
+        assert!(!value.is_sign_negative(), "{name} is -0.0");
+        if !matches!(name.as_str(), "mouthSmileLeft" | "mouthSmileRight" | "eyeBlinkLeft") {
+            assert_eq!(value.to_bits(), 0.0f32.to_bits(), "{name} should be exactly +0.0");
+        }
+    }
+    let neutral = weights(&rig, &names, &FacePose::NEUTRAL);
+    assert!(neutral.iter().all(|(_, v)| v.to_bits() == 0));
+}
+
+#[test]
+fn nonzero_neutral_is_the_origin_of_the_blend() {
+    let names: Vec<String> = ["Smile", "Close"].map(String::from).to_vec();
+    let file = FaceRigFile {
+        version: RIG_FILE_VERSION,
+        base: RigBase::Empty,
+        mouth: [
+            (Expression::Neutral, TargetPose::from([("Close".to_string(), 0.2)])),
+            (Expression::Happy, TargetPose::from([("Smile".to_string(), 1.0)])),
+            (Expression::Surprised, TargetPose::from([("Close".to_string(), 0.0)])),
+        ]
+        .into(),
+        ..Default::default()
+    };
+    let (rig, report) = FaceRig::build(&names, Some(&file));
+    assert!(report.has_face_targets());
+    let w = weights(&rig, &names, &FacePose::NEUTRAL);
+    assert_eq!(weight_of(&w, "Close"), 0.2);
+    // Happy does not name Close: it keeps the neutral 0.2.
+    let w = weights(&rig, &names, &FacePose::uniform(Expression::Happy));
+    assert_eq!((weight_of(&w, "Smile"), weight_of(&w, "Close")), (1.0, 0.2));
+    // Surprised sets it to 0: N + 1 * (0 - N) = 0.
+    let w = weights(&rig, &names, &FacePose::uniform(Expression::Surprised));
+    assert_eq!(weight_of(&w, "Close"), 0.0);
+}
+
+#[test]
+fn rig_file_round_trips_and_overrides_a_preset() {
+    let file = FaceRigFile {
+        version: RIG_FILE_VERSION,
+        name: Some("test".into()),
+        base: RigBase::Detect,
+        left_eye: [(Expression::Happy, TargetPose::from([("eyeSquintLeft".to_string(), 1.0)]))].into(),
+        mouth_shapes: [(MouthShape::D, TargetPose::from([("jawOpen".to_string(), 1.0)]))].into(),
+        ..Default::default()
+    };
+    let text = file.to_ron().unwrap();
+    let back = FaceRigFile::from_ron(&text).unwrap();
+    assert_eq!(back, file);
+
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, report) = FaceRig::build(&names, Some(&back));
+    assert!(report.from_rig_file);
+    assert_eq!(
+        rig.regions[FaceRegion::LeftEye.index()][Expression::Happy.index()],
+        TargetPose::from([("eyeSquintLeft".to_string(), 1.0)])
+    );
+    // Untouched entries keep the preset.
+    assert!(rig.regions[FaceRegion::RightEye.index()][Expression::Happy.index()].contains_key("cheekSquintRight"));
+    assert_eq!(rig.mouth_shapes[MouthShape::D.index()].len(), 1);
+
+    // Atomic save and load from disk.
+    let dir = std::env::temp_dir().join(format!("bsf_rig_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("x.facerig.ron");
+    back.save(&path).unwrap();
+    assert_eq!(FaceRigFile::load(&path).unwrap(), file);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn explicit_rig_file_maps_generic_targets() {
+    let text = r#"(
+        version: 1,
+        base: Empty,
+        left_eye: { Happy: { "Key 1": 1.0 } },
+        right_eye: { Happy: { "Key 2": 1.0 } },
+        mouth: { Happy: { "Key 3": 0.5 } },
+        mouth_shapes: { D: { "Key 4": 1.0 } },
+    )"#;
+    let file = FaceRigFile::from_ron(text).unwrap();
+    let names: Vec<String> = (1..=8).map(|i| format!("Key {i}")).collect();
+    let (rig, report) = FaceRig::build(&names, Some(&file));
+    assert!(report.has_face_targets(), "{report}");
+    let mut pose = FacePose::mixed(Expression::Happy, Expression::Neutral, Expression::Happy);
+    pose.set_mouth_shape(MouthShape::D);
+    let w = weights(&rig, &names, &pose);
+    assert_eq!(
+        w.iter().map(|(_, v)| *v).collect::<Vec<_>>(),
+        vec![1.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 0.0]
+    );
+}
+
+#[test]
+fn corrupt_and_foreign_rig_files_get_clear_errors() {
+    assert!(matches!(FaceRigFile::from_ron("(version: 1, left_eye: {"), Err(RigFileError::Parse(_))));
+    assert!(matches!(FaceRigFile::from_ron("\u{0}\u{1}garbage"), Err(RigFileError::Parse(_))));
+    // Another kind of RON file.
+    let err = FaceRigFile::from_ron("(version: 1, strokes: [])").unwrap_err();
+    assert!(err.to_string().contains("not a valid face rig"), "{err}");
+    let err = FaceRigFile::from_ron("(version: 9)").unwrap_err();
+    assert!(matches!(err, RigFileError::Version { found: 9, supported: 1 }), "{err}");
+    let err = FaceRigFile::from_ron(r#"(version: 1, mouth: { Happy: { "x": 2.0 } })"#).unwrap_err();
+    assert!(err.to_string().contains("mouth.happy"), "{err}");
+    let err = FaceRigFile::from_ron(r#"(version: 1, mouth_shapes: { A: { "x": NaN } })"#).unwrap_err();
+    assert!(matches!(err, RigFileError::Weight { .. }), "{err}");
+    let missing = std::env::temp_dir().join("bsf_no_such_dir/none.facerig.ron");
+    assert!(matches!(FaceRigFile::load(missing), Err(RigFileError::Io { .. })));
+}

@@ -1,0 +1,230 @@
+//! Headless runtime tests (no window, no GPU): real glTF characters loaded by Bevy's own
+//! loader, bound by `SketchFacePlugin`, posed, and their `MorphWeights` checked exactly.
+//!
+//! Tests that need the shared data read `SKETCH_FACE_DATA`: unset, they print that they were
+//! skipped; set but missing, they fail.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use bevy::asset::LoadState;
+use bevy::mesh::morph::MorphWeights;
+use bevy::prelude::*;
+use bevy_sketch_face::prelude::*;
+use bevy_sketch_face::rig::{self, ArkitSpelling, GltfInspectError, PresetSource};
+
+const ICT: &str = "characters/ict_face/ict_face_arkit53.glb";
+const MORPH_TEST: &str = "characters/morph_stress_test/MorphStressTest.gltf";
+
+fn data_dir() -> Option<PathBuf> {
+    let Some(dir) = std::env::var_os("SKETCH_FACE_DATA") else {
+        eprintln!("skipped: SKETCH_FACE_DATA not set");
+        return None;
+    };
+    let dir = PathBuf::from(dir);
+    let dir = dir
+        .canonicalize()
+        .unwrap_or_else(|e| panic!("SKETCH_FACE_DATA={} is set but unreadable: {e}", dir.display()));
+    for file in [ICT, MORPH_TEST] {
+        assert!(dir.join(file).is_file(), "SKETCH_FACE_DATA is set but {file} is missing in {}", dir.display());
+    }
+    Some(dir)
+}
+
+fn headless_app(asset_root: &Path) -> App {
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        AssetPlugin { file_path: asset_root.display().to_string(), ..default() },
+        TransformPlugin,
+        bevy::mesh::MeshPlugin,
+        ImagePlugin::default(),
+        bevy::animation::AnimationPlugin,
+        bevy::world_serialization::WorldSerializationPlugin,
+        bevy::gltf::GltfPlugin::default(),
+        SketchFacePlugin::default(),
+    ));
+    app.finish();
+    app.cleanup();
+    app
+}
+
+/// Updates until `done` holds; fails after a bounded number of frames.
+fn update_until(app: &mut App, what: &str, mut done: impl FnMut(&mut World) -> bool) {
+    for _ in 0..2000 {
+        app.update();
+        if done(app.world_mut()) {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    panic!("timed out waiting for {what}");
+}
+
+fn spawn_character(app: &mut App, path: &str, pose: FacePose) -> Entity {
+    let scene = app.world().resource::<AssetServer>().load(GltfAssetLabel::Scene(0).from_asset(path.to_string()));
+    app.world_mut().spawn((WorldAssetRoot(scene), FaceCharacter::default(), pose)).id()
+}
+
+fn wait_bound(app: &mut App, character: Entity) {
+    update_until(app, "the character to be bound", |world| world.get::<FaceBinding>(character).is_some());
+    // One more frame so the apply system has run after binding.
+    app.update();
+}
+
+/// Every bound node's weights by target name (asserting names agree across nodes).
+fn weights_by_name(app: &mut App, character: Entity) -> BTreeMap<String, f32> {
+    let world = app.world();
+    let binding = world.get::<FaceBinding>(character).expect("bound");
+    let names = binding.rig.target_names().to_vec();
+    let mut out = BTreeMap::new();
+    for node in &binding.nodes {
+        let weights = world.get::<MorphWeights>(node.entity).expect("node has MorphWeights").weights();
+        for &(local, target) in &node.map {
+            let previous = out.insert(names[target as usize].clone(), weights[local as usize]);
+            if let Some(p) = previous {
+                assert_eq!(p, weights[local as usize], "nodes disagree on {}", names[target as usize]);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn ict_head_mixed_pose_sets_exact_weights() {
+    let Some(data) = data_dir() else { return };
+    let mut app = headless_app(&data);
+    let reports = Arc::new(Mutex::new(Vec::new()));
+    let sink = reports.clone();
+    app.add_observer(move |bound: On<FaceRigBound>| sink.lock().unwrap().push(bound.report.clone()));
+
+    let character = spawn_character(
+        &mut app,
+        ICT,
+        FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised),
+    );
+    wait_bound(&mut app, character);
+
+    let report = reports.lock().unwrap()[0].clone();
+    assert_eq!(report.detection.expressions, Some(PresetSource::Arkit(ArkitSpelling::UnderscoreLR)), "{report}");
+    assert_eq!(report.target_count, 53);
+    assert!(report.expressions.iter().flatten().all(|r| *r == rig::Realizable::Fully), "{report}");
+
+    let binding = app.world().get::<FaceBinding>(character).unwrap();
+    assert_eq!(binding.nodes.len(), 1, "ICT has one morph node (ICTFace)");
+    assert_eq!(binding.nodes[0].map.len(), 53);
+
+    // Left eye happy (AU6), right eye sad (AU1+4), mouth surprised (AU26): exactly these weights,
+    // everything else exactly zero.
+    let expected: BTreeMap<&str, f32> = [
+        ("cheekSquint_L", 0.7),
+        ("eyeSquint_L", 0.35),
+        ("browInnerUp_R", 0.8),
+        ("browDown_R", 0.3),
+        ("eyeSquint_R", 0.1),
+        ("jawOpen", 0.5),
+        ("mouthFunnel", 0.15),
+    ]
+    .into();
+    let weights = weights_by_name(&mut app, character);
+    assert_eq!(weights.len(), 53);
+    for (name, value) in &weights {
+        let want = expected.get(name.as_str()).copied().unwrap_or(0.0);
+        assert_eq!(value.to_bits(), want.to_bits(), "{name}: got {value}, want {want}");
+    }
+
+    // A new pose reaches the weights next frame.
+    *app.world_mut().get_mut::<FacePose>(character).unwrap() = FacePose::uniform(Expression::Neutral);
+    app.update();
+    assert!(weights_by_name(&mut app, character).values().all(|v| v.to_bits() == 0));
+}
+
+#[test]
+fn binding_survives_a_respawned_scene() {
+    let Some(data) = data_dir() else { return };
+    let mut app = headless_app(&data);
+    let character = spawn_character(&mut app, ICT, FacePose::uniform(Expression::Happy));
+    wait_bound(&mut app, character);
+    let first_node = app.world().get::<FaceBinding>(character).unwrap().nodes[0].entity;
+
+    // Respawn: despawn the instance's entities and load the scene again on the same root.
+    let scene = app.world().get::<WorldAssetRoot>(character).unwrap().0.clone();
+    let children: Vec<Entity> = app.world().get::<Children>(character).map(|c| c.to_vec()).unwrap_or_default();
+    for child in children {
+        app.world_mut().entity_mut(child).despawn();
+    }
+    app.world_mut().entity_mut(character).insert(WorldAssetRoot(scene));
+    update_until(&mut app, "a new binding on new nodes", |world| {
+        world
+            .get::<FaceBinding>(character)
+            .is_some_and(|b| b.nodes.iter().all(|n| n.entity != first_node && world.get_entity(n.entity).is_ok()))
+    });
+    app.update();
+    let weights = weights_by_name(&mut app, character);
+    assert_eq!(weights["mouthSmile_L"], 0.85);
+    assert_eq!(weights["jawOpen"], 0.0);
+}
+
+#[test]
+fn morph_test_model_reports_no_face_targets() {
+    let Some(data) = data_dir() else { return };
+    let mut app = headless_app(&data);
+    let reports = Arc::new(Mutex::new(Vec::new()));
+    let sink = reports.clone();
+    app.add_observer(move |bound: On<FaceRigBound>| sink.lock().unwrap().push(bound.report.clone()));
+    let character = spawn_character(&mut app, MORPH_TEST, FacePose::uniform(Expression::Happy));
+    wait_bound(&mut app, character);
+    app.update();
+    let report = reports.lock().unwrap()[0].clone();
+    assert!(!report.has_face_targets(), "{report}");
+    assert_eq!(report.unused_targets.len(), 8);
+    let text = report.to_string();
+    assert!(text.contains("no face targets") && text.contains("Key 1"), "{text}");
+
+    // The same model driven by an explicit rig file.
+    let rig_file = FaceRigFile::from_ron(
+        r#"(version: 1, base: Empty, mouth: { Happy: { "Key 1": 1.0, "Key 2": 0.5 } })"#,
+    )
+    .unwrap();
+    let handle = app.world_mut().resource_mut::<Assets<FaceRigFile>>().add(rig_file);
+    app.world_mut().get_mut::<FaceCharacter>(character).unwrap().rig_file = Some(handle);
+    update_until(&mut app, "rebinding with the rig file", |world| {
+        world.get::<FaceBinding>(character).is_some_and(|b| b.report.from_rig_file)
+    });
+    app.update();
+    let weights = weights_by_name(&mut app, character);
+    assert_eq!((weights["Key 1"], weights["Key 2"], weights["Key 3"]), (1.0, 0.5, 0.0));
+}
+
+#[test]
+fn broken_files_get_clear_errors() {
+    let Some(data) = data_dir() else { return };
+    let dir = std::env::temp_dir().join(format!("bsf_broken_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let ict = std::fs::read(data.join(ICT)).unwrap();
+    std::fs::write(dir.join("truncated.glb"), &ict[..ict.len() / 3]).unwrap();
+    std::fs::write(dir.join("notes.glb"), b"this is not a model\n").unwrap();
+
+    let err = rig::inspect_gltf(dir.join("truncated.glb")).unwrap_err();
+    assert!(matches!(err, GltfInspectError::Truncated { .. }), "{err}");
+    assert!(err.to_string().contains("truncated"), "{err}");
+    let err = rig::inspect_gltf(dir.join("notes.glb")).unwrap_err();
+    assert!(matches!(err, GltfInspectError::NotGltf), "{err}");
+    let err = rig::inspect_gltf(dir.join("missing.glb")).unwrap_err();
+    assert!(matches!(err, GltfInspectError::Io { .. }), "{err}");
+
+    // Bevy's loader fails on them too, without a panic; the character just never binds.
+    let mut app = headless_app(&dir);
+    for file in ["truncated.glb", "notes.glb"] {
+        let handle: Handle<bevy::gltf::Gltf> = app.world().resource::<AssetServer>().load(file);
+        update_until(&mut app, "the load to fail", |world| {
+            matches!(world.resource::<AssetServer>().load_state(&handle), LoadState::Failed(_))
+        });
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    // Reading the real file gives its targets without Bevy.
+    let targets = rig::inspect_gltf(data.join(ICT)).unwrap();
+    assert_eq!(targets.all_names().len(), 53);
+}
