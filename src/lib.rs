@@ -24,10 +24,14 @@
 //! The algorithmic core ([`face`], [`rig`]) is free of ECS types; the Bevy layer ([`runtime`])
 //! stays thin.
 
+pub mod capture;
 pub mod face;
 pub mod io;
+pub mod lipsync;
 pub mod rig;
 pub mod runtime;
+pub mod sketch;
+pub mod timeline;
 // (modules: one line each, keep sorted)
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
@@ -52,4 +56,8 @@ pub mod prelude {
     pub use crate::face::{Expression, FacePose, FaceRegion, MouthShape};
     pub use crate::rig::{FaceRig, FaceRigFile, RigReport};
     pub use crate::runtime::{FaceBinding, FaceCharacter, FaceRigBound, FaceSystems};
+    pub use crate::sketch::{
+        ActiveSketchProfile, RecognitionMode, SketchInputPlugin, SketchProfile, SketchRecognizer, SketchTarget,
+        Stroke, StrokeFinished,
+    };
 }

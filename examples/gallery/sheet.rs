@@ -1,0 +1,312 @@
+//! Headless contact sheets rendered by Bevy itself: one scene with a copy of the character per
+//! cell, each posed with a [`FacePose`] through [`SketchFacePlugin`], each seen by its own camera
+//! drawing into its own viewport of one image (no window: render-to-image, which works on Mesa's
+//! CPU Vulkan driver). The app is pumped by hand, like Bevy's
+//! `externally_driven_headless_renderer` example, until every character is bound and posed,
+//! then one screenshot of the image is read back and labelled with the bitmap font.
+//!
+//! Used by `examples/gallery` and by `tests/render.rs`.
+
+use std::panic::AssertUnwindSafe;
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+
+use bevy::app::SubApps;
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::{RenderTarget, Viewport};
+use bevy::prelude::*;
+use bevy::render::RenderPlugin;
+use bevy::render::render_resource::{Extent3d, PollType, TextureDimension, TextureFormat, TextureUsages};
+use bevy::render::renderer::RenderDevice;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use bevy_sketch_face::prelude::*;
+
+#[path = "font.rs"]
+pub mod font;
+
+/// One picture of the sheet.
+#[derive(Clone, Debug)]
+pub struct Cell {
+    /// Caption under the picture; `\n` starts a second, smaller line.
+    pub label: String,
+    pub pose: FacePose,
+}
+
+/// Sheet geometry in pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct Layout {
+    pub columns: u32,
+    /// Side of each (square) picture.
+    pub cell: u32,
+    /// Height of the caption strip under each picture.
+    pub caption: u32,
+}
+
+impl Layout {
+    /// Rows needed for `cells` pictures.
+    pub fn rows(&self, cells: usize) -> u32 {
+        (cells as u32).div_ceil(self.columns)
+    }
+    /// Size of the whole sheet.
+    pub fn size(&self, cells: usize) -> (u32, u32) {
+        (self.columns * self.cell, self.rows(cells) * (self.cell + self.caption))
+    }
+    /// Top-left pixel of picture `i`.
+    pub fn origin(&self, i: usize) -> (u32, u32) {
+        let (c, r) = (i as u32 % self.columns, i as u32 / self.columns);
+        (c * self.cell, r * (self.cell + self.caption))
+    }
+}
+
+/// An RGBA8 (sRGB) image.
+#[derive(Clone, Debug)]
+pub struct Sheet {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+/// Why a sheet could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum SheetError {
+    #[error(
+        "no GPU adapter: Bevy could not start its renderer ({0}); on Linux without a GPU install \
+         Mesa's CPU Vulkan driver: apt-get install mesa-vulkan-drivers libvulkan1"
+    )]
+    NoGpu(String),
+    #[error("the character {0} did not load and bind within {1} frames (is the path under assets/?)")]
+    NotReady(String, u32),
+    #[error("the screenshot was not captured within {0} frames")]
+    NoCapture(u32),
+    #[error("the captured image has no pixel data")]
+    EmptyCapture,
+    #[error("could not write {path}: {source}")]
+    Write { path: String, source: std::io::Error },
+    #[error("could not encode the PNG: {0}")]
+    Encode(String),
+}
+
+/// Kiko's face as the cameras frame it: the point looked at, and the camera's distance and
+/// vertical field of view. The face (brows to chin) and the hair fill the picture.
+pub const LOOK_AT: Vec3 = Vec3::new(0.0, 0.203, 0.03);
+pub const CAMERA_DISTANCE: f32 = 0.80;
+pub const FOV_Y_DEGREES: f32 = 18.5;
+/// Characters stand this far apart, so no camera sees a neighbour.
+const SPACING: f32 = 2.0;
+/// Background of the pictures and captions (sRGB).
+pub const BACKGROUND: [u8; 3] = [226, 231, 238];
+const CAPTION_COLOR: [u8; 3] = [40, 44, 52];
+
+/// World offset of the character in cell `i`.
+fn cell_offset(i: usize, columns: u32) -> Vec3 {
+    Vec3::new((i as u32 % columns) as f32 * SPACING, -((i as u32 / columns) as f32) * SPACING, 0.0)
+}
+
+/// The camera transform used for every cell (relative to the character).
+pub fn camera_transform() -> Transform {
+    Transform::from_translation(LOOK_AT + Vec3::new(0.0, 0.012, CAMERA_DISTANCE)).looking_at(LOOK_AT, Vec3::Y)
+}
+
+/// Where a point of the (unposed) character appears in a square picture of `cell` pixels:
+/// pixel coordinates from the picture's top-left corner.
+pub fn project(point: Vec3, cell: u32) -> Vec2 {
+    let view = camera_transform().to_matrix().inverse();
+    let p = view.transform_point3(point);
+    let f = 1.0 / (FOV_Y_DEGREES.to_radians() / 2.0).tan();
+    let ndc = Vec2::new(p.x / -p.z * f, p.y / -p.z * f);
+    Vec2::new((ndc.x * 0.5 + 0.5) * cell as f32, (0.5 - ndc.y * 0.5) * cell as f32)
+}
+
+struct Headless(SubApps);
+
+impl Headless {
+    fn update(&mut self) {
+        self.0.update();
+        // Wait for the GPU (lavapipe runs on the CPU) before the next frame.
+        let _ = self
+            .0
+            .main
+            .world()
+            .resource::<RenderDevice>()
+            .wgpu_device()
+            .poll(PollType::Wait { submission_index: None, timeout: None });
+    }
+}
+
+/// Renders `cells` of the character at `character` (an asset path under `assets/`).
+pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, SheetError> {
+    let (width, height) = layout.size(cells.len());
+    // Bevy panics when it finds no adapter: report that as an error instead.
+    let built = std::panic::catch_unwind(AssertUnwindSafe(build_app));
+    let mut app = match built {
+        Ok(app) => app,
+        Err(panic) => {
+            let msg = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            return Err(SheetError::NoGpu(msg));
+        }
+    };
+
+    let world = app.0.main.world_mut();
+    let mut target = Image::new_uninit(
+        Extent3d { width, height, depth_or_array_layers: 1 },
+        TextureDimension::D2,
+        TextureFormat::Rgba8UnormSrgb,
+        RenderAssetUsages::RENDER_WORLD,
+    );
+    target.texture_descriptor.usage |= TextureUsages::RENDER_ATTACHMENT;
+    let handle = world.resource_mut::<Assets<Image>>().add(target);
+    let scene = world.resource::<AssetServer>().load(GltfAssetLabel::Scene(0).from_asset(character.to_string()));
+    let bg = Color::srgb_u8(BACKGROUND[0], BACKGROUND[1], BACKGROUND[2]);
+    world.insert_resource(ClearColor(bg));
+    world.insert_resource(GlobalAmbientLight { color: Color::srgb(0.85, 0.9, 1.0), brightness: 450.0, ..default() });
+    // Key light from the upper left, a softer fill from the right, a rim from behind.
+    world.spawn((
+        DirectionalLight { illuminance: 6500.0, shadow_maps_enabled: false, color: Color::srgb(1.0, 0.97, 0.92), ..default() },
+        Transform::from_xyz(-0.9, 1.2, 1.6).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    world.spawn((
+        DirectionalLight { illuminance: 2200.0, shadow_maps_enabled: false, color: Color::srgb(0.9, 0.95, 1.0), ..default() },
+        Transform::from_xyz(1.4, 0.3, 1.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    world.spawn((
+        DirectionalLight { illuminance: 2000.0, shadow_maps_enabled: false, ..default() },
+        Transform::from_xyz(0.3, 0.8, -1.5).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    let mut characters = Vec::new();
+    for (i, cell) in cells.iter().enumerate() {
+        let offset = cell_offset(i, layout.columns);
+        let character = world
+            .spawn((
+                WorldAssetRoot(scene.clone()),
+                FaceCharacter::default(),
+                cell.pose.clone(),
+                Transform::from_translation(offset),
+            ))
+            .id();
+        characters.push(character);
+        let (x, y) = layout.origin(i);
+        world.spawn((
+            Camera3d::default(),
+            Camera {
+                order: i as isize,
+                viewport: Some(Viewport {
+                    physical_position: UVec2::new(x, y),
+                    physical_size: UVec2::new(layout.cell, layout.cell),
+                    ..default()
+                }),
+                ..default()
+            },
+            Projection::Perspective(PerspectiveProjection {
+                fov: FOV_Y_DEGREES.to_radians(),
+                aspect_ratio: 1.0,
+                near: 0.05,
+                ..default()
+            }),
+            RenderTarget::Image(handle.clone().into()),
+            Transform::from_translation(offset) * camera_transform(),
+        ));
+    }
+
+    // Pump frames until every character is bound (its scene loaded, its rig built).
+    const MAX_FRAMES: u32 = 2000;
+    let mut frames = 0;
+    loop {
+        app.update();
+        frames += 1;
+        let world = app.0.main.world_mut();
+        let bound = characters.iter().filter(|&&c| world.get::<FaceBinding>(c).is_some()).count();
+        if bound == characters.len() {
+            break;
+        }
+        if frames >= MAX_FRAMES {
+            return Err(SheetError::NotReady(character.to_string(), MAX_FRAMES));
+        }
+    }
+    // A few frames for the poses to reach the morph weights and the GPU.
+    for _ in 0..4 {
+        app.update();
+    }
+    let captured: Arc<Mutex<Option<Image>>> = Arc::default();
+    let slot = captured.clone();
+    app.0.main.world_mut().spawn(Screenshot::image(handle)).observe(move |shot: On<ScreenshotCaptured>| {
+        *slot.lock().expect("capture slot") = Some(shot.image.clone());
+    });
+    for _ in 0..60 {
+        app.update();
+        if captured.lock().expect("capture slot").is_some() {
+            break;
+        }
+    }
+    let image = captured.lock().expect("capture slot").take().ok_or(SheetError::NoCapture(60))?;
+    let mut rgba = image.data.ok_or(SheetError::EmptyCapture)?;
+    rgba.truncate((width * height * 4) as usize);
+    let mut sheet = Sheet { width, height, rgba };
+    caption(&mut sheet, cells, layout);
+    Ok(sheet)
+}
+
+fn build_app() -> Headless {
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(WindowPlugin { primary_window: None, exit_condition: ExitCondition::DontExit, ..default() })
+            .set(RenderPlugin { synchronous_pipeline_compilation: true, ..default() })
+            .set(AssetPlugin { file_path: format!("{}/assets", env!("CARGO_MANIFEST_DIR")), ..default() })
+            .disable::<WinitPlugin>(),
+    )
+    .add_plugins(SketchFacePlugin {
+        runtime: bevy_sketch_face::runtime::FaceRuntimeSettings { log_reports: false },
+    });
+    app.finish();
+    app.cleanup();
+    Headless(std::mem::take(app.sub_apps_mut()))
+}
+
+/// Writes the captions under the pictures.
+fn caption(sheet: &mut Sheet, cells: &[Cell], layout: Layout) {
+    // Make the alpha opaque (the clear colour's alpha may be anything after tonemapping).
+    for px in sheet.rgba.chunks_mut(4) {
+        px[3] = 255;
+    }
+    let big = (layout.cell / 150).max(1);
+    let small = (big * 2 / 3).max(1);
+    for (i, cell) in cells.iter().enumerate() {
+        let (x0, y0) = layout.origin(i);
+        let mut lines = cell.label.lines();
+        let first = lines.next().unwrap_or("");
+        let second = lines.next();
+        let total = font::line_height(big) + second.map_or(0, |_| font::line_height(small) + small * 3);
+        let mut y = y0 + layout.cell + layout.caption.saturating_sub(total) / 2;
+        for (text, scale) in std::iter::once((first, big)).chain(second.map(|s| (s, small))) {
+            let w = font::text_width(text, scale);
+            let x = x0 as i64 + (layout.cell as i64 - w as i64) / 2;
+            font::draw_text(&mut sheet.rgba, sheet.width, x, y as i64, text, scale, CAPTION_COLOR);
+            y += font::line_height(scale) + scale * 3;
+        }
+    }
+}
+
+/// Saves the sheet as a PNG, atomically (temporary file in the same folder, then rename).
+pub fn save_png(sheet: &Sheet, path: &Path) -> Result<(), SheetError> {
+    let err = |e: std::io::Error| SheetError::Write { path: path.display().to_string(), source: e };
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(err)?;
+    }
+    let image = Image::new(
+        Extent3d { width: sheet.width, height: sheet.height, depth_or_array_layers: 1 },
+        TextureDimension::D2,
+        sheet.rgba.clone(),
+        TextureFormat::Rgba8UnormSrgb,
+        RenderAssetUsages::MAIN_WORLD,
+    );
+    let dynamic = image.try_into_dynamic().map_err(|e| SheetError::Encode(e.to_string()))?;
+    let tmp = path.with_extension("tmp.png");
+    dynamic.to_rgb8().save(&tmp).map_err(|e| SheetError::Encode(e.to_string()))?;
+    std::fs::rename(&tmp, path).map_err(err)
+}

@@ -1,0 +1,318 @@
+//! Reader for the morph-target-weight animations of any glTF/GLB file.
+//!
+//! Every animation channel whose target path is `weights` becomes a [`MorphAnimation`]: the node's
+//! mesh's target names (from `mesh.extras.targetNames`, the common exporter convention, else
+//! `target<k>`), the key times and values, and the interpolation (`LINEAR`, `STEP`, or
+//! `CUBICSPLINE` with its tangents). [`MorphAnimation::sample`] evaluates it at any time as glTF
+//! specifies, and [`MorphAnimation::to_capture`] samples it at an animation rate, so glTF
+//! animations feed the same analyses as facial capture.
+
+use std::path::Path;
+
+use gltf::animation::{Interpolation, Property, util::ReadOutputs};
+
+use super::{CaptureError, WeightCapture};
+
+/// How a morph animation interpolates between its keys.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MorphInterpolation {
+    /// Linear between keys.
+    Linear,
+    /// Holds each key until the next.
+    Step,
+    /// Cubic Hermite with per-key in/out tangents.
+    CubicSpline,
+}
+
+/// One morph-weight animation channel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MorphAnimation {
+    /// Animation name (or `animation<k>`).
+    pub animation: String,
+    /// Animated node's name (or `node<k>`).
+    pub node: String,
+    /// Morph target names of the node's mesh.
+    pub target_names: Vec<String>,
+    /// Key times, seconds, increasing.
+    pub times: Vec<f32>,
+    /// Key values, key-major: `targets` values per key; for cubic splines each key holds
+    /// in-tangents, values and out-tangents (3 × `targets`), as stored in glTF.
+    pub values: Vec<f32>,
+    /// Interpolation.
+    pub interpolation: MorphInterpolation,
+}
+
+impl MorphAnimation {
+    /// Number of morph targets.
+    pub fn target_count(&self) -> usize {
+        self.target_names.len()
+    }
+
+    /// Duration from the first to the last key, seconds.
+    pub fn duration(&self) -> f32 {
+        match (self.times.first(), self.times.last()) {
+            (Some(a), Some(b)) => b - a,
+            _ => 0.0,
+        }
+    }
+
+    fn key(&self, k: usize, part: usize) -> &[f32] {
+        let n = self.target_count();
+        let stride = if self.interpolation == MorphInterpolation::CubicSpline { 3 * n } else { n };
+        let offset = if self.interpolation == MorphInterpolation::CubicSpline { part * n } else { 0 };
+        &self.values[k * stride + offset..k * stride + offset + n]
+    }
+
+    /// Weights at time `t` (clamped to the key range) into `out` (length = target count).
+    pub fn sample(&self, t: f32, out: &mut [f32]) {
+        let keys = self.times.len();
+        if keys == 0 {
+            out.iter_mut().for_each(|w| *w = 0.0);
+            return;
+        }
+        let value_part = 1; // the value inside a cubic-spline key triple
+        if t <= self.times[0] || keys == 1 {
+            out.copy_from_slice(self.key(0, value_part));
+            return;
+        }
+        if t >= self.times[keys - 1] {
+            out.copy_from_slice(self.key(keys - 1, value_part));
+            return;
+        }
+        let k = self.times.partition_point(|&x| x <= t) - 1;
+        let (t0, t1) = (self.times[k], self.times[k + 1]);
+        let dt = t1 - t0;
+        let s = (t - t0) / dt;
+        match self.interpolation {
+            MorphInterpolation::Step => out.copy_from_slice(self.key(k, value_part)),
+            MorphInterpolation::Linear => {
+                let (a, b) = (self.key(k, 0), self.key(k + 1, 0));
+                for (o, (x, y)) in out.iter_mut().zip(a.iter().zip(b)) {
+                    *o = x + s * (y - x);
+                }
+            }
+            MorphInterpolation::CubicSpline => {
+                let (p0, m0) = (self.key(k, 1), self.key(k, 2));
+                let (p1, m1) = (self.key(k + 1, 1), self.key(k + 1, 0));
+                let (s2, s3) = (s * s, s * s * s);
+                let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+                let h10 = s3 - 2.0 * s2 + s;
+                let h01 = -2.0 * s3 + 3.0 * s2;
+                let h11 = s3 - s2;
+                for i in 0..out.len() {
+                    out[i] = h00 * p0[i] + h10 * dt * m0[i] + h01 * p1[i] + h11 * dt * m1[i];
+                }
+            }
+        }
+    }
+
+    /// Samples the animation at `frame_rate` from its first to its last key (all frames valid).
+    pub fn to_capture(&self, frame_rate: f64) -> Result<WeightCapture, CaptureError> {
+        if !(frame_rate.is_finite() && frame_rate > 0.0) {
+            return Err(CaptureError::Invalid(format!("frame rate {frame_rate} must be positive")));
+        }
+        let frames = (self.duration() as f64 * frame_rate + 1e-6).floor() as usize + 1;
+        let n = self.target_count();
+        let start = self.times.first().copied().unwrap_or(0.0);
+        let mut weights = vec![0.0; frames * n];
+        for i in 0..frames {
+            let t = start + (i as f64 / frame_rate) as f32;
+            self.sample(t, &mut weights[i * n..(i + 1) * n]);
+        }
+        Ok(WeightCapture {
+            channel_names: self.target_names.clone(),
+            times: (0..frames).map(|i| i as f64 / frame_rate).collect(),
+            weights,
+            valid: vec![true; frames],
+        })
+    }
+}
+
+/// Reads every morph-weight animation channel of a glTF or GLB file.
+pub fn read_gltf_morph_animations(path: &Path) -> Result<Vec<MorphAnimation>, CaptureError> {
+    let (document, buffers, _) = gltf::import(path)
+        .map_err(|e| CaptureError::Gltf { path: path.to_path_buf(), reason: format!("cannot load glTF: {e}") })?;
+    morph_animations(&document, &buffers, path)
+}
+
+/// Reads the morph-weight animations of glTF/GLB bytes (`path` only names them in errors).
+pub fn parse_gltf_morph_animations(bytes: &[u8], path: &Path) -> Result<Vec<MorphAnimation>, CaptureError> {
+    let (document, buffers, _) = gltf::import_slice(bytes)
+        .map_err(|e| CaptureError::Gltf { path: path.to_path_buf(), reason: format!("cannot load glTF: {e}") })?;
+    morph_animations(&document, &buffers, path)
+}
+
+fn morph_animations(
+    document: &gltf::Document,
+    buffers: &[gltf::buffer::Data],
+    path: &Path,
+) -> Result<Vec<MorphAnimation>, CaptureError> {
+    let err = |reason: String| CaptureError::Gltf { path: path.to_path_buf(), reason };
+    let mut out = Vec::new();
+    for animation in document.animations() {
+        let animation_name =
+            animation.name().map(str::to_string).unwrap_or_else(|| format!("animation{}", animation.index()));
+        for channel in animation.channels() {
+            let target = channel.target();
+            if target.property() != Property::MorphTargetWeights {
+                continue;
+            }
+            let node = target.node();
+            let node_name = node.name().map(str::to_string).unwrap_or_else(|| format!("node{}", node.index()));
+            let mesh = node.mesh().ok_or_else(|| {
+                err(format!("animation `{animation_name}` animates the weights of node `{node_name}`, which has no mesh"))
+            })?;
+            let targets = mesh.primitives().map(|p| p.morph_targets().len()).max().unwrap_or(0);
+            if targets == 0 {
+                return Err(err(format!("mesh of node `{node_name}` has no morph targets")));
+            }
+            let reader = channel.reader(|b| Some(&buffers[b.index()].0[..]));
+            let times: Vec<f32> = reader
+                .read_inputs()
+                .ok_or_else(|| err(format!("animation `{animation_name}`: key times are unreadable")))?
+                .collect();
+            let values: Vec<f32> = match reader.read_outputs() {
+                Some(ReadOutputs::MorphTargetWeights(w)) => w.into_f32().collect(),
+                _ => return Err(err(format!("animation `{animation_name}`: weights are unreadable"))),
+            };
+            let interpolation = match channel.sampler().interpolation() {
+                Interpolation::Linear => MorphInterpolation::Linear,
+                Interpolation::Step => MorphInterpolation::Step,
+                Interpolation::CubicSpline => MorphInterpolation::CubicSpline,
+            };
+            let per_key = if interpolation == MorphInterpolation::CubicSpline { 3 * targets } else { targets };
+            if values.len() != times.len() * per_key {
+                return Err(err(format!(
+                    "animation `{animation_name}`: {} weights for {} keys of {targets} targets",
+                    values.len(),
+                    times.len()
+                )));
+            }
+            if let Some(k) = times.windows(2).position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater)) {
+                return Err(err(format!("animation `{animation_name}`: key time {} does not increase", k + 1)));
+            }
+            if let Some(v) = times.iter().chain(&values).find(|v| !v.is_finite()) {
+                return Err(err(format!("animation `{animation_name}`: value {v} is not finite")));
+            }
+            out.push(MorphAnimation {
+                animation: animation_name.clone(),
+                node: node_name,
+                target_names: target_names(&mesh, targets),
+                times,
+                values,
+                interpolation,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
+    let from_extras = mesh.extras().as_ref().and_then(|raw| {
+        let value: serde_json::Value = serde_json::from_str(raw.get()).ok()?;
+        let names = value.get("targetNames")?.as_array()?;
+        Some(names.iter().map(|n| n.as_str().unwrap_or_default().to_string()).collect::<Vec<_>>())
+    });
+    match from_extras {
+        Some(names) if names.len() == count => names,
+        _ => (0..count).map(|k| format!("target{k}")).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn base64(bytes: &[u8]) -> String {
+        const ABC: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let mut s = String::new();
+        for chunk in bytes.chunks(3) {
+            let b = [chunk[0], *chunk.get(1).unwrap_or(&0), *chunk.get(2).unwrap_or(&0)];
+            let n = (b[0] as u32) << 16 | (b[1] as u32) << 8 | b[2] as u32;
+            for k in 0..4 {
+                if k <= chunk.len() {
+                    s.push(ABC[(n >> (18 - 6 * k) & 63) as usize] as char);
+                } else {
+                    s.push('=');
+                }
+            }
+        }
+        s
+    }
+
+    /// A triangle with two morph targets and a 2-key weight animation.
+    fn gltf_json(interpolation: &str, times: &[f32], weights: &[f32]) -> Vec<u8> {
+        let mut bin: Vec<u8> = Vec::new();
+        let floats = |v: &[f32], bin: &mut Vec<u8>| v.iter().for_each(|f| bin.extend(f.to_le_bytes()));
+        floats(&[0., 0., 0., 1., 0., 0., 0., 1., 0.], &mut bin); // 0..36 positions
+        floats(&[0.; 9], &mut bin); // 36..72 target 0
+        floats(&[0.; 9], &mut bin); // 72..108 target 1
+        let times_offset = bin.len();
+        floats(times, &mut bin);
+        let weights_offset = bin.len();
+        floats(weights, &mut bin);
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+"nodes":[{{"name":"Face","mesh":0}}],
+"meshes":[{{"extras":{{"targetNames":["smile","frown"]}},"primitives":[{{"attributes":{{"POSITION":0}},"targets":[{{"POSITION":1}},{{"POSITION":2}}]}}]}}],
+"animations":[{{"name":"talk","channels":[{{"sampler":0,"target":{{"node":0,"path":"weights"}}}}],"samplers":[{{"input":3,"output":4,"interpolation":"{interpolation}"}}]}}],
+"buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{b64}"}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":108}},{{"buffer":0,"byteOffset":{to},"byteLength":{tl}}},{{"buffer":0,"byteOffset":{wo},"byteLength":{wl}}}],
+"accessors":[
+{{"bufferView":0,"byteOffset":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}},
+{{"bufferView":0,"byteOffset":36,"componentType":5126,"count":3,"type":"VEC3"}},
+{{"bufferView":0,"byteOffset":72,"componentType":5126,"count":3,"type":"VEC3"}},
+{{"bufferView":1,"componentType":5126,"count":{nt},"type":"SCALAR","min":[{tmin}],"max":[{tmax}]}},
+{{"bufferView":2,"componentType":5126,"count":{nw},"type":"SCALAR"}}]}}"#,
+            len = bin.len(),
+            b64 = base64(&bin),
+            to = times_offset,
+            tl = times.len() * 4,
+            wo = weights_offset,
+            wl = weights.len() * 4,
+            nt = times.len(),
+            nw = weights.len(),
+            tmin = times[0],
+            tmax = times[times.len() - 1],
+        );
+        json.into_bytes()
+    }
+
+    #[test]
+    fn reads_and_samples_a_linear_weight_animation() {
+        let bytes = gltf_json("LINEAR", &[0.0, 1.0], &[0.0, 0.0, 1.0, 0.5]);
+        let anims = parse_gltf_morph_animations(&bytes, Path::new("t.gltf")).unwrap();
+        assert_eq!(anims.len(), 1);
+        let a = &anims[0];
+        assert_eq!((a.animation.as_str(), a.node.as_str()), ("talk", "Face"));
+        assert_eq!(a.target_names, vec!["smile", "frown"]);
+        let mut w = [0.0; 2];
+        a.sample(0.5, &mut w);
+        assert_eq!(w, [0.5, 0.25]);
+        let cap = a.to_capture(10.0).unwrap();
+        assert_eq!(cap.frame_count(), 11);
+        assert!((cap.frame(3)[0] - 0.3).abs() < 1e-6);
+    }
+
+    #[test]
+    fn step_and_cubic_spline_follow_the_gltf_rules() {
+        let bytes = gltf_json("STEP", &[0.0, 1.0], &[0.0, 0.0, 1.0, 0.5]);
+        let a = &parse_gltf_morph_animations(&bytes, Path::new("t.gltf")).unwrap()[0];
+        let mut w = [0.0; 2];
+        a.sample(0.9, &mut w);
+        assert_eq!(w, [0.0, 0.0]);
+        // cubic: keys hold (in-tangent, value, out-tangent) x 2 targets; zero tangents = smoothstep
+        let cubic = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0];
+        let bytes = gltf_json("CUBICSPLINE", &[0.0, 2.0], &cubic);
+        let a = &parse_gltf_morph_animations(&bytes, Path::new("t.gltf")).unwrap()[0];
+        a.sample(0.5, &mut w);
+        assert!((w[0] - 0.15625).abs() < 1e-6, "{w:?}");
+    }
+
+    #[test]
+    fn bad_gltf_is_an_error() {
+        assert!(parse_gltf_morph_animations(b"{not json", Path::new("t.gltf")).is_err());
+        let bytes = gltf_json("LINEAR", &[0.0, 1.0], &[0.0, 0.0, 1.0]); // a weight short
+        assert!(parse_gltf_morph_animations(&bytes, Path::new("t.gltf")).is_err());
+    }
+}

@@ -1,0 +1,432 @@
+//! The transition library: a RON asset of transition curves cut from capture, their statistics,
+//! the learned progress models and blink timing — everything the data-driven interpolators need.
+//!
+//! [`build_take`] turns one capture into curves (the paper's transition information on virtual
+//! markers, or on the weights directly) and per-region [`ProgressModel`]s; [`TransitionLibrary::assemble`]
+//! merges takes and computes statistics. Saving is atomic (temporary file, then rename).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::blink::BlinkTiming;
+use super::protocol::{self, ProtocolConfig, RegionTrack, ScoredRegion};
+use super::resample::resample;
+use super::transition::{
+    self, MarkerTrajectories, SegmentConfig, TransitionDirection, TransitionInfo, TransitionRegion,
+};
+use super::virtual_markers::VirtualMarkerRig;
+use super::{CaptureError, WeightCapture};
+use crate::timeline::interpolate::ProgressModel;
+
+/// Version of the RON layout written by this code.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// One transition cut from capture: a flat leading part, then a quick movement; values run from 0
+/// at the start to 1 at the end.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TransitionCurve {
+    /// Region of the signal it was cut from.
+    pub region: TransitionRegion,
+    /// Whether the signal rose (into an expression) or fell (out of it).
+    pub direction: TransitionDirection,
+    /// Length of the flat leading part, seconds.
+    pub lead: f32,
+    /// Length of the movement itself, seconds.
+    pub duration: f32,
+    /// Change of the signal over the segment (millimetres for markers, weight units in weight space).
+    pub magnitude: f32,
+    /// Samples per second of `samples`.
+    pub sample_rate: f32,
+    /// Normalised values from the start of the lead to the end of the movement.
+    pub samples: Vec<f32>,
+    /// The take it was cut from.
+    pub take: String,
+}
+
+impl TransitionCurve {
+    /// The curve's value `t` seconds after its start (linear between samples, clamped to the ends).
+    pub fn sample(&self, t: f32) -> f32 {
+        let n = self.samples.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let x = (t * self.sample_rate).max(0.0);
+        let i = x.floor() as usize;
+        if i + 1 >= n {
+            return self.samples[n - 1];
+        }
+        let f = x - i as f32;
+        self.samples[i] + f * (self.samples[i + 1] - self.samples[i])
+    }
+}
+
+/// Summary of the curves of one region and direction.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurveStatistics {
+    /// Region.
+    pub region: TransitionRegion,
+    /// Direction.
+    pub direction: TransitionDirection,
+    /// Number of curves.
+    pub count: usize,
+    /// Movement duration quantiles (10, 25, 50, 75, 90 %), seconds.
+    pub duration_quantiles: [f32; 5],
+    /// Share of movements shorter than one second (the paper: "less than a second").
+    pub share_under_one_second: f32,
+    /// Median flat leading part, seconds.
+    pub median_lead: f32,
+    /// Median magnitude.
+    pub median_magnitude: f32,
+}
+
+/// The transition library asset.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransitionLibrary {
+    /// Layout version ([`FORMAT_VERSION`]).
+    pub format_version: u32,
+    /// Where the capture came from and its licence (kept with the derived data).
+    pub source: String,
+    /// How the transition information was computed (virtual markers or weight space).
+    pub marker_source: String,
+    /// Names of the takes the library was built from.
+    pub takes: Vec<String>,
+    /// Transition curves for the paper's interpolation.
+    pub curves: Vec<TransitionCurve>,
+    /// Statistics per region and direction.
+    pub statistics: Vec<CurveStatistics>,
+    /// Expected-progress models, one per performer and region.
+    pub progress_models: Vec<ProgressModel>,
+    /// Blink timing for the procedural blink layer.
+    pub blink: Option<BlinkTiming>,
+}
+
+/// Options of the library builder.
+#[derive(Clone, Copy, Debug)]
+pub struct BuildOptions {
+    /// Animation rate every capture is resampled to, frames per second.
+    pub frame_rate: f64,
+    /// Segmentation constants.
+    pub segment: SegmentConfig,
+    /// Key/interval constants for the progress models (the scoring protocol's).
+    pub protocol: ProtocolConfig,
+    /// A curve keeps at most this much of its flat leading part, seconds.
+    pub max_lead_seconds: f32,
+}
+
+impl Default for BuildOptions {
+    fn default() -> Self {
+        BuildOptions {
+            frame_rate: 30.0,
+            segment: SegmentConfig::default(),
+            protocol: ProtocolConfig::default(),
+            max_lead_seconds: 2.0,
+        }
+    }
+}
+
+/// Where a take's transition information comes from.
+#[derive(Clone, Copy, Debug)]
+pub enum MarkerSource<'r> {
+    /// Virtual markers of a character rig driven by the expression channels (the paper's way).
+    Virtual(&'r VirtualMarkerRig),
+    /// The expression weights themselves, one 1-D marker per channel.
+    Weights,
+}
+
+impl MarkerSource<'_> {
+    /// A description for the library's `marker_source`.
+    pub fn describe(&self) -> String {
+        match self {
+            MarkerSource::Virtual(rig) => format!(
+                "virtual markers: {} upper (brows, eyes) and {} lower (outer lips) landmarks of the character, \
+                 driven by the expression channels; distances in mm",
+                rig.upper_markers().len(),
+                rig.lower_markers().len()
+            ),
+            MarkerSource::Weights => "weight space: one 1-D marker per expression channel of each region".into(),
+        }
+    }
+}
+
+/// Whether a capture channel is an expression channel of a scored region.
+pub fn is_expression_channel(name: &str) -> bool {
+    ScoredRegion::ALL.iter().any(|r| r.includes(name))
+}
+
+/// The transition information of one capture (resampled to the animation rate first).
+pub fn take_transition_info(
+    capture: &WeightCapture,
+    source: MarkerSource,
+    frame_rate: f64,
+) -> Result<(WeightCapture, TransitionInfo), CaptureError> {
+    let uniform = resample(capture, frame_rate)?;
+    let expression: Vec<usize> =
+        (0..uniform.channel_count()).filter(|&k| is_expression_channel(&uniform.channel_names[k])).collect();
+    if expression.is_empty() {
+        return Err(CaptureError::Invalid("the capture has no expression channels (ARKit names expected)".into()));
+    }
+    let neutral = transition::detect_neutral_frame(&uniform, &expression)?;
+    let info = match source {
+        MarkerSource::Virtual(rig) => {
+            let markers = rig.drive(&uniform, is_expression_channel);
+            transition::transition_information(&markers, &rig.upper_markers(), &rig.lower_markers(), neutral)?
+        }
+        MarkerSource::Weights => {
+            let markers = MarkerTrajectories::from_weight_channels(&uniform, &expression);
+            let names = &markers.names;
+            let upper: Vec<usize> = (0..names.len()).filter(|&j| ScoredRegion::Upper.includes(&names[j])).collect();
+            let lower: Vec<usize> = (0..names.len()).filter(|&j| ScoredRegion::Lower.includes(&names[j])).collect();
+            transition::transition_information(&markers, &upper, &lower, neutral)?
+        }
+    };
+    Ok((uniform, info))
+}
+
+/// Curves and progress models of one take.
+#[derive(Clone, Debug, Default)]
+pub struct TakeContribution {
+    /// Take name.
+    pub name: String,
+    /// Curves cut from its transition information.
+    pub curves: Vec<TransitionCurve>,
+    /// One progress model per region fitted on its intervals.
+    pub progress_models: Vec<ProgressModel>,
+}
+
+/// Cuts one take into curves (all three regions) and fits its progress models.
+pub fn build_take(
+    name: &str,
+    capture: &WeightCapture,
+    source: MarkerSource,
+    options: &BuildOptions,
+) -> Result<TakeContribution, CaptureError> {
+    let (uniform, info) = take_transition_info(capture, source, options.frame_rate)?;
+    let rate = options.frame_rate as f32;
+    let mut segment_config = options.segment;
+    segment_config.frame_rate = options.frame_rate;
+    let mut curves = Vec::new();
+    for region in TransitionRegion::ALL {
+        let signal = info.signal(region);
+        for seg in transition::segment_transitions(signal, &segment_config) {
+            if (seg.start..=seg.end).any(|i| !uniform.valid[i]) {
+                continue; // a repaired tracking loss would fake a transition
+            }
+            // Keep at most `max_lead_seconds` of the flat part: the fit stretches it anyway.
+            let max_lead = (options.max_lead_seconds * rate) as usize;
+            let start = seg.onset.saturating_sub(max_lead).max(seg.start);
+            let cropped = transition::Segment { start, ..seg };
+            let Some(values) = transition::normalise_segment(signal, &cropped) else { continue };
+            let change = signal[seg.end] - signal[start];
+            curves.push(TransitionCurve {
+                region,
+                direction: if change >= 0.0 { TransitionDirection::Rise } else { TransitionDirection::Fall },
+                lead: cropped.lead_frames() as f32 / rate,
+                duration: cropped.transition_frames() as f32 / rate,
+                magnitude: round3(change.abs()),
+                sample_rate: rate,
+                samples: values.into_iter().map(round3).collect(),
+                take: name.to_string(),
+            });
+        }
+    }
+    let mut progress_models = Vec::new();
+    for region in ScoredRegion::ALL {
+        let intervals = protocol_intervals(&uniform, region, &options.protocol);
+        let refs: Vec<_> = intervals.iter().collect();
+        progress_models.push(ProgressModel::fit(region, name, &refs));
+    }
+    Ok(TakeContribution { name: name.to_string(), curves, progress_models })
+}
+
+/// The scoring protocol's key intervals of a capture (keys at settle points), for learning.
+pub fn protocol_intervals(
+    capture: &WeightCapture,
+    region: ScoredRegion,
+    config: &ProtocolConfig,
+) -> Vec<protocol::ObservedInterval> {
+    let track = RegionTrack::from_capture(capture, region);
+    let keys = protocol::settle_keys(&track, &protocol::movement_episodes(&track, config));
+    protocol::observed_intervals(&track, &keys)
+}
+
+/// Three decimals keep the asset small; `+ 0.0` turns -0.0 into 0.0.
+fn round3(x: f32) -> f32 {
+    (x * 1000.0).round() / 1000.0 + 0.0
+}
+
+fn quantile(sorted: &[f32], q: f32) -> f32 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((sorted.len() - 1) as f32 * q).round() as usize]
+}
+
+impl TransitionLibrary {
+    /// Merges take contributions, adds statistics and blink timing.
+    pub fn assemble(
+        source: &str,
+        marker_source: &str,
+        contributions: Vec<TakeContribution>,
+        blink: Option<BlinkTiming>,
+    ) -> TransitionLibrary {
+        let mut library = TransitionLibrary {
+            format_version: FORMAT_VERSION,
+            source: source.to_string(),
+            marker_source: marker_source.to_string(),
+            blink,
+            ..TransitionLibrary::default()
+        };
+        for c in contributions {
+            library.takes.push(c.name);
+            library.curves.extend(c.curves);
+            library.progress_models.extend(c.progress_models);
+        }
+        library.statistics = library.compute_statistics();
+        library
+    }
+
+    /// Statistics per region and direction of the current curves.
+    pub fn compute_statistics(&self) -> Vec<CurveStatistics> {
+        let mut out = Vec::new();
+        for region in TransitionRegion::ALL {
+            for direction in [TransitionDirection::Rise, TransitionDirection::Fall] {
+                let set: Vec<&TransitionCurve> =
+                    self.curves.iter().filter(|c| c.region == region && c.direction == direction).collect();
+                if set.is_empty() {
+                    continue;
+                }
+                let sorted = |f: &dyn Fn(&TransitionCurve) -> f32| {
+                    let mut v: Vec<f32> = set.iter().map(|c| f(c)).collect();
+                    v.sort_by(|a, b| a.total_cmp(b));
+                    v
+                };
+                let durations = sorted(&|c| c.duration);
+                out.push(CurveStatistics {
+                    region,
+                    direction,
+                    count: set.len(),
+                    duration_quantiles: [0.1, 0.25, 0.5, 0.75, 0.9].map(|q| round3(quantile(&durations, q))),
+                    share_under_one_second: round3(
+                        durations.iter().filter(|d| **d < 1.0).count() as f32 / durations.len() as f32,
+                    ),
+                    median_lead: round3(quantile(&sorted(&|c| c.lead), 0.5)),
+                    median_magnitude: round3(quantile(&sorted(&|c| c.magnitude), 0.5)),
+                });
+            }
+        }
+        out
+    }
+
+    /// Reads a library from RON text.
+    pub fn from_ron(text: &str, path: &Path) -> Result<TransitionLibrary, CaptureError> {
+        let library: TransitionLibrary = ron::from_str(text).map_err(|e| CaptureError::Library {
+            path: path.to_path_buf(),
+            reason: format!("not a transition library: {e}"),
+        })?;
+        if library.format_version != FORMAT_VERSION {
+            return Err(CaptureError::Library {
+                path: path.to_path_buf(),
+                reason: format!(
+                    "format version {} but this build reads {FORMAT_VERSION} (rebuild it with build_transitions)",
+                    library.format_version
+                ),
+            });
+        }
+        Ok(library)
+    }
+
+    /// Loads a library file.
+    pub fn load(path: &Path) -> Result<TransitionLibrary, CaptureError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaptureError::io(path, e))?;
+        TransitionLibrary::from_ron(&text, path)
+    }
+
+    /// RON text of the library.
+    pub fn to_ron(&self) -> Result<String, CaptureError> {
+        let config = ron::ser::PrettyConfig::new().depth_limit(3).indentor("  ".to_string());
+        ron::ser::to_string_pretty(self, config)
+            .map_err(|e| CaptureError::Library { path: Default::default(), reason: format!("cannot serialise: {e}") })
+    }
+
+    /// Saves atomically: writes a temporary file next to `path`, then renames it over `path`.
+    pub fn save(&self, path: &Path) -> Result<(), CaptureError> {
+        let text = self.to_ron()?;
+        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir).map_err(|e| CaptureError::io(dir, e))?;
+        let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let temp = dir.join(format!(".{file_name}.tmp{}", std::process::id()));
+        std::fs::write(&temp, text).map_err(|e| CaptureError::io(&temp, e))?;
+        std::fs::rename(&temp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&temp);
+            CaptureError::io(path, e)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn synthetic_take() -> WeightCapture {
+        // Brow and smile channels: hold, step up, hold, step down; 30 fps, 12 s.
+        let names = vec!["BrowInnerUp".to_string(), "MouthSmileLeft".to_string(), "EyeBlinkLeft".to_string()];
+        let n = 360;
+        let mut weights = Vec::new();
+        for i in 0..n {
+            let level = |on: usize, off: usize| -> f32 {
+                let up = ((i as f32 - on as f32) / 8.0).clamp(0.0, 1.0);
+                let down = ((i as f32 - off as f32) / 10.0).clamp(0.0, 1.0);
+                0.7 * (up - down)
+            };
+            weights.extend([level(60, 200), level(100, 260), 0.0]);
+        }
+        WeightCapture { channel_names: names, times: (0..n).map(|i| i as f64 / 30.0).collect(), weights, valid: vec![true; n] }
+    }
+
+    #[test]
+    fn builds_curves_models_and_round_trips_through_ron() {
+        let take = synthetic_take();
+        let contribution = build_take("synthetic", &take, MarkerSource::Weights, &BuildOptions::default()).unwrap();
+        let upper: Vec<_> = contribution.curves.iter().filter(|c| c.region == TransitionRegion::Upper).collect();
+        assert_eq!(upper.len(), 2, "{upper:?}");
+        assert_eq!(upper[0].direction, TransitionDirection::Rise);
+        assert_eq!(upper[1].direction, TransitionDirection::Fall);
+        for c in &contribution.curves {
+            assert_eq!(c.samples[0], 0.0);
+            assert_eq!(*c.samples.last().unwrap(), 1.0);
+            assert!((c.lead + c.duration) * c.sample_rate + 1.0 - c.samples.len() as f32 <= 1e-3);
+            assert!(c.duration > 0.1 && c.duration < 0.8, "{c:?}");
+        }
+        assert_eq!(contribution.progress_models.len(), 2);
+        let library = TransitionLibrary::assemble("test", "weights", vec![contribution], None);
+        assert!(!library.statistics.is_empty());
+        let dir = std::env::temp_dir().join(format!("sketch_face_lib_{}", std::process::id()));
+        let path = dir.join("t.transitions.ron");
+        library.save(&path).unwrap();
+        let back = TransitionLibrary::load(&path).unwrap();
+        assert_eq!(back, library);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_shipped_default_library_loads_and_serves_both_regions() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/transitions/default.transitions.ron");
+        let library = TransitionLibrary::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(library.source.contains("MIT"), "the derived asset keeps its licence: {}", library.source);
+        for region in ScoredRegion::ALL {
+            assert!(library.curves.iter().any(|c| c.region == TransitionRegion::from(region)));
+            assert!(library.progress_models.iter().any(|m| m.region == region));
+        }
+        assert!(library.blink.as_ref().is_some_and(|b| b.blinks > 0));
+        assert_eq!(library.statistics, library.compute_statistics());
+    }
+
+    #[test]
+    fn bad_ron_and_wrong_version_are_errors() {
+        assert!(TransitionLibrary::from_ron("(nonsense", Path::new("x.ron")).is_err());
+        let old = TransitionLibrary { format_version: 0, ..TransitionLibrary::default() };
+        let text = old.to_ron().unwrap();
+        assert!(matches!(TransitionLibrary::from_ron(&text, Path::new("x.ron")), Err(CaptureError::Library { .. })));
+    }
+}

@@ -1,0 +1,220 @@
+//! Speaker calibration (as in uLipSync): a few labelled seconds of one speaker's voice adapt the
+//! model to them. The calibration replaces the normaliser's prior cepstral mean with the
+//! speaker's own (so the first seconds of every recording start adapted) and learns one bias per
+//! phone group and one for the jaw, correcting the model's systematic confusions for that voice.
+//! It is a small RON asset ([`SpeakerCalibration::to_ron`]).
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::features::extract;
+use super::model::{INPUT_DIM, ModelParams, assemble_input};
+use super::phones::PhoneGroup;
+use super::score::PhoneInterval;
+use super::train::{labels_of, statics_of};
+
+/// One speaker's adaptation of a [`ModelParams`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpeakerCalibration {
+    /// Who or what was recorded (free text).
+    pub name: String,
+    /// The speaker's mean cepstrum `c1..c12` over speech frames.
+    pub cepstral_mean: [f32; 12],
+    /// The speaker's cepstral variance `c1..c12` over speech frames.
+    pub cepstral_var: [f32; 12],
+    /// Added to each phone group's logit, indexed by [`PhoneGroup::index`].
+    pub group_bias: [f32; PhoneGroup::COUNT],
+    /// Added to the jaw logit.
+    pub jaw_bias: f32,
+    /// Labelled frames the calibration was fitted on.
+    pub frames: usize,
+}
+
+/// Calibration failures.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    /// Too little labelled speech.
+    #[error("calibration needs at least {needed} labelled speech frames (10 ms each), got {got}; record a few more seconds")]
+    TooShort {
+        /// Frames required.
+        needed: usize,
+        /// Frames supplied.
+        got: usize,
+    },
+    /// The RON text does not describe a calibration.
+    #[error("calibration RON is malformed: {0}")]
+    Ron(#[from] ron::error::SpannedError),
+    /// Serialising failed.
+    #[error("calibration could not be written as RON: {0}")]
+    RonWrite(#[from] ron::Error),
+    /// File I/O failed.
+    #[error("calibration file I/O failed: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Minimum labelled speech frames for a calibration (two seconds).
+pub const MIN_FRAMES: usize = 200;
+
+impl SpeakerCalibration {
+    /// No adaptation: `model`'s own prior.
+    pub fn neutral(model: &ModelParams) -> SpeakerCalibration {
+        SpeakerCalibration {
+            name: String::new(),
+            cepstral_mean: model.cepstral_mean,
+            cepstral_var: model.cepstral_var,
+            group_bias: [0.0; PhoneGroup::COUNT],
+            jaw_bias: 0.0,
+            frames: 0,
+        }
+    }
+
+    /// Fits a calibration from 16 kHz mono `samples` and their phone alignment.
+    pub fn fit(
+        model: &ModelParams,
+        name: &str,
+        samples: &[f32],
+        phones: &[PhoneInterval],
+    ) -> Result<SpeakerCalibration, CalibrationError> {
+        let raw = extract(samples);
+        let (groups, jaw) = labels_of(phones, raw.len());
+        let speech = groups.iter().filter(|&&g| g != PhoneGroup::Silence.index() as u8).count();
+        if speech < MIN_FRAMES {
+            return Err(CalibrationError::TooShort { needed: MIN_FRAMES, got: speech });
+        }
+        // the speaker's cepstral mean over labelled speech frames
+        let mut mean = [0.0f64; 12];
+        let mut square = [0.0f64; 12];
+        for (f, &g) in raw.iter().zip(&groups) {
+            if g != PhoneGroup::Silence.index() as u8 {
+                for k in 0..12 {
+                    mean[k] += f.mfcc[k + 1] as f64;
+                    square[k] += (f.mfcc[k + 1] as f64).powi(2);
+                }
+            }
+        }
+        let n = speech as f64;
+        let cepstral_mean = mean.map(|m| (m / n) as f32);
+        let mut cepstral_var = [0.0f32; 12];
+        for k in 0..12 {
+            cepstral_var[k] = (square[k] / n - (mean[k] / n).powi(2)).max(1e-4) as f32;
+        }
+        let statics = statics_of(samples, cepstral_mean, cepstral_var);
+        let mut adapted = model.clone();
+        adapted.cepstral_mean = cepstral_mean;
+        adapted.cepstral_var = cepstral_var;
+        // log-probabilities of every frame under the adapted normaliser
+        let mut input = vec![0.0; INPUT_DIM];
+        let mut hidden = vec![0.0; model.hidden()];
+        let mut log_probs = Vec::with_capacity(statics.len());
+        let mut jaw_logits = Vec::with_capacity(statics.len());
+        for i in 0..statics.len() {
+            assemble_input(i, statics.len() - 1, |j| &statics[j], &mut input);
+            let mut p = [0.0; PhoneGroup::COUNT];
+            let j = adapted.classify(&mut input, &mut hidden, &mut p);
+            log_probs.push(p.map(|v| v.max(1e-9).ln()));
+            jaw_logits.push((j.clamp(1e-6, 1.0 - 1e-6) / (1.0 - j.clamp(1e-6, 1.0 - 1e-6))).ln());
+        }
+        // gradient descent on the biases (cross-entropy plus a pull towards zero)
+        let mut bias = [0.0f32; PhoneGroup::COUNT];
+        let mut jaw_bias = 0.0f32;
+        let n = statics.len() as f32;
+        for _ in 0..200 {
+            let mut grad = [0.0f32; PhoneGroup::COUNT];
+            let mut jaw_grad = 0.0f32;
+            for i in 0..statics.len() {
+                let mut logits = [0.0f32; PhoneGroup::COUNT];
+                for g in 0..PhoneGroup::COUNT {
+                    logits[g] = log_probs[i][g] + bias[g];
+                }
+                let mut p = [0.0f32; PhoneGroup::COUNT];
+                super::model::softmax_into(&logits, &mut p);
+                for g in 0..PhoneGroup::COUNT {
+                    grad[g] += p[g] - (g == groups[i] as usize) as u8 as f32;
+                }
+                jaw_grad += super::model::sigmoid(jaw_logits[i] + jaw_bias) - jaw[i];
+            }
+            for g in 0..PhoneGroup::COUNT {
+                bias[g] -= 0.5 * (grad[g] / n + 0.01 * bias[g]);
+            }
+            jaw_bias -= 0.5 * (jaw_grad / n + 0.01 * jaw_bias);
+        }
+        Ok(SpeakerCalibration { name: name.to_string(), cepstral_mean, cepstral_var, group_bias: bias, jaw_bias, frames: statics.len() })
+    }
+
+    /// The model adapted by this calibration.
+    pub fn apply(&self, model: &ModelParams) -> ModelParams {
+        let mut adapted = model.clone();
+        adapted.cepstral_mean = self.cepstral_mean;
+        adapted.cepstral_var = self.cepstral_var;
+        for g in 0..PhoneGroup::COUNT {
+            adapted.b2[g] += self.group_bias[g];
+        }
+        adapted.b2[PhoneGroup::COUNT] += self.jaw_bias;
+        adapted
+    }
+
+    /// RON text of this calibration.
+    pub fn to_ron(&self) -> Result<String, CalibrationError> {
+        Ok(ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())?)
+    }
+
+    /// Parses RON text.
+    pub fn from_ron(text: &str) -> Result<SpeakerCalibration, CalibrationError> {
+        Ok(ron::from_str(text)?)
+    }
+
+    /// Saves as RON, atomically.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), CalibrationError> {
+        super::cues::write_atomic(path.as_ref(), self.to_ron()?.as_bytes())?;
+        Ok(())
+    }
+
+    /// Loads a RON file.
+    pub fn load(path: impl AsRef<Path>) -> Result<SpeakerCalibration, CalibrationError> {
+        SpeakerCalibration::from_ron(&std::fs::read_to_string(path)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lipsync::model::test_signals;
+
+    fn labelled_vowel() -> (Vec<f32>, Vec<PhoneInterval>) {
+        let signal = test_signals::vowel(3.0, 0.5, test_signals::AA);
+        let p = |start: f64, end: f64, phone: &str| PhoneInterval { start, end, phone: phone.into() };
+        (signal, vec![p(0.0, 0.5, "sil"), p(0.5, 3.5, "AA"), p(3.5, 4.0, "sil")])
+    }
+
+    #[test]
+    fn calibration_learns_the_labelled_sound_and_round_trips_as_ron() {
+        let model = ModelParams::builtin();
+        let (signal, phones) = labelled_vowel();
+        let calibration = SpeakerCalibration::fit(&model, "test voice", &signal, &phones).unwrap();
+        assert!(calibration.group_bias.iter().all(|b| b.is_finite()));
+        // the labelled group becomes more likely than before
+        let before = crate::lipsync::LipSyncTrack::analyze_samples(&model, &signal);
+        let after = crate::lipsync::LipSyncTrack::analyze_samples(&calibration.apply(&model), &signal);
+        let open = PhoneGroup::Open.index();
+        let mean = |t: &crate::lipsync::LipSyncTrack| t.frames[100..300].iter().map(|f| f.groups[open]).sum::<f32>() / 200.0;
+        assert!(mean(&after) >= mean(&before), "{} -> {}", mean(&before), mean(&after));
+        let text = calibration.to_ron().unwrap();
+        assert_eq!(SpeakerCalibration::from_ron(&text).unwrap(), calibration);
+        assert!(matches!(SpeakerCalibration::from_ron("(name: 3)"), Err(CalibrationError::Ron(_))));
+    }
+
+    #[test]
+    fn too_little_speech_is_a_typed_error() {
+        let model = ModelParams::builtin();
+        let (signal, phones) = labelled_vowel();
+        let err = SpeakerCalibration::fit(&model, "short", &signal[..16000], &phones[..1]).unwrap_err();
+        assert!(matches!(err, CalibrationError::TooShort { .. }), "{err}");
+    }
+
+    #[test]
+    fn the_neutral_calibration_changes_nothing() {
+        let model = ModelParams::builtin();
+        assert_eq!(SpeakerCalibration::neutral(&model).apply(&model), model);
+    }
+}

@@ -1,0 +1,40 @@
+//! Lip-sync: from a speech recording (or a live voice) to weights of the nine mouth shapes
+//! ([`crate::face::MouthShape`], Rhubarb's A-H and X) plus a jaw-openness channel, with no
+//! transcript. Free of ECS types; the Bevy layer drives a `FacePose` from a [`LipSyncTrack`].
+//!
+//! - [`audio`]: WAV decoding (PCM 8-32 bit, float 32, any channels and rate) and resampling to
+//!   16 kHz, streamed in bounded memory, with typed errors.
+//! - [`features`]: 10 ms frames of MFCCs, energy, zero-crossing rate and voicing.
+//! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
+//!   co-articulation smoothing, shape weights and decision scores.
+//! - [`track`]: [`LipSyncTrack`], readable at any frame rate and as mouth cues.
+//! - [`cues`]: Rhubarb TSV / JSON / XML cue files.
+//! - [`calibration`]: adapting the model to one speaker from a few labelled seconds (RON).
+//! - [`stream`]: live analysis of pushed audio chunks with a fixed latency under 100 ms.
+//! - [`score`]: the benchmark metrics of `scoring.md` section 2.
+//! - [`train`]: fitting the model (used by `examples/train_lipsync.rs`).
+//! - [`player`]: the Bevy layer (the only file here that uses ECS types): analysis on the async
+//!   compute pool and a component driving `FacePose::mouth_shapes` in step with the audio clock.
+//!
+//! The shipped model (`assets/lipsync/lipsync_model.bin`) was trained only on synthetic speech
+//! from espeak-ng (see `tools/gen_espeak_corpus.py`).
+
+pub mod audio;
+pub mod calibration;
+pub mod cues;
+pub mod features;
+pub mod model;
+pub mod phones;
+pub mod player;
+pub mod score;
+pub mod stream;
+pub mod track;
+pub mod train;
+
+pub use audio::{AudioError, MonoStream};
+pub use calibration::SpeakerCalibration;
+pub use cues::{CueError, CueTrack, MouthCue};
+pub use model::{FrameOutput, ModelParams};
+pub use player::{LipSyncAnalysis, LipSyncFailed, LipSyncPlayback, LipSyncPlugin};
+pub use stream::LiveLipSync;
+pub use track::{LipSyncTrack, MouthWeights};

@@ -1,0 +1,182 @@
+//! The phone vocabulary shared by training, decoding and scoring: ARPAbet phones, the
+//! [`PhoneGroup`]s the classifier predicts, the mouth shapes each phone allows (Rhubarb 1.14's
+//! context-free rules, as in `scoring.md` section 2) and the jaw openness tables of the metric.
+
+use crate::face::MouthShape;
+
+/// Classes the frame classifier predicts: phones that look alike on the lips grouped together.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PhoneGroup {
+    /// Pause.
+    Silence,
+    /// Bilabials P B M: lips closed.
+    Bilabial,
+    /// Labiodentals F V.
+    Labiodental,
+    /// Fricatives and affricates TH DH S Z SH ZH CH JH.
+    Sibilant,
+    /// Alveolar stops T D.
+    Alveolar,
+    /// Velar stops K G and HH.
+    Velar,
+    /// Nasals N NG.
+    Nasal,
+    /// Lateral L.
+    Lateral,
+    /// Rhotics R ER.
+    Rhotic,
+    /// Rounded W UW UH.
+    Rounded,
+    /// Close front Y IY IH.
+    CloseFront,
+    /// Open vowels AA AY AW AH.
+    Open,
+    /// Mid front vowels AE EH EY AX.
+    Mid,
+    /// Back rounded vowels AO OW OY.
+    Back,
+}
+
+impl PhoneGroup {
+    /// All groups in index order.
+    pub const ALL: [PhoneGroup; 14] = [
+        PhoneGroup::Silence,
+        PhoneGroup::Bilabial,
+        PhoneGroup::Labiodental,
+        PhoneGroup::Sibilant,
+        PhoneGroup::Alveolar,
+        PhoneGroup::Velar,
+        PhoneGroup::Nasal,
+        PhoneGroup::Lateral,
+        PhoneGroup::Rhotic,
+        PhoneGroup::Rounded,
+        PhoneGroup::CloseFront,
+        PhoneGroup::Open,
+        PhoneGroup::Mid,
+        PhoneGroup::Back,
+    ];
+    /// Number of groups.
+    pub const COUNT: usize = 14;
+
+    /// Dense index.
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The ARPAbet phones of this group.
+    pub fn phones(self) -> &'static [&'static str] {
+        match self {
+            PhoneGroup::Silence => &["sil"],
+            PhoneGroup::Bilabial => &["P", "B", "M"],
+            PhoneGroup::Labiodental => &["F", "V"],
+            PhoneGroup::Sibilant => &["TH", "DH", "S", "Z", "SH", "ZH", "CH", "JH"],
+            PhoneGroup::Alveolar => &["T", "D"],
+            PhoneGroup::Velar => &["K", "G", "HH"],
+            PhoneGroup::Nasal => &["N", "NG"],
+            PhoneGroup::Lateral => &["L"],
+            PhoneGroup::Rhotic => &["R", "ER"],
+            PhoneGroup::Rounded => &["W", "UW", "UH"],
+            PhoneGroup::CloseFront => &["Y", "IY", "IH"],
+            PhoneGroup::Open => &["AA", "AY", "AW", "AH"],
+            PhoneGroup::Mid => &["AE", "EH", "EY", "AX"],
+            PhoneGroup::Back => &["AO", "OW", "OY"],
+        }
+    }
+
+    /// The group of an ARPAbet phone (stress digits ignored); unknown labels (`sp`, `spn`, empty)
+    /// count as silence.
+    pub fn of_phone(phone: &str) -> PhoneGroup {
+        let phone = phone.trim_end_matches(|c: char| c.is_ascii_digit());
+        PhoneGroup::ALL
+            .into_iter()
+            .find(|g| g.phones().iter().any(|p| p.eq_ignore_ascii_case(phone)))
+            .unwrap_or(PhoneGroup::Silence)
+    }
+}
+
+/// Shapes Rhubarb's rules allow for a phone (before the basic-shape fallback); `None` for an
+/// unknown phone. Same table as `score_cues.py`'s `ALLOWED`.
+pub fn allowed_shapes(phone: &str) -> Option<&'static str> {
+    const OPEN: &str = "BCDEFGH";
+    Some(match phone {
+        "AO" => "E",
+        "AA" => "D",
+        "IY" => "B",
+        "UW" => "F",
+        "EH" => "C",
+        "IH" => "B",
+        "UH" => "F",
+        "AH" => "CD",
+        "AE" => "C",
+        "EY" => "CB",
+        "AY" => "CDB",
+        "OW" => "EF",
+        "AW" => "CDE",
+        "OY" => "EB",
+        "ER" => "EBC",
+        "P" | "B" | "M" => "A",
+        "T" | "D" => "BFBCDEFGH",
+        "K" | "G" => OPEN,
+        "CH" | "JH" => "BF",
+        "F" | "V" => "G",
+        "TH" | "DH" | "S" | "Z" | "SH" | "ZH" => "BF",
+        "HH" => "ABCDEFGHX",
+        "N" => "BCFH",
+        "NG" => "BCEF",
+        "L" => "BEFH",
+        "R" => "BEF",
+        "Y" => "BCF",
+        "W" => "F",
+        "sil" => "XA",
+        _ => return None,
+    })
+}
+
+/// Jaw openness the metric assigns to a shown shape (`SHAPE_OPEN`).
+pub fn shape_openness(shape: MouthShape) -> f32 {
+    match shape {
+        MouthShape::X | MouthShape::A => 0.0,
+        MouthShape::B => 0.2,
+        MouthShape::C => 0.55,
+        MouthShape::D => 1.0,
+        MouthShape::E => 0.5,
+        MouthShape::F => 0.2,
+        MouthShape::G => 0.1,
+        MouthShape::H => 0.6,
+    }
+}
+
+/// Jaw openness of a spoken phone (`PHONE_OPEN`, the `jaw_open` column of `viseme_map.tsv`);
+/// 0.3 for unknown phones, as the metric does.
+pub fn phone_openness(phone: &str) -> f32 {
+    match phone {
+        "AA" => 1.0,
+        "AE" | "AO" => 0.8,
+        "AH" => 0.7,
+        "AW" | "AY" => 0.9,
+        "EH" | "OY" => 0.6,
+        "ER" => 0.4,
+        "EY" | "OW" | "HH" => 0.5,
+        "IH" | "UH" | "R" | "T" | "D" | "N" => 0.3,
+        "IY" | "UW" | "TH" | "DH" | "S" | "Z" | "Y" => 0.2,
+        "P" | "B" | "M" | "sil" => 0.0,
+        "F" | "V" => 0.1,
+        "L" | "K" | "G" | "NG" => 0.35,
+        "SH" | "ZH" | "CH" | "JH" => 0.25,
+        "W" => 0.15,
+        _ => 0.3,
+    }
+}
+
+/// The vowels of the `vow_closed` metric.
+pub fn is_vowel(phone: &str) -> bool {
+    matches!(
+        phone,
+        "AA" | "AE" | "AH" | "AO" | "AW" | "AY" | "EH" | "ER" | "EY" | "IH" | "IY" | "OW" | "OY" | "UH" | "UW"
+    )
+}
+
+/// Whether a shape shows closed lips (A or X), as the metrics define it.
+pub fn is_closed(shape: MouthShape) -> bool {
+    matches!(shape, MouthShape::A | MouthShape::X)
+}

@@ -1,0 +1,205 @@
+//! The thin Bevy layer of lip-sync: analyse a WAV (or samples) on the async compute pool, off the
+//! main thread, then drive an entity's [`FacePose::mouth_shapes`] from the resulting
+//! [`LipSyncTrack`], in step with the audio clock.
+//!
+//! The clock advances with [`Time`]; when the entity also has a playing `AudioSink` (feature
+//! `audio`), the clock is corrected to the sink's position whenever they drift apart by more than
+//! [`SINK_DRIFT_SECONDS`] (with no audio device there is never a sink, and `Time` alone drives it).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use bevy::prelude::*;
+use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
+
+use crate::face::FacePose;
+
+use super::audio::AudioError;
+use super::model::ModelParams;
+use super::track::LipSyncTrack;
+
+/// Largest tolerated gap between the lip-sync clock and the audio sink's position.
+pub const SINK_DRIFT_SECONDS: f64 = 0.05;
+
+/// Registers the analysis polling and the mouth driver (in `Update`, in that order).
+pub struct LipSyncPlugin;
+
+impl Plugin for LipSyncPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_systems(Update, (poll_lip_sync_analyses, drive_mouth_from_lip_sync).chain());
+        #[cfg(feature = "audio")]
+        app.add_systems(Update, sync_lip_sync_to_audio_sink.before(drive_mouth_from_lip_sync));
+    }
+}
+
+/// An analysis running on the async compute pool. When it finishes it is replaced by a
+/// [`LipSyncPlayback`] (playing from 0 if `autoplay`) or by a [`LipSyncFailed`].
+#[derive(Component)]
+pub struct LipSyncAnalysis {
+    task: Task<Result<LipSyncTrack, AudioError>>,
+    /// Start playing as soon as the track is ready.
+    pub autoplay: bool,
+}
+
+impl LipSyncAnalysis {
+    /// Analyses a WAV file with `model`.
+    pub fn wav_file(path: impl Into<PathBuf>, model: Arc<ModelParams>) -> LipSyncAnalysis {
+        let path = path.into();
+        let task = AsyncComputeTaskPool::get().spawn(async move { LipSyncTrack::analyze_wav(&model, &path) });
+        LipSyncAnalysis { task, autoplay: true }
+    }
+
+    /// Analyses 16 kHz mono samples with `model`.
+    pub fn samples(samples: Vec<f32>, model: Arc<ModelParams>) -> LipSyncAnalysis {
+        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(LipSyncTrack::analyze_samples(&model, &samples)) });
+        LipSyncAnalysis { task, autoplay: true }
+    }
+}
+
+/// Why an analysis failed (the entity keeps its pose).
+#[derive(Component, Debug, Clone)]
+pub struct LipSyncFailed(pub String);
+
+/// A track being played on an entity's [`FacePose`].
+#[derive(Component, Debug, Clone)]
+pub struct LipSyncPlayback {
+    /// The analysis.
+    pub track: Arc<LipSyncTrack>,
+    /// Playback position, seconds.
+    pub time: f64,
+    /// Whether the clock advances.
+    pub playing: bool,
+}
+
+impl LipSyncPlayback {
+    /// Playback of `track` from the start.
+    pub fn new(track: Arc<LipSyncTrack>, playing: bool) -> LipSyncPlayback {
+        LipSyncPlayback { track, time: 0.0, playing }
+    }
+
+    /// Whether the position has passed the end of the track.
+    pub fn finished(&self) -> bool {
+        self.time >= self.track.duration
+    }
+}
+
+/// Replaces finished [`LipSyncAnalysis`] tasks by their playback or failure.
+pub fn poll_lip_sync_analyses(mut commands: Commands, mut analyses: Query<(Entity, &mut LipSyncAnalysis)>) {
+    for (entity, mut analysis) in &mut analyses {
+        let Some(result) = block_on(poll_once(&mut analysis.task)) else { continue };
+        let mut entity = commands.entity(entity);
+        entity.remove::<LipSyncAnalysis>();
+        match result {
+            Ok(track) => {
+                entity.insert(LipSyncPlayback::new(Arc::new(track), analysis.autoplay));
+            }
+            Err(error) => {
+                entity.insert(LipSyncFailed(error.to_string()));
+            }
+        }
+    }
+}
+
+/// Advances each playback with [`Time`] and writes the track's weights into the mouth shapes
+/// (rest once the track has ended).
+pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSyncPlayback, &mut FacePose)>) {
+    for (mut playback, mut pose) in &mut players {
+        if playback.playing {
+            playback.time += time.delta_secs_f64();
+        }
+        if playback.finished() {
+            pose.mouth_shapes = [0.0; crate::face::MouthShape::COUNT];
+            playback.playing = false;
+            continue;
+        }
+        pose.mouth_shapes = playback.track.weights_at(playback.time).shapes;
+    }
+}
+
+/// Snaps the lip-sync clock to the audio sink's position when they drift apart.
+#[cfg(feature = "audio")]
+pub fn sync_lip_sync_to_audio_sink(mut players: Query<(&mut LipSyncPlayback, &bevy::audio::AudioSink)>) {
+    use bevy::audio::AudioSinkPlayback;
+    for (mut playback, sink) in &mut players {
+        playback.playing = !sink.is_paused();
+        let position = sink.position().as_secs_f64();
+        if (position - playback.time).abs() > SINK_DRIFT_SECONDS {
+            playback.time = position;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lipsync::model::test_signals;
+    use bevy::time::TimeUpdateStrategy;
+    use std::time::Duration;
+
+    #[test]
+    fn an_analysed_vowel_opens_the_mouth_in_time() {
+        let mut app = App::new();
+        app.add_plugins((MinimalPlugins, LipSyncPlugin));
+        app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(50)));
+        let samples = test_signals::vowel(1.0, 0.5, test_signals::AA);
+        let face = app
+            .world_mut()
+            .spawn((FacePose::default(), LipSyncAnalysis::samples(samples, Arc::new(ModelParams::builtin()))))
+            .id();
+        app.finish();
+        app.cleanup();
+        let mut ready = false;
+        for _ in 0..400 {
+            app.update();
+            if app.world().get::<LipSyncPlayback>(face).is_some() {
+                ready = true;
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert!(ready, "the analysis never finished");
+        assert!(app.world().get::<LipSyncAnalysis>(face).is_none());
+        // restart the clock at 0, then play to the middle of the vowel
+        app.world_mut().get_mut::<LipSyncPlayback>(face).unwrap().time = 0.0;
+        let mut open_seen = false;
+        for _ in 0..20 {
+            app.update();
+            let playback = app.world().get::<LipSyncPlayback>(face).unwrap().clone();
+            let pose = app.world().get::<FacePose>(face).unwrap();
+            if (0.7..1.3).contains(&playback.time) {
+                let open: f32 = [crate::face::MouthShape::C, crate::face::MouthShape::D]
+                    .iter()
+                    .map(|s| pose.mouth_shapes[s.index()])
+                    .sum();
+                open_seen |= open > 0.5;
+            }
+        }
+        assert!(open_seen, "the mouth never opened during the vowel");
+        // past the end the mouth rests
+        for _ in 0..30 {
+            app.update();
+        }
+        let pose = app.world().get::<FacePose>(face).unwrap();
+        assert!(pose.mouth_shapes.iter().all(|w| *w == 0.0));
+    }
+
+    #[test]
+    fn a_bad_file_reports_a_failure() {
+        let mut app = App::new();
+        app.add_plugins((MinimalPlugins, LipSyncPlugin));
+        let face = app
+            .world_mut()
+            .spawn((FacePose::default(), LipSyncAnalysis::wav_file("/nonexistent/speech.wav", Arc::new(ModelParams::builtin()))))
+            .id();
+        app.finish();
+        app.cleanup();
+        for _ in 0..400 {
+            app.update();
+            if app.world().get::<LipSyncFailed>(face).is_some() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        panic!("no failure reported");
+    }
+}

@@ -1,0 +1,704 @@
+//! Template matching: stroke descriptors, the distances of the two recognition modes, and a
+//! nearest-template classifier over any label type (expressions for faces, gesture names for
+//! the $1 benchmark).
+//!
+//! # The two modes
+//! - [`RecognitionMode::Paper`]: the paper's features alone ([`PaperFeatures`]): a penalty for each
+//!   differing class (coarse class, detail class, corner class), plus the coarse distance (sum of
+//!   distances between normalised control points, or the slope difference when both strokes are
+//!   straight), plus the neighbour-weighted histogram distance of the detail curves.
+//! - [`RecognitionMode::Best`]: the project's best, with a cue of its own: the stroke resampled
+//!   to [`BestSettings::points`] points, centred on its centroid and scaled to unit RMS radius
+//!   (orientation kept: an arc bowed up is not an arc bowed down), compared by dynamic time
+//!   warping within a Sakoe-Chiba band of [`BestSettings::band`] points, the local cost being the
+//!   squared point distance plus [`BestSettings::direction_weight`] x (1 - cosine) of the local
+//!   drawing directions (a $1/Protractor-style resampled point distance, made elastic). The
+//!   continuous part of the paper's distance can be added with [`BestSettings::paper_weight`];
+//!   the default is 0 because on the pilot subject (s01, the only data used to choose constants)
+//!   every positive weight lowered accuracy. To stay fast, only the
+//!   [`BestSettings::refine_per_label`] stored orientations of each label that are nearest by the
+//!   plain point distance (the warp's diagonal, an upper bound of the warp) are warped, two at a
+//!   time interleaved, with early abandoning; the result is the same as warping them one by one.
+//!
+//! Constants of the best mode were chosen on s01-pilot only, made harder by crossing speeds
+//! (templates at one speed, candidates at another): warping beat the plain point distance
+//! (T=1: 99.93 % against 98.04 %), the direction term helped (99.14 % without), the band gained
+//! nothing beyond 5 points of 32, and warping only the 2 nearest orientations per label lost
+//! nothing against warping all of them.
+//!
+//! Both modes accept a stroke drawn in either direction ([`MatchSettings::either_direction`]):
+//! each template is stored both ways and the nearer counts.
+//!
+//! The distance of a label is that of its nearest template. Soft weights (usable as the blend's
+//! `a_i`) are inverse-distance weights, `w_i ~ d_i^-p` with `p` = [`SOFT_WEIGHT_POWER`],
+//! normalised to sum 1: a stroke halfway between two templates gets about half of each.
+
+use nalgebra::Vector2;
+
+use super::analysis::{self, PaperFeatures};
+use super::bspline;
+use super::detail;
+use super::stroke::{Stroke, StrokeError};
+use super::table::CoarseClass;
+
+/// Which features recognition uses (see the module doc).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum RecognitionMode {
+    /// The paper's features alone.
+    Paper,
+    /// The paper's features plus the project's elastic point cue.
+    #[default]
+    Best,
+}
+
+/// Penalty of differing coarse classes in the paper distance. The coarse distance between two
+/// shapes of one class rarely exceeds 0.5, so 1 keeps the class decisive unless the shapes are
+/// close anyway.
+pub const COARSE_CLASS_PENALTY: f64 = 1.0;
+/// Penalty of differing detail classes.
+pub const DETAIL_CLASS_PENALTY: f64 = 0.5;
+/// Penalty of differing corner classes.
+pub const CORNER_CLASS_PENALTY: f64 = 0.5;
+/// Weight of the histogram distance (in `[0, 1]`) next to the coarse distance (in `[0, 2]`).
+pub const HISTOGRAM_WEIGHT: f64 = 1.0;
+/// Default [`MatchSettings::reverse_penalty`]: a tenth of the typical distance between two
+/// different gestures, enough for a user's own same-direction template to win a near tie.
+pub const REVERSE_PENALTY: f32 = 0.1;
+/// Exponent of the inverse-distance soft weights.
+pub const SOFT_WEIGHT_POWER: f32 = 4.0;
+
+/// The constants of the best mode's point cue.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BestSettings {
+    /// Resampled points of the point cue.
+    pub points: usize,
+    /// Half-width of the warping band, in points (0 is a plain point-to-point distance).
+    pub band: usize,
+    /// Weight of the direction term of the local cost.
+    pub direction_weight: f32,
+    /// Weight of the continuous part of the paper's distance added to the point cue.
+    pub paper_weight: f32,
+    /// Stored orientations per label that get the warping distance, chosen by the plain point
+    /// distance (0: all of them).
+    pub refine_per_label: usize,
+}
+
+impl Default for BestSettings {
+    fn default() -> Self {
+        BestSettings {
+            points: 32,
+            band: 5,
+            direction_weight: 1.0,
+            paper_weight: 0.0,
+            refine_per_label: 2,
+        }
+    }
+}
+
+/// All matching constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MatchSettings {
+    /// The mode.
+    pub mode: RecognitionMode,
+    /// Accept strokes drawn in either direction.
+    pub either_direction: bool,
+    /// Added to the distance of a match against a template's reversed copy, so that a user's
+    /// own templates, drawn their own way, win over look-alikes drawn the other way (the $1
+    /// set's triangle and delete mark are such a pair).
+    pub reverse_penalty: f32,
+    /// Constants of the best mode.
+    pub best: BestSettings,
+}
+
+impl MatchSettings {
+    /// Default settings of a mode.
+    pub fn new(mode: RecognitionMode) -> Self {
+        MatchSettings {
+            mode,
+            either_direction: true,
+            reverse_penalty: REVERSE_PENALTY,
+            best: BestSettings::default(),
+        }
+    }
+}
+
+impl Default for MatchSettings {
+    fn default() -> Self {
+        MatchSettings::new(RecognitionMode::Best)
+    }
+}
+
+/// The best mode's point cue: per resampled point `[x, y, dx, dy]`, the point centred on the
+/// centroid at unit RMS radius, and its unit drawing direction (central difference; one-sided at
+/// the ends).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PointCue {
+    /// `[x, y, dx, dy]` per point.
+    pub samples: Vec<[f32; 4]>,
+}
+
+impl PointCue {
+    /// The cue of a stroke resampled to `count` points (at most [`MAX_CUE_POINTS`]).
+    pub fn new(stroke: &Stroke, count: usize) -> Result<PointCue, StrokeError> {
+        let raw = stroke.resample_unit(count.clamp(2, MAX_CUE_POINTS))?;
+        let n = raw.len();
+        let centroid = raw.iter().sum::<Vector2<f64>>() / n as f64;
+        let rms = (raw.iter().map(|p| (p - centroid).norm_squared()).sum::<f64>() / n as f64).sqrt();
+        let scale = if rms > 1e-12 { 1.0 / rms } else { 1.0 };
+        let samples = (0..n)
+            .map(|i| {
+                let p = (raw[i] - centroid) * scale;
+                let d = raw[(i + 1).min(n - 1)] - raw[i.saturating_sub(1)];
+                let len = d.norm();
+                let d = if len > 1e-12 { d / len } else { Vector2::zeros() };
+                [p.x as f32, p.y as f32, d.x as f32, d.y as f32]
+            })
+            .collect();
+        Ok(PointCue { samples })
+    }
+
+    /// The cue of the same stroke drawn backwards.
+    pub fn reversed(&self) -> PointCue {
+        PointCue {
+            samples: self
+                .samples
+                .iter()
+                .rev()
+                .map(|&[x, y, dx, dy]| [x, y, -dx, -dy])
+                .collect(),
+        }
+    }
+}
+
+/// Everything matching needs of one stroke, computed once.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StrokeDescriptor {
+    /// The paper's features (computed in paper mode, and in best mode when its paper weight is
+    /// positive).
+    pub paper: Option<PaperFeatures>,
+    /// The best mode's cue (none in paper mode).
+    pub cue: Option<PointCue>,
+}
+
+impl StrokeDescriptor {
+    /// Describes a stroke for the given settings.
+    pub fn new(stroke: &Stroke, settings: &MatchSettings) -> Result<StrokeDescriptor, StrokeError> {
+        let (paper, cue) = match settings.mode {
+            RecognitionMode::Paper => (true, false),
+            RecognitionMode::Best => (settings.best.paper_weight > 0.0, true),
+        };
+        let paper = if paper {
+            Some(analysis::analyze(stroke)?.features)
+        } else {
+            None
+        };
+        let cue = if cue {
+            Some(PointCue::new(stroke, settings.best.points)?)
+        } else {
+            None
+        };
+        if paper.is_none() && cue.is_none() {
+            stroke.validate()?;
+        }
+        Ok(StrokeDescriptor { paper, cue })
+    }
+
+    /// The descriptor of the same stroke drawn backwards.
+    pub fn reversed(&self) -> StrokeDescriptor {
+        StrokeDescriptor {
+            paper: self.paper.as_ref().map(PaperFeatures::reversed),
+            cue: self.cue.as_ref().map(PointCue::reversed),
+        }
+    }
+}
+
+/// The paper's distance between two strokes (module doc).
+pub fn paper_distance(a: &PaperFeatures, b: &PaperFeatures) -> f64 {
+    let mut d = 0.0;
+    if a.coarse != b.coarse {
+        d += COARSE_CLASS_PENALTY;
+    }
+    if a.detail != b.detail {
+        d += DETAIL_CLASS_PENALTY;
+    }
+    if a.corners != b.corners {
+        d += CORNER_CLASS_PENALTY;
+    }
+    d += if a.coarse == CoarseClass::Straight && b.coarse == CoarseClass::Straight {
+        bspline::slope_distance(a.slope, b.slope)
+    } else {
+        bspline::control_distance(&a.controls, &b.controls)
+    };
+    d + HISTOGRAM_WEIGHT * detail::histogram_distance(&a.histogram, &b.histogram) as f64
+}
+
+/// The continuous part of the paper's distance (coarse distance plus weighted histogram
+/// distance, no class penalties): what the best mode adds to its point cue, since class
+/// thresholds make steps in the distance that hurt a nearest-template classifier.
+pub fn paper_shape_distance(a: &PaperFeatures, b: &PaperFeatures) -> f64 {
+    let coarse = if a.coarse == CoarseClass::Straight && b.coarse == CoarseClass::Straight {
+        bspline::slope_distance(a.slope, b.slope)
+    } else {
+        bspline::control_distance(&a.controls, &b.controls)
+    };
+    coarse + HISTOGRAM_WEIGHT * detail::histogram_distance(&a.histogram, &b.histogram) as f64
+}
+
+/// Most points the warping cue supports (its rows live on the stack).
+pub const MAX_CUE_POINTS: usize = 128;
+
+/// Banded dynamic time warping of two cues of equal length: the mean local cost along the best
+/// path, the local cost being `|p - q|^2 + direction_weight * (1 - d . e)`. Gives up and returns
+/// infinity as soon as the result must exceed `limit` (early abandoning: every path crosses
+/// every row, and costs only grow along a path).
+pub fn warp_distance(a: &PointCue, b: &PointCue, band: usize, direction_weight: f32, limit: f32) -> f32 {
+    let n = a.samples.len().min(b.samples.len()).min(MAX_CUE_POINTS);
+    if n == 0 {
+        return 0.0;
+    }
+    let (sa, sb) = (&a.samples[..n], &b.samples[..n]);
+    let cost = |p: &[f32; 4], q: &[f32; 4]| {
+        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+        dx * dx + dy * dy + direction_weight * (1.0 - (p[2] * q[2] + p[3] * q[3]))
+    };
+    let total_limit = limit * n as f32;
+    if band == 0 {
+        return (sa.iter().zip(sb).map(|(p, q)| cost(p, q)).sum::<f32>() / n as f32).max(0.0);
+    }
+    // Column j of the matrix lives at index j + 1; index 0 is the border (0 before the first
+    // row, so that the path starts at (0, 0); infinite after).
+    let mut prev = [f32::INFINITY; MAX_CUE_POINTS + 1];
+    let mut cur = [f32::INFINITY; MAX_CUE_POINTS + 1];
+    prev[0] = 0.0;
+    // `if a < b` rather than `f32::min`: costs are never NaN, and the plain compare keeps the
+    // serial dependency of the row short.
+    let min = |a: f32, b: f32| if a < b { a } else { b };
+    for (i, p) in sa.iter().enumerate() {
+        let lo = i.saturating_sub(band);
+        let hi = (i + band).min(n - 1);
+        let mut left = f32::INFINITY;
+        let mut row_min = f32::INFINITY;
+        let above = &prev[lo..=hi + 1];
+        for ((out, q), pair) in cur[lo + 1..=hi + 1]
+            .iter_mut()
+            .zip(&sb[lo..=hi])
+            .zip(above.windows(2))
+        {
+            let (diag, up) = (pair[0], pair[1]);
+            left = cost(p, q) + min(min(diag, up), left);
+            *out = left;
+            row_min = min(row_min, left);
+        }
+        if row_min > total_limit {
+            return f32::INFINITY;
+        }
+        cur[lo] = f32::INFINITY;
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    // Rounding can leave 1 - d.e a hair below 0 for equal directions.
+    (prev[n] / n as f32).max(0.0)
+}
+
+/// [`warp_distance`] of one cue against `L` others at once. The warp's rows are a serial chain
+/// (each cell needs its left neighbour); interleaving independent warps lets the processor
+/// overlap their chains. Same results as `L` separate calls.
+pub fn warp_distances<const L: usize>(
+    a: &PointCue,
+    others: [&PointCue; L],
+    band: usize,
+    direction_weight: f32,
+    limits: [f32; L],
+) -> [f32; L] {
+    let n = others
+        .iter()
+        .fold(a.samples.len().min(MAX_CUE_POINTS), |n, b| n.min(b.samples.len()));
+    if n == 0 || band == 0 {
+        return std::array::from_fn(|k| warp_distance(a, others[k], band, direction_weight, limits[k]));
+    }
+    let cost = |p: &[f32; 4], q: &[f32; 4]| {
+        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+        dx * dx + dy * dy + direction_weight * (1.0 - (p[2] * q[2] + p[3] * q[3]))
+    };
+    let min = |a: f32, b: f32| if a < b { a } else { b };
+    let total_limits: [f32; L] = std::array::from_fn(|k| limits[k] * n as f32);
+    let mut prev = [[f32::INFINITY; MAX_CUE_POINTS + 1]; L];
+    let mut cur = [[f32::INFINITY; MAX_CUE_POINTS + 1]; L];
+    for row in &mut prev {
+        row[0] = 0.0;
+    }
+    let mut alive = [true; L];
+    for (i, p) in a.samples[..n].iter().enumerate() {
+        let lo = i.saturating_sub(band);
+        let hi = (i + band).min(n - 1);
+        let mut left = [f32::INFINITY; L];
+        let mut row_min = [f32::INFINITY; L];
+        for j in lo..=hi {
+            for k in 0..L {
+                let m = min(prev[k][j], prev[k][j + 1]);
+                left[k] = cost(p, &others[k].samples[j]) + min(m, left[k]);
+                cur[k][j + 1] = left[k];
+                row_min[k] = min(row_min[k], left[k]);
+            }
+        }
+        for k in 0..L {
+            if row_min[k] > total_limits[k] {
+                alive[k] = false;
+            }
+            cur[k][lo] = f32::INFINITY;
+        }
+        if !alive.contains(&true) {
+            return [f32::INFINITY; L];
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    std::array::from_fn(|k| {
+        if alive[k] {
+            (prev[k][n] / n as f32).max(0.0)
+        } else {
+            f32::INFINITY
+        }
+    })
+}
+
+/// Distance between a candidate and one stored orientation of a template; may return infinity
+/// once it is sure to exceed `limit`.
+pub fn descriptor_distance(
+    candidate: &StrokeDescriptor,
+    template: &StrokeDescriptor,
+    settings: &MatchSettings,
+    limit: f32,
+) -> f32 {
+    let paper = || match (&candidate.paper, &template.paper) {
+        (Some(a), Some(b)) => Some((a, b)),
+        _ => None,
+    };
+    match (settings.mode, &candidate.cue, &template.cue) {
+        (RecognitionMode::Best, Some(a), Some(b)) => {
+            let best = &settings.best;
+            let extra = match paper() {
+                Some((pa, pb)) if best.paper_weight > 0.0 => {
+                    best.paper_weight * paper_shape_distance(pa, pb) as f32
+                }
+                _ => 0.0,
+            };
+            warp_distance(a, b, best.band, best.direction_weight, limit - extra) + extra
+        }
+        _ => paper().map_or(f32::INFINITY, |(a, b)| paper_distance(a, b) as f32),
+    }
+}
+
+/// A label's score in a ranking.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LabelScore<L> {
+    /// The label.
+    pub label: L,
+    /// Distance to its nearest template (lower is closer).
+    pub distance: f32,
+    /// Soft weight in `[0, 1]`; the weights of a ranking sum to 1.
+    pub weight: f32,
+}
+
+/// A nearest-template classifier over labels `L`.
+#[derive(Clone, Debug)]
+pub struct TemplateMatcher<L> {
+    settings: MatchSettings,
+    /// (label, forward descriptor, reversed descriptor when either direction is accepted)
+    templates: Vec<(L, StrokeDescriptor, Option<StrokeDescriptor>)>,
+}
+
+impl<L: Copy + PartialEq> TemplateMatcher<L> {
+    /// An empty matcher.
+    pub fn new(settings: MatchSettings) -> Self {
+        TemplateMatcher {
+            settings,
+            templates: Vec::new(),
+        }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &MatchSettings {
+        &self.settings
+    }
+
+    /// Number of templates.
+    pub fn len(&self) -> usize {
+        self.templates.len()
+    }
+
+    /// True without templates.
+    pub fn is_empty(&self) -> bool {
+        self.templates.is_empty()
+    }
+
+    /// Registers a template stroke.
+    pub fn add(&mut self, label: L, stroke: &Stroke) -> Result<(), StrokeError> {
+        let descriptor = StrokeDescriptor::new(stroke, &self.settings)?;
+        self.add_descriptor(label, descriptor);
+        Ok(())
+    }
+
+    /// Registers a template already described with this matcher's settings.
+    pub fn add_descriptor(&mut self, label: L, descriptor: StrokeDescriptor) {
+        let reversed = self.settings.either_direction.then(|| descriptor.reversed());
+        self.templates.push((label, descriptor, reversed));
+    }
+
+    /// Describes a stroke with this matcher's settings.
+    pub fn describe(&self, stroke: &Stroke) -> Result<StrokeDescriptor, StrokeError> {
+        StrokeDescriptor::new(stroke, &self.settings)
+    }
+
+    /// Distance of every label (nearest template), unsorted, into `out` (cleared first).
+    pub fn label_distances(&self, candidate: &StrokeDescriptor, out: &mut Vec<(L, f32)>) {
+        out.clear();
+        let penalty = self.settings.reverse_penalty;
+        let refine = self.settings.best.refine_per_label;
+        let slot_of = |out: &mut Vec<(L, f32)>, label: L| match out.iter().position(|(l, _)| *l == label) {
+            Some(i) => i,
+            None => {
+                out.push((label, f32::INFINITY));
+                out.len() - 1
+            }
+        };
+        if self.settings.mode == RecognitionMode::Best && refine > 0 {
+            // Stage 1: plain point distance (the warp's diagonal, an upper bound of the warp) of
+            // every stored orientation; stage 2: warp the `refine` nearest of each label.
+            let mut plain = Vec::with_capacity(self.templates.len() * 2);
+            let plain_settings = MatchSettings {
+                best: BestSettings {
+                    band: 0,
+                    ..self.settings.best
+                },
+                ..self.settings
+            };
+            for (index, (label, forward, reversed)) in self.templates.iter().enumerate() {
+                let slot = slot_of(out, *label);
+                let d = descriptor_distance(candidate, forward, &plain_settings, f32::INFINITY);
+                plain.push((slot, d, index, false));
+                if let Some(r) = reversed {
+                    let d = descriptor_distance(candidate, r, &plain_settings, f32::INFINITY) + penalty;
+                    plain.push((slot, d, index, true));
+                }
+            }
+            plain.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            let best_settings = self.settings.best;
+            let paired = best_settings.paper_weight <= 0.0;
+            let mut start = 0;
+            while start < plain.len() {
+                let slot = plain[start].0;
+                let end = start + plain[start..].iter().take_while(|e| e.0 == slot).count();
+                let chosen = &plain[start..end.min(start + refine)];
+                start = end;
+                // The plain distance bounds the warp from above, so the label's distance is at
+                // most its nearest plain distance.
+                let mut best = out[slot].1.min(chosen[0].1);
+                let stored = |&(_, _, index, is_reversed): &(usize, f32, usize, bool)| {
+                    let (_, forward, reversed) = &self.templates[index];
+                    match (is_reversed, reversed) {
+                        (true, Some(r)) => (r, penalty),
+                        _ => (forward, 0.0),
+                    }
+                };
+                let mut pairs = chosen.chunks_exact(2);
+                for pair in pairs.by_ref() {
+                    let ((t0, p0), (t1, p1)) = (stored(&pair[0]), stored(&pair[1]));
+                    match (paired, &candidate.cue, &t0.cue, &t1.cue) {
+                        (true, Some(c), Some(c0), Some(c1)) => {
+                            let [d0, d1] = warp_distances(
+                                c,
+                                [c0, c1],
+                                best_settings.band,
+                                best_settings.direction_weight,
+                                [best - p0, best - p1],
+                            );
+                            best = best.min(d0 + p0).min(d1 + p1);
+                        }
+                        _ => {
+                            for (t, p) in [(t0, p0), (t1, p1)] {
+                                best =
+                                    best.min(descriptor_distance(candidate, t, &self.settings, best - p) + p);
+                            }
+                        }
+                    }
+                }
+                for entry in pairs.remainder() {
+                    let (t, p) = stored(entry);
+                    best = best.min(descriptor_distance(candidate, t, &self.settings, best - p) + p);
+                }
+                out[slot].1 = best;
+            }
+            return;
+        }
+        for (label, forward, reversed) in &self.templates {
+            let slot = slot_of(out, *label);
+            // Only a template nearer than the label's best so far can change it.
+            let mut best = out[slot].1;
+            best = best.min(descriptor_distance(candidate, forward, &self.settings, best));
+            if let Some(r) = reversed {
+                best = best.min(descriptor_distance(candidate, r, &self.settings, best - penalty) + penalty);
+            }
+            out[slot].1 = best;
+        }
+    }
+
+    /// Every label ranked, nearest first, with soft weights. Empty without templates.
+    pub fn rank(&self, candidate: &StrokeDescriptor) -> Vec<LabelScore<L>> {
+        let mut distances = Vec::new();
+        self.label_distances(candidate, &mut distances);
+        let mut ranking: Vec<LabelScore<L>> = distances
+            .iter()
+            .map(|&(label, distance)| LabelScore {
+                label,
+                distance,
+                weight: 0.0,
+            })
+            .collect();
+        ranking.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+        soft_weights(&mut ranking);
+        ranking
+    }
+
+    /// The nearest label (None without templates).
+    pub fn classify(&self, candidate: &StrokeDescriptor) -> Option<L> {
+        let mut distances = Vec::new();
+        self.label_distances(candidate, &mut distances);
+        distances
+            .iter()
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|&(l, _)| l)
+    }
+}
+
+/// Fills inverse-distance weights (module doc) into a ranking.
+pub fn soft_weights<L>(ranking: &mut [LabelScore<L>]) {
+    let zero = ranking.iter().filter(|s| s.distance <= f32::MIN_POSITIVE).count();
+    if zero > 0 {
+        for s in ranking.iter_mut() {
+            s.weight = if s.distance <= f32::MIN_POSITIVE {
+                1.0 / zero as f32
+            } else {
+                0.0
+            };
+        }
+        return;
+    }
+    let Some(nearest) = ranking.iter().map(|s| s.distance).reduce(f32::min) else {
+        return;
+    };
+    // Relative to the nearest, so that the powers stay in range.
+    let mut total = 0.0;
+    for s in ranking.iter_mut() {
+        s.weight = (nearest / s.distance).powf(SOFT_WEIGHT_POWER);
+        total += s.weight;
+    }
+    for s in ranking.iter_mut() {
+        s.weight /= total;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Textbook banded DTW over the full matrix, for comparison.
+    fn naive_warp(a: &PointCue, b: &PointCue, band: usize, w: f32) -> f32 {
+        let n = a.samples.len();
+        let mut d = vec![vec![f32::INFINITY; n]; n];
+        for i in 0..n {
+            for j in 0..n {
+                if i.abs_diff(j) > band {
+                    continue;
+                }
+                let (p, q) = (a.samples[i], b.samples[j]);
+                let c =
+                    (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + w * (1.0 - (p[2] * q[2] + p[3] * q[3]));
+                let best = if i == 0 && j == 0 {
+                    0.0
+                } else {
+                    let up = if i > 0 { d[i - 1][j] } else { f32::INFINITY };
+                    let left = if j > 0 { d[i][j - 1] } else { f32::INFINITY };
+                    let diag = if i > 0 && j > 0 {
+                        d[i - 1][j - 1]
+                    } else {
+                        f32::INFINITY
+                    };
+                    up.min(left).min(diag)
+                };
+                d[i][j] = c + best;
+            }
+        }
+        d[n - 1][n - 1] / n as f32
+    }
+
+    fn cue(f: impl Fn(f32) -> (f32, f32)) -> PointCue {
+        PointCue::new(&Stroke::from_xy((0..50).map(|i| f(i as f32 / 49.0))), 32).unwrap()
+    }
+
+    #[test]
+    fn banded_warp_matches_the_textbook_recurrence() {
+        let a = cue(|s| (100.0 * s, 20.0 * (6.0 * s).sin()));
+        let b = cue(|s| (100.0 * s * s, 25.0 * (5.0 * s).cos()));
+        for band in [0, 1, 3, 5, 40] {
+            let fast = warp_distance(&a, &b, band, 1.0, f32::INFINITY);
+            let slow = naive_warp(&a, &b, band, 1.0);
+            assert!(
+                (fast - slow).abs() < 1e-5 * slow.max(1.0),
+                "band {band}: {fast} vs {slow}"
+            );
+        }
+        assert!(warp_distance(&a, &a, 5, 1.0, f32::INFINITY) < 1e-6);
+        // Early abandoning only ever answers "more than the limit".
+        let full = warp_distance(&a, &b, 5, 1.0, f32::INFINITY);
+        assert_eq!(warp_distance(&a, &b, 5, 1.0, full * 0.5), f32::INFINITY);
+        assert_eq!(warp_distance(&a, &b, 5, 1.0, full * 2.0), full);
+        let c = cue(|s| (60.0 * s, 40.0 * (2.0 * s).sin()));
+        let [ab, ac] = warp_distances(&a, [&b, &c], 5, 1.0, [f32::INFINITY; 2]);
+        assert!((ab - full).abs() < 1e-6 * full.max(1.0));
+        assert!((ac - naive_warp(&a, &c, 5, 1.0)).abs() < 1e-5);
+        let [_, ac_abandoned] = warp_distances(&a, [&b, &c], 5, 1.0, [f32::INFINITY, ac * 0.5]);
+        assert_eq!(ac_abandoned, f32::INFINITY);
+    }
+
+    #[test]
+    fn the_point_cue_is_invariant_to_translation_and_scale_not_rotation() {
+        let f = |s: f32| (100.0 * s, 30.0 * (3.0 * s).sin());
+        let a = cue(f);
+        let moved = cue(|s| {
+            let (x, y) = f(s);
+            (x * 4.0 + 300.0, y * 4.0 - 50.0)
+        });
+        assert!(warp_distance(&a, &moved, 5, 1.0, f32::INFINITY) < 1e-6);
+        let upside_down = cue(|s| {
+            let (x, y) = f(s);
+            (100.0 - x, -y)
+        });
+        assert!(warp_distance(&a, &upside_down, 5, 1.0, f32::INFINITY) > 0.5);
+    }
+
+    #[test]
+    fn soft_weights_sum_to_one_and_favour_the_nearest() {
+        let mut ranking = vec![
+            LabelScore {
+                label: 'a',
+                distance: 0.1,
+                weight: 0.0,
+            },
+            LabelScore {
+                label: 'b',
+                distance: 0.1,
+                weight: 0.0,
+            },
+            LabelScore {
+                label: 'c',
+                distance: 1.0,
+                weight: 0.0,
+            },
+        ];
+        soft_weights(&mut ranking);
+        assert!((ranking.iter().map(|s| s.weight).sum::<f32>() - 1.0).abs() < 1e-6);
+        assert!((ranking[0].weight - ranking[1].weight).abs() < 1e-6 && ranking[2].weight < 1e-3);
+        ranking[0].distance = 0.0;
+        soft_weights(&mut ranking);
+        assert_eq!(ranking[0].weight, 1.0);
+    }
+}

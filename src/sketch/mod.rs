@@ -1,0 +1,45 @@
+//! Sketch recognition (issue 4): the paper's stroke analysis (its section 4), per-user template
+//! profiles, and recognition of the three face strokes into a [`crate::face::FacePose`].
+//!
+//! Pipeline, all free of ECS types except [`plugin`]:
+//! [`Stroke`] (validated, resampled; [`stroke`]) -> [`analysis`] (cubic fit [`bspline`], rules
+//! [`closed`], detail curve and histogram [`detail`], cell of the [`table`]) -> [`matcher`]
+//! (distances of the two modes, nearest-template ranking with soft weights) -> [`recognize`]
+//! against a per-user [`profile`]. [`dollar_log`] imports stroke sets in the $1 log format.
+//! The thin Bevy layer is [`plugin`] (pointer input to strokes, strokes to `FacePose`).
+//!
+//! # Our reading of the paper's section 4
+//! The paper text is not available to us; we implemented its stroke analysis from the issue's
+//! description. Where the description leaves a choice, each module's doc says what we chose:
+//! the B-spline is the clamped single cubic segment (Bézier form) fitted by least squares with
+//! parameter correction ([`bspline`]); bends are runs of same-sign cross products turning at
+//! least 15 degrees; closed shapes and corners are explicit geometric rules ([`closed`]); the
+//! detail curve is the stroke unrolled along its coarse shape (arc length of the foot point plus
+//! tangential offset, normal offset), and the neighbour-weighted histogram distance smooths the
+//! bin differences with weights (1/2, 1, 1/2) before the L1 norm ([`detail`]).
+
+pub mod analysis;
+pub mod bspline;
+pub mod closed;
+pub mod detail;
+pub mod dollar_log;
+pub mod matcher;
+pub mod plugin;
+pub mod profile;
+pub mod recognize;
+pub mod stroke;
+pub mod table;
+
+pub use analysis::{PaperFeatures, StrokeAnalysis, analyze};
+pub use matcher::{BestSettings, MatchSettings, RecognitionMode};
+pub use plugin::{
+    ActiveSketchProfile, SketchInputPlugin, SketchInputSettings, SketchSystems, SketchTarget, StrokeFinished,
+    StrokeRecognized,
+};
+pub use profile::{ProfileError, SketchProfile, TemplateStroke};
+pub use recognize::{ExpressionScore, Recognition, RecognizeError, SketchRecognizer};
+pub use stroke::{Stroke, StrokeError, StrokePoint};
+pub use table::{CLASSIFICATION_TABLE, CoarseClass, TableCell};
+
+#[cfg(test)]
+mod property_tests;

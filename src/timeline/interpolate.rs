@@ -1,0 +1,596 @@
+//! Interpolation between two key poses over an interval: the progress u(s) in 0..1 that blends
+//! pose A into pose B (pose = A + u (B - A)), for each selectable [`Interpolation`] method.
+//!
+//! - [`Interpolation::Linear`] and [`Interpolation::Smoothstep`] need nothing else.
+//! - [`Interpolation::Paper`] is Ju, Ahn & Lee's data-driven interpolation: a transition curve taken
+//!   from capture (a [`TransitionCurve`]: flat leading part, then the quick movement, normalised
+//!   to 0..1) is fitted to the interval by stretching or shrinking its flat leading part, so the
+//!   movement keeps its own duration and ends on the key ([`fit_curve`]).
+//! - [`Interpolation::Learned`] is this project's improvement: the *expected* progress given the
+//!   interval's length, the size of the change and whether it moves away from or back to rest,
+//!   learned from capture ([`ProgressModel`]). Real movements end at the key but start at an
+//!   uncertain time, so the model averages smooth ramps over a learned log-normal distribution of
+//!   movement durations, plus a learned share of slow drift (linear); one model is fitted per
+//!   performer and the models are averaged, so no single performer's style dominates.
+//!
+//! Every method returns exactly 0 at the first key and exactly 1 at the second.
+
+use serde::{Deserialize, Serialize};
+
+use crate::capture::library::{TransitionCurve, TransitionLibrary};
+use crate::capture::protocol::{ObservedInterval, ScoredRegion};
+use crate::capture::transition::{TransitionDirection, TransitionRegion};
+
+/// How to interpolate from a key to the next one (selectable per key).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Interpolation {
+    /// Constant speed over the whole interval.
+    Linear,
+    /// Cubic ease-in-out over the whole interval.
+    Smoothstep,
+    /// The paper's method: a library curve fitted by stretching its flat leading part.
+    Paper,
+    /// Expected progress learned from capture (the default: it is the most accurate).
+    #[default]
+    Learned,
+}
+
+impl Interpolation {
+    /// All methods.
+    pub const ALL: [Interpolation; 4] =
+        [Interpolation::Linear, Interpolation::Smoothstep, Interpolation::Paper, Interpolation::Learned];
+
+    /// Short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interpolation::Linear => "linear",
+            Interpolation::Smoothstep => "smoothstep",
+            Interpolation::Paper => "paper",
+            Interpolation::Learned => "learned",
+        }
+    }
+
+    /// Whether the method needs a [`TransitionLibrary`].
+    pub fn needs_library(self) -> bool {
+        matches!(self, Interpolation::Paper | Interpolation::Learned)
+    }
+}
+
+/// Why an interval cannot be prepared.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum InterpolateError {
+    /// A data-driven method was asked for without a library.
+    #[error("interpolation `{0}` needs a transition library (load assets/transitions/default.transitions.ron)")]
+    NoLibrary(&'static str),
+    /// The library has nothing for this region.
+    #[error("the transition library has no {what} for the {region} face (rebuild it with build_transitions)")]
+    NothingForRegion {
+        /// What is missing (curves, progress models).
+        what: &'static str,
+        /// The region.
+        region: &'static str,
+    },
+    /// The interval has no length, or is not a finite number.
+    #[error("interval length {0} s must be positive and finite")]
+    BadLength(f32),
+}
+
+/// What an interpolator may know about an interval: its region, its length, and the change.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntervalShape {
+    /// Face region (upper: brows/eyes; lower: mouth/cheeks).
+    pub region: ScoredRegion,
+    /// Length in seconds.
+    pub seconds: f32,
+    /// |B - A| in ARKit-style weight units of the region's channels.
+    pub magnitude: f32,
+    /// (|B| - |A|) / |B - A| in -1..1: away from rest (+) or back to rest (-).
+    pub outwardness: f32,
+}
+
+impl IntervalShape {
+    /// The shape of an interval between two poses (weights, rest = all zeros).
+    pub fn between(region: ScoredRegion, seconds: f32, pose_a: &[f32], pose_b: &[f32]) -> IntervalShape {
+        IntervalShape {
+            region,
+            seconds,
+            magnitude: pose_a.iter().zip(pose_b).map(|(a, b)| (b - a) * (b - a)).sum::<f32>().sqrt(),
+            outwardness: crate::capture::protocol::outwardness(pose_a, pose_b),
+        }
+    }
+}
+
+/// An interval ready to be evaluated: choose the method's data once, evaluate often.
+#[derive(Clone, Debug)]
+pub struct PreparedInterval<'l> {
+    seconds: f32,
+    kind: Prepared<'l>,
+}
+
+#[derive(Clone, Debug)]
+enum Prepared<'l> {
+    Linear,
+    Smoothstep,
+    Paper(FittedCurve<'l>),
+    Learned { models: Vec<&'l ProgressModel>, shape: IntervalShape },
+}
+
+impl<'l> PreparedInterval<'l> {
+    /// Prepares `method` for an interval of the given shape.
+    pub fn new(
+        method: Interpolation,
+        shape: &IntervalShape,
+        library: Option<&'l TransitionLibrary>,
+    ) -> Result<PreparedInterval<'l>, InterpolateError> {
+        if !(shape.seconds.is_finite() && shape.seconds > 0.0) {
+            return Err(InterpolateError::BadLength(shape.seconds));
+        }
+        let library = || library.ok_or(InterpolateError::NoLibrary(method.name()));
+        let kind = match method {
+            Interpolation::Linear => Prepared::Linear,
+            Interpolation::Smoothstep => Prepared::Smoothstep,
+            Interpolation::Paper => {
+                let curve = library()?.select_curve(shape).ok_or(InterpolateError::NothingForRegion {
+                    what: "transition curves",
+                    region: shape.region.name(),
+                })?;
+                Prepared::Paper(fit_curve(curve, shape.seconds))
+            }
+            Interpolation::Learned => {
+                let models: Vec<&ProgressModel> =
+                    library()?.progress_models.iter().filter(|m| m.region == shape.region).collect();
+                if models.is_empty() {
+                    return Err(InterpolateError::NothingForRegion { what: "progress models", region: shape.region.name() });
+                }
+                Prepared::Learned { models, shape: *shape }
+            }
+        };
+        Ok(PreparedInterval { seconds: shape.seconds, kind })
+    }
+
+    /// Progress at `fraction` of the interval (0..1, clamped): exactly 0 at 0 and exactly 1 at 1.
+    pub fn progress(&self, fraction: f32) -> f32 {
+        let s = fraction.clamp(0.0, 1.0);
+        if s == 0.0 {
+            return 0.0;
+        }
+        if s == 1.0 {
+            return 1.0;
+        }
+        match &self.kind {
+            Prepared::Linear => s,
+            Prepared::Smoothstep => smoothstep(s),
+            Prepared::Paper(fitted) => fitted.value_at(s * self.seconds),
+            Prepared::Learned { models, shape } => {
+                models.iter().map(|m| m.progress(shape, s)).sum::<f32>() / models.len() as f32
+            }
+        }
+    }
+
+    /// Fills `out[i]` with the progress at fraction `i / (out.len() - 1)` (one value per frame).
+    pub fn fill(&self, out: &mut [f32]) {
+        let last = out.len().saturating_sub(1).max(1) as f32;
+        for (i, u) in out.iter_mut().enumerate() {
+            *u = self.progress(i as f32 / last);
+        }
+    }
+}
+
+/// Blends two poses channel by channel: `out = a + u (b - a)`, written as `(1 - u) a + u b` so
+/// that u = 0 gives exactly `a` and u = 1 exactly `b`.
+pub fn blend(a: &[f32], b: &[f32], u: f32, out: &mut [f32]) {
+    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+        *o = (1.0 - u) * x + u * y;
+    }
+}
+
+/// Cubic ease-in-out, 3s² - 2s³.
+pub fn smoothstep(s: f32) -> f32 {
+    let s = s.clamp(0.0, 1.0);
+    s * s * (3.0 - 2.0 * s)
+}
+
+/// A library curve fitted to an interval length (the paper's rule).
+#[derive(Clone, Copy, Debug)]
+pub struct FittedCurve<'l> {
+    /// The curve.
+    pub curve: &'l TransitionCurve,
+    /// The interval length, seconds.
+    pub seconds: f32,
+    /// The flat leading part after fitting, seconds (interval minus the transition's duration, or 0).
+    pub lead: f32,
+    /// Time scale of the transition part (1 unless the interval is shorter than the transition).
+    pub transition_scale: f32,
+}
+
+/// Fits a curve to an interval: the flat leading part is stretched or shrunk to `seconds -
+/// duration` so the transition keeps its own duration and ends at the interval's end; an interval
+/// shorter than the transition gets the transition alone, compressed to fit.
+pub fn fit_curve(curve: &TransitionCurve, seconds: f32) -> FittedCurve<'_> {
+    let duration = curve.duration;
+    if seconds >= duration {
+        FittedCurve { curve, seconds, lead: seconds - duration, transition_scale: 1.0 }
+    } else {
+        FittedCurve { curve, seconds, lead: 0.0, transition_scale: seconds / duration.max(f32::EPSILON) }
+    }
+}
+
+impl FittedCurve<'_> {
+    /// The fitted curve's value `t` seconds into the interval.
+    pub fn value_at(&self, t: f32) -> f32 {
+        let c = self.curve;
+        let curve_time = if t < self.lead {
+            // Stretched flat part: the curve's own lead, mapped proportionally.
+            if self.lead > 0.0 { t / self.lead * c.lead } else { c.lead }
+        } else {
+            c.lead + (t - self.lead) / self.transition_scale
+        };
+        c.sample(curve_time)
+    }
+}
+
+/// Standard-normal quantiles at (k + 0.5) / 8, k = 0..8: the duration distribution is averaged
+/// over these eight equally likely durations.
+const DURATION_QUANTILES: [f32; 8] = [-1.534, -0.887, -0.489, -0.157, 0.157, 0.489, 0.887, 1.534];
+
+/// Shortest movement the model considers (one frame at 30 fps), seconds.
+const MIN_DURATION: f32 = 1.0 / 30.0;
+
+/// The learned expected-progress model of one performer and region.
+///
+/// A movement of duration D that ends at the key gives a smoothstep ramp over the last D seconds.
+/// D is log-normal: ln D = `log_duration[0]` + `log_duration[1]` ln|Δ| + `log_duration[2]` ln L +
+/// `log_duration[3]` outwardness, spread `duration_spread`; a share λ = `linear_share[0]` +
+/// `linear_share[1]` outwardness (clamped to 0..1) of the change is slow drift over the whole
+/// interval. The progress is the expectation of that mixture.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProgressModel {
+    /// Region the model was fitted on.
+    pub region: ScoredRegion,
+    /// Which capture (performer/take) it was fitted on.
+    pub performer: String,
+    /// Coefficients of ln D (seconds): constant, ln magnitude, ln interval seconds, outwardness.
+    pub log_duration: [f32; 4],
+    /// Standard deviation of ln D.
+    pub duration_spread: f32,
+    /// Linear-drift share: constant, outwardness.
+    pub linear_share: [f32; 2],
+    /// Number of intervals it was fitted on.
+    pub intervals: usize,
+}
+
+impl ProgressModel {
+    /// Progress at `fraction` (0..1) of an interval of the given shape.
+    pub fn progress(&self, shape: &IntervalShape, fraction: f32) -> f32 {
+        self.progress_with(&self.parameters(), shape, fraction)
+    }
+
+    fn parameters(&self) -> [f32; 7] {
+        let d = self.log_duration;
+        [d[0], d[1], d[2], d[3], self.linear_share[0], self.linear_share[1], self.duration_spread]
+    }
+
+    fn progress_with(&self, p: &[f32; 7], shape: &IntervalShape, fraction: f32) -> f32 {
+        let length = shape.seconds.max(MIN_DURATION);
+        let mu = p[0] + p[1] * shape.magnitude.max(1e-3).ln() + p[2] * length.ln() + p[3] * shape.outwardness;
+        let linear = (p[4] + p[5] * shape.outwardness).clamp(0.0, 1.0);
+        let spread = p[6].abs();
+        let t = fraction * length;
+        let mut ramp = 0.0;
+        for z in DURATION_QUANTILES {
+            let d = (mu + spread * z).exp().clamp(MIN_DURATION, length);
+            ramp += smoothstep((t - (length - d)) / d);
+        }
+        ramp /= DURATION_QUANTILES.len() as f32;
+        (1.0 - linear) * ramp + linear * fraction
+    }
+
+    /// Fits a model to observed intervals (one performer's takes): coordinate descent on the
+    /// |Δ|²-weighted squared progress error over their valid inner frames, which is exactly the part
+    /// of the pose error that the timing controls. Deterministic.
+    pub fn fit(region: ScoredRegion, performer: &str, intervals: &[&ObservedInterval]) -> ProgressModel {
+        let usable: Vec<&ObservedInterval> =
+            intervals.iter().copied().filter(|iv| iv.region == region && iv.magnitude > 1e-3 && iv.frames() >= 2).collect();
+        let mut model = ProgressModel {
+            region,
+            performer: performer.to_string(),
+            log_duration: [-1.4, 0.0, 0.0, 0.0],
+            duration_spread: 0.3,
+            linear_share: [0.2, 0.0],
+            intervals: usable.len(),
+        };
+        if usable.is_empty() {
+            return model;
+        }
+        let loss = |p: &[f32; 7]| -> f64 {
+            let mut sum = 0.0f64;
+            for iv in &usable {
+                let shape = IntervalShape {
+                    region,
+                    seconds: (iv.frames() as f64 / iv.frame_rate) as f32,
+                    magnitude: iv.magnitude,
+                    outwardness: iv.outwardness,
+                };
+                let weight = (iv.magnitude as f64).powi(2);
+                let n = iv.frames();
+                for t in 1..n {
+                    if iv.valid[t] {
+                        let e = (model.progress_with(p, &shape, t as f32 / n as f32) - iv.progress[t]) as f64;
+                        sum += weight * e * e;
+                    }
+                }
+            }
+            sum
+        };
+        let mut best = (f64::INFINITY, [0.0f32; 7]);
+        for b0 in [-2.4f32, -1.4, -0.4] {
+            for b1 in [0.0f32, 0.5] {
+                for b2 in [0.0f32, 0.5] {
+                    let mut p = [b0, b1, b2, 0.0, 0.2, 0.0, 0.3];
+                    let mut current = loss(&p);
+                    let mut step = [0.5f32, 0.25, 0.25, 0.25, 0.1, 0.1, 0.2];
+                    for _ in 0..40 {
+                        let mut improved = false;
+                        for k in 0..7 {
+                            for sign in [-1.0f32, 1.0] {
+                                let mut q = p;
+                                q[k] += sign * step[k];
+                                q[6] = q[6].abs();
+                                let l = loss(&q);
+                                if l < current {
+                                    current = l;
+                                    p = q;
+                                    improved = true;
+                                }
+                            }
+                        }
+                        if !improved {
+                            step.iter_mut().for_each(|s| *s *= 0.5);
+                            if step[0] < 0.02 {
+                                break;
+                            }
+                        }
+                    }
+                    if current < best.0 {
+                        best = (current, p);
+                    }
+                }
+            }
+        }
+        let p = best.1;
+        model.log_duration = [p[0], p[1], p[2], p[3]];
+        model.linear_share = [p[4], p[5]];
+        model.duration_spread = p[6].abs();
+        model
+    }
+}
+
+/// The direction of a transition of the region signal implied by a key change: away from rest
+/// raises the distance from neutral.
+pub fn direction_of(shape: &IntervalShape) -> TransitionDirection {
+    if shape.outwardness >= 0.0 { TransitionDirection::Rise } else { TransitionDirection::Fall }
+}
+
+impl TransitionLibrary {
+    /// The paper method's curve for an interval: among the curves of the interval's region (the
+    /// region itself, else whole-face curves) and direction (else any direction), the one whose
+    /// own length (lead + duration) is closest to the interval's, so that it needs the least
+    /// stretching.
+    pub fn select_curve(&self, shape: &IntervalShape) -> Option<&TransitionCurve> {
+        let region = TransitionRegion::from(shape.region);
+        let direction = direction_of(shape);
+        let closest = |filter: &dyn Fn(&TransitionCurve) -> bool| {
+            self.curves
+                .iter()
+                .filter(|c| filter(c))
+                .min_by(|a, b| {
+                    let da = (a.lead + a.duration - shape.seconds).abs();
+                    let db = (b.lead + b.duration - shape.seconds).abs();
+                    da.total_cmp(&db)
+                })
+        };
+        closest(&|c| c.region == region && c.direction == direction)
+            .or_else(|| closest(&|c| c.region == region))
+            .or_else(|| closest(&|c| c.region == TransitionRegion::Whole))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curve() -> TransitionCurve {
+        // 0.5 s flat (at 0), then a 0.2 s linear rise, sampled at 10 Hz: 8 samples over 0.7 s.
+        TransitionCurve {
+            region: TransitionRegion::Upper,
+            direction: TransitionDirection::Rise,
+            lead: 0.5,
+            duration: 0.2,
+            magnitude: 1.0,
+            sample_rate: 10.0,
+            samples: vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 1.0],
+            take: "test".into(),
+        }
+    }
+
+    fn library() -> TransitionLibrary {
+        TransitionLibrary {
+            curves: vec![curve()],
+            progress_models: vec![ProgressModel {
+                region: ScoredRegion::Upper,
+                performer: "p".into(),
+                log_duration: [-1.0, 0.2, 0.3, 0.1],
+                duration_spread: 0.5,
+                linear_share: [0.3, 0.1],
+                intervals: 1,
+            }],
+            ..TransitionLibrary::default()
+        }
+    }
+
+    fn shape(seconds: f32) -> IntervalShape {
+        IntervalShape { region: ScoredRegion::Upper, seconds, magnitude: 0.4, outwardness: 0.5 }
+    }
+
+    #[test]
+    fn every_interpolator_hits_both_key_poses_exactly() {
+        let lib = library();
+        for method in Interpolation::ALL {
+            for seconds in [0.05, 0.3, 0.7, 2.5] {
+                let p = PreparedInterval::new(method, &shape(seconds), Some(&lib)).unwrap();
+                assert_eq!(p.progress(0.0), 0.0, "{method:?}");
+                assert_eq!(p.progress(1.0), 1.0, "{method:?}");
+                let a = [0.2, 0.9, 0.0];
+                let b = [0.7, 0.1, 0.3];
+                let mut out = [0.0; 3];
+                blend(&a, &b, p.progress(0.0), &mut out);
+                assert_eq!(out, a);
+                blend(&a, &b, p.progress(1.0), &mut out);
+                assert_eq!(out, b);
+            }
+        }
+    }
+
+    #[test]
+    fn stretching_the_flat_part_keeps_the_transitions_own_duration() {
+        let c = curve();
+        for seconds in [0.4f32, 0.7, 2.0, 10.0] {
+            let fitted = fit_curve(&c, seconds);
+            assert!((fitted.lead - (seconds - 0.2)).abs() < 1e-6);
+            assert_eq!(fitted.transition_scale, 1.0);
+            // the rise is 0.2 s long wherever the interval puts it: half-way 0.1 s after the lead
+            assert!(fitted.value_at(fitted.lead - 1e-3).abs() < 1e-6);
+            assert!((fitted.value_at(fitted.lead + 0.1) - 0.5).abs() < 1e-5);
+            assert!((fitted.value_at(seconds) - 1.0).abs() < 1e-6);
+        }
+        // shorter than the transition: the transition alone, compressed
+        let short = fit_curve(&c, 0.1);
+        assert_eq!(short.lead, 0.0);
+        assert!((short.value_at(0.05) - 0.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn data_driven_methods_without_a_library_are_an_error() {
+        assert_eq!(
+            PreparedInterval::new(Interpolation::Paper, &shape(1.0), None).unwrap_err(),
+            InterpolateError::NoLibrary("paper")
+        );
+        assert!(PreparedInterval::new(Interpolation::Linear, &shape(0.0), None).is_err());
+        let lower = IntervalShape { region: ScoredRegion::Lower, ..shape(1.0) };
+        assert!(matches!(
+            PreparedInterval::new(Interpolation::Learned, &lower, Some(&library())),
+            Err(InterpolateError::NothingForRegion { .. })
+        ));
+    }
+
+    #[test]
+    fn learned_progress_is_monotone_and_late_for_long_intervals() {
+        let lib = library();
+        let p = PreparedInterval::new(Interpolation::Learned, &shape(3.0), Some(&lib)).unwrap();
+        let mut u = [0.0f32; 31];
+        p.fill(&mut u);
+        assert!(u.windows(2).all(|w| w[1] >= w[0] - 1e-6));
+        assert!(u[15] < 0.5, "a long interval's movement is concentrated at its end: {}", u[15]);
+    }
+
+    #[test]
+    fn fit_recovers_a_late_ramp() {
+        // Synthetic capture: every interval holds, then ramps over its last 0.3 s.
+        let mut intervals = Vec::new();
+        for (k, frames) in [20usize, 30, 45, 60, 90].iter().enumerate() {
+            let ramp = 9.0;
+            let progress: Vec<f32> =
+                (0..=*frames).map(|t| smoothstep((t as f32 - (*frames as f32 - ramp)) / ramp)).collect();
+            intervals.push(ObservedInterval {
+                region: ScoredRegion::Lower,
+                a: k * 100,
+                b: k * 100 + frames,
+                frame_rate: 30.0,
+                magnitude: 0.5,
+                outwardness: 0.0,
+                valid: vec![true; frames + 1],
+                progress,
+            });
+        }
+        let refs: Vec<&ObservedInterval> = intervals.iter().collect();
+        let model = ProgressModel::fit(ScoredRegion::Lower, "synthetic", &refs);
+        let shape = IntervalShape { region: ScoredRegion::Lower, seconds: 2.0, magnitude: 0.5, outwardness: 0.0 };
+        // 2 s interval: ramp over the last 0.3 s, so at 80 % (0.4 s before the end) it has not begun
+        assert!(model.progress(&shape, 0.8) < 0.08, "{model:?}");
+        assert!(model.progress(&shape, 0.95) > 0.3, "{model:?}");
+    }
+}
+
+/// The face's key poses on this crate's vocabulary ([`FacePose`]): which timing region a face
+/// region uses, interval shapes and pose blending.
+pub mod face_pose {
+    use super::IntervalShape;
+    use crate::capture::protocol::ScoredRegion;
+    use crate::face::{FacePose, FaceRegion};
+
+    /// The capture region whose timing a face region's keys follow: eyes and brows move like the
+    /// upper face, the mouth like the lower face.
+    pub fn timing_region(region: FaceRegion) -> ScoredRegion {
+        match region {
+            FaceRegion::LeftEye | FaceRegion::RightEye => ScoredRegion::Upper,
+            FaceRegion::Mouth => ScoredRegion::Lower,
+        }
+    }
+
+    /// The shape of an interval for one face region: the change of that region's expression
+    /// weights (the neutral column, the origin, is left out), plus the mouth shapes for the mouth.
+    /// Expression weights stand in for the capture's ARKit weights, both being 0..1 offsets from rest.
+    pub fn interval_shape(region: FaceRegion, seconds: f32, a: &FacePose, b: &FacePose) -> IntervalShape {
+        let weights = |p: &FacePose| -> Vec<f32> {
+            let mut w: Vec<f32> = p.expressions[region.index()][1..].to_vec();
+            if region == FaceRegion::Mouth {
+                w.extend_from_slice(&p.mouth_shapes);
+            }
+            w
+        };
+        IntervalShape::between(timing_region(region), seconds, &weights(a), &weights(b))
+    }
+
+    /// Blends two face poses with one progress per face region (`progress[region.index()]`):
+    /// expression weights per region, mouth shapes with the mouth's progress, and overrides by
+    /// name with the largest progress (a name missing on one side counts as 0 there).
+    pub fn blend_face_pose(a: &FacePose, b: &FacePose, progress: [f32; FaceRegion::COUNT]) -> FacePose {
+        let mut out = FacePose::NEUTRAL;
+        for region in FaceRegion::ALL {
+            let r = region.index();
+            super::blend(&a.expressions[r], &b.expressions[r], progress[r], &mut out.expressions[r]);
+        }
+        let mouth = progress[FaceRegion::Mouth.index()];
+        super::blend(&a.mouth_shapes, &b.mouth_shapes, mouth, &mut out.mouth_shapes);
+        let u = progress.iter().fold(0.0f32, |m, p| m.max(*p));
+        let mut names: Vec<&str> = a.overrides.iter().chain(&b.overrides).map(|(n, _)| n.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        let value = |p: &FacePose, n: &str| p.overrides.iter().find(|(m, _)| m == n).map_or(0.0, |(_, w)| *w);
+        out.overrides = names.into_iter().map(|n| (n.to_string(), (1.0 - u) * value(a, n) + u * value(b, n))).collect();
+        out
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+        use crate::face::Expression;
+
+        #[test]
+        fn face_poses_blend_exactly_to_both_keys() {
+            let a = FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised);
+            let mut b = FacePose::uniform(Expression::Angry);
+            b.overrides.push(("eyeBlink_L".into(), 1.0));
+            let at_a = blend_face_pose(&a, &b, [0.0; 3]);
+            assert_eq!(at_a.expressions, a.expressions);
+            assert_eq!(at_a.overrides, vec![("eyeBlink_L".to_string(), 0.0)]);
+            let at_b = blend_face_pose(&a, &b, [1.0; 3]);
+            assert_eq!(at_b.expressions, b.expressions);
+            assert_eq!(at_b.mouth_shapes, b.mouth_shapes);
+            assert_eq!(at_b.overrides, b.overrides);
+            let shape = interval_shape(FaceRegion::Mouth, 1.0, &a, &b);
+            assert_eq!(shape.region, ScoredRegion::Lower);
+            assert!((shape.magnitude - 2f32.sqrt()).abs() < 1e-6);
+        }
+    }
+}

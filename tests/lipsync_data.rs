@@ -1,0 +1,99 @@
+//! Data-driven lip-sync tests on the shared speech set (`$SKETCH_FACE_DATA/speech`).
+//!
+//! Without `SKETCH_FACE_DATA` every test prints "skipped: SKETCH_FACE_DATA not set" and returns;
+//! with it set, a missing file is a failure.
+
+use std::path::PathBuf;
+
+use bevy_sketch_face::lipsync::model::ModelParams;
+use bevy_sketch_face::lipsync::score::{ScoreAccumulator, Scores, parse_phones};
+use bevy_sketch_face::lipsync::train::read_manifest;
+use bevy_sketch_face::lipsync::{CueTrack, LipSyncTrack};
+
+fn speech_dir() -> Option<PathBuf> {
+    match std::env::var_os("SKETCH_FACE_DATA") {
+        Some(root) => {
+            let dir = PathBuf::from(root).join("speech");
+            assert!(dir.is_dir(), "SKETCH_FACE_DATA is set but {} is missing", dir.display());
+            Some(dir)
+        }
+        None => {
+            println!("skipped: SKETCH_FACE_DATA not set");
+            None
+        }
+    }
+}
+
+/// Pooled scores of cue files `DIR/ID{suffix}` against a manifest's alignments.
+fn score_cue_files(manifest: &PathBuf, cue_dir: &PathBuf, suffix: &str) -> Scores {
+    let mut acc = ScoreAccumulator::new(30.0, 1);
+    for entry in read_manifest(manifest).expect("manifest readable") {
+        let phones = parse_phones(&std::fs::read_to_string(&entry.phones).expect("alignment readable")).expect("alignment parses");
+        let path = cue_dir.join(format!("{}{suffix}", entry.id));
+        let cues = CueTrack::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        acc.add(&phones, &cues.cues);
+    }
+    acc.scores()
+}
+
+fn assert_scores(s: &Scores, expected: [f64; 5]) {
+    let got = [s.set_acc, s.closed_f1, s.pbm_rec, s.vow_closed, s.open_r];
+    for (g, e) in got.iter().zip(expected) {
+        assert!((g - e).abs() < 0.0005 + 1e-9, "scores {got:?}, expected {expected:?}");
+    }
+}
+
+/// The Rust metrics reproduce the numbers `score_set.py` gives for Rhubarb's cues (the table in
+/// the speech README), on both manifests.
+#[test]
+fn rust_metrics_reproduce_the_reference_scores_of_rhubarb() {
+    let Some(dir) = speech_dir() else { return };
+    let reference = dir.join("rhubarb-reference");
+    let dev = score_cue_files(&dir.join("dev.manifest"), &reference, ".ps.tsv");
+    assert_scores(&dev, [0.850, 0.752, 0.306, 0.072, 0.504]);
+    let with_transcript = score_cue_files(&dir.join("dev.manifest"), &reference, ".ps_dialog.tsv");
+    assert_scores(&with_transcript, [0.867, 0.775, 0.458, 0.078, 0.531]);
+    let espeak = score_cue_files(&dir.join("espeak.manifest"), &reference, ".ps.tsv");
+    assert_scores(&espeak, [0.751, 0.100, 0.071, 0.000, 0.367]);
+}
+
+/// Analyses a manifest with the built-in model and scores the cues as written to TSV.
+fn analyse_manifest(manifest: &PathBuf) -> Scores {
+    let model = ModelParams::builtin();
+    let out = std::env::temp_dir().join(format!("lipsync_data_{}_{}", std::process::id(), manifest.file_stem().unwrap().to_string_lossy()));
+    std::fs::create_dir_all(&out).unwrap();
+    for entry in read_manifest(manifest).expect("manifest readable") {
+        let track = LipSyncTrack::analyze_wav(&model, &entry.audio).unwrap_or_else(|e| panic!("{}: {e}", entry.audio.display()));
+        assert!(!track.frames.is_empty());
+        track.to_cues(30.0).save(out.join(format!("{}.tsv", entry.id))).unwrap();
+    }
+    let scores = score_cue_files(manifest, &out, ".tsv");
+    std::fs::remove_dir_all(&out).unwrap();
+    scores
+}
+
+/// Regression guard on real speech (dev.manifest is never used for fitting). The shipped model
+/// measured set_acc 0.846, closed_f1 0.783, pbm_rec 0.722, vow_closed 0.062, open_r 0.525 here;
+/// Rhubarb without transcript scores 0.850 / 0.752 / 0.306 / 0.072 / 0.504. The bounds below keep
+/// the four metrics that beat Rhubarb beating it, and set_acc within 0.01 of it.
+#[test]
+fn real_speech_scores_hold() {
+    let Some(dir) = speech_dir() else { return };
+    let s = analyse_manifest(&dir.join("dev.manifest"));
+    println!("dev.manifest: {s}");
+    assert_eq!(s.files, 5);
+    assert!(s.set_acc >= 0.84, "{s}");
+    assert!(s.closed_f1 > 0.752, "{s}");
+    assert!(s.pbm_rec >= 0.6, "{s}");
+    assert!(s.vow_closed < 0.072, "{s}");
+    assert!(s.open_r > 0.504, "{s}");
+}
+
+/// The synthetic espeak-ng files (the shipped model saw other espeak-ng sentences).
+#[test]
+fn synthetic_speech_scores_hold() {
+    let Some(dir) = speech_dir() else { return };
+    let s = analyse_manifest(&dir.join("espeak.manifest"));
+    println!("espeak.manifest: {s}");
+    assert!(s.set_acc > 0.9 && s.closed_f1 > 0.5 && s.pbm_rec > 0.8 && s.open_r > 0.7, "{s}");
+}
