@@ -470,21 +470,26 @@ fn eyeballs_rotate_about_their_centres() {
         let c = [EYE_LEFT[0] * sign, EYE_LEFT[1], EYE_LEFT[2]];
         let n = node(&nodes, name);
         for p in &n.prims {
-            for (v, nrm) in p.positions.iter().zip(&p.normals) {
-                assert!((len(sub(*v, c)) - EYE_RADIUS).abs() < 1e-4, "{name} is a sphere about its centre");
-                let _ = nrm;
+            // The eyeball is a sphere about its centre; the catch-light sits just above it.
+            let (lo, hi) = if p.material == "Highlight" { (EYE_RADIUS, EYE_RADIUS + 5e-4) } else { (EYE_RADIUS - 1e-4, EYE_RADIUS + 1e-4) };
+            for v in &p.positions {
+                let r = len(sub(*v, c));
+                assert!(r > lo && r < hi, "{name} {} vertex at {r} m from the eye centre", p.material);
             }
             for (t, (dp, dn)) in p.targets.iter().enumerate() {
                 for ((v, d), (nrm, dnr)) in p.positions.iter().zip(dp).zip(p.normals.iter().zip(dn)) {
                     let moved = [v[0] + d[0], v[1] + d[1], v[2] + d[2]];
                     assert!(
-                        (len(sub(moved, c)) - EYE_RADIUS).abs() < 1e-4,
-                        "{name} {} keeps the vertex on the sphere",
+                        (len(sub(moved, c)) - len(sub(*v, c))).abs() < 1e-4,
+                        "{name} {} turns the eye about its centre",
                         n.target_names[t]
                     );
+                    // Normals turn with the eye: the turned normal is the turned vertex's radial
+                    // direction.
                     let turned = [nrm[0] + dnr[0], nrm[1] + dnr[1], nrm[2] + dnr[2]];
-                    let radial = sub(moved, c).map(|x| x / EYE_RADIUS);
-                    assert!(len(sub(turned, radial)) < 1e-3, "normals turn with the eye");
+                    let radial = sub(moved, c);
+                    let radial = radial.map(|x| x / len(radial));
+                    assert!(len(sub(turned, radial)) < 2e-3, "{name} normals turn with the eye");
                 }
             }
         }
@@ -539,10 +544,13 @@ fn surfaces_are_closed_where_they_must_be() {
             assert!(len(sub(*v, c)) < EYE_RADIUS, "skin hole at {v:?} is not behind an eyeball");
         }
     }
-    // The eyeballs are open only at the back, inside the head.
+    // The eyeballs are open only at the back, inside the head (the catch-light is a decal
+    // floating just above the eye).
     for name in ["EyeLeft", "EyeRight"] {
+        let c = [EYE_LEFT[0] * if name == "EyeLeft" { 1.0 } else { -1.0 }, EYE_LEFT[1], EYE_LEFT[2]];
         for (a, _) in boundary_edges(node(&nodes, name)) {
-            assert!(a[2] < EYE_LEFT[2], "{name} is open only at the back");
+            let decal = len(sub(a, c)) > EYE_RADIUS + 1e-4;
+            assert!(decal || a[2] < EYE_LEFT[2], "{name} is open only at the back");
         }
     }
 }

@@ -115,10 +115,12 @@ fn happy_changes_the_mouth_and_the_eyes_and_nothing_far_from_the_face() {
     // The smile changes the mouth; the squint the eyes (both of them).
     let mouth = sheet::project(Vec3::new(0.0, 0.128, 0.1), n);
     let mouth_share = changed_share(&d, n, mouth, 0.03 * px_per_m, 8);
+    eprintln!("mouth area: {:.1}% of pixels changed", mouth_share * 100.0);
     assert!(mouth_share > 0.05, "the mouth area changes ({:.1}% of its pixels)", mouth_share * 100.0);
     for x in [0.037, -0.037] {
         let eye = sheet::project(Vec3::new(x, 0.196, 0.095), n);
         let share = changed_share(&d, n, eye, 0.022 * px_per_m, 8);
+        eprintln!("eye at x = {x}: {:.1}% of pixels changed", share * 100.0);
         assert!(share > 0.03, "the eye at x = {x} changes ({:.1}% of its pixels)", share * 100.0);
     }
     // Nothing changes far from the face: outside a 10 cm circle around its middle (hair,
@@ -137,6 +139,7 @@ fn happy_changes_the_mouth_and_the_eyes_and_nothing_far_from_the_face() {
             }
         }
     }
+    eprintln!("far from the face: {far_changed} of {far_total} pixels changed");
     assert!(far_total > 1000);
     assert_eq!(far_changed, 0, "{far_changed} pixels far from the face changed");
 }

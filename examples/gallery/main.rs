@@ -39,7 +39,7 @@ fn cells() -> Vec<Cell> {
         cells.push(Cell { label: expression.name().to_uppercase(), pose: FacePose::uniform(expression) });
     }
     cells.push(Cell {
-        label: "MIXED\nL EYE HAPPY  R EYE ANGRY  MOUTH SAD".into(),
+        label: "MIXED: L EYE HAPPY\nR EYE ANGRY, MOUTH SAD".into(),
         pose: FacePose::mixed(Expression::Happy, Expression::Angry, Expression::Sad),
     });
     for shape in MouthShape::ALL.into_iter().filter(|s| *s != MouthShape::X) {

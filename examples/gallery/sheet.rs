@@ -29,7 +29,7 @@ pub mod font;
 /// One picture of the sheet.
 #[derive(Clone, Debug)]
 pub struct Cell {
-    /// Caption under the picture; `\n` starts a second, smaller line.
+    /// Caption under the picture; `\n` starts another line.
     pub label: String,
     pub pose: FacePose,
 }
@@ -90,8 +90,8 @@ pub enum SheetError {
 
 /// Kiko's face as the cameras frame it: the point looked at, and the camera's distance and
 /// vertical field of view. The face (brows to chin) and the hair fill the picture.
-pub const LOOK_AT: Vec3 = Vec3::new(0.0, 0.203, 0.03);
-pub const CAMERA_DISTANCE: f32 = 0.80;
+pub const LOOK_AT: Vec3 = Vec3::new(0.0, 0.207, 0.03);
+pub const CAMERA_DISTANCE: f32 = 0.84;
 pub const FOV_Y_DEGREES: f32 = 18.5;
 /// Characters stand this far apart, so no camera sees a neighbour.
 const SPACING: f32 = 2.0;
@@ -111,6 +111,7 @@ pub fn camera_transform() -> Transform {
 
 /// Where a point of the (unposed) character appears in a square picture of `cell` pixels:
 /// pixel coordinates from the picture's top-left corner.
+#[allow(dead_code)] // used by tests/render.rs
 pub fn project(point: Vec3, cell: u32) -> Vec2 {
     let view = camera_transform().to_matrix().inverse();
     let p = view.transform_point3(point);
@@ -164,14 +165,14 @@ pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, 
     let scene = world.resource::<AssetServer>().load(GltfAssetLabel::Scene(0).from_asset(character.to_string()));
     let bg = Color::srgb_u8(BACKGROUND[0], BACKGROUND[1], BACKGROUND[2]);
     world.insert_resource(ClearColor(bg));
-    world.insert_resource(GlobalAmbientLight { color: Color::srgb(0.85, 0.9, 1.0), brightness: 450.0, ..default() });
+    world.insert_resource(GlobalAmbientLight { color: Color::srgb(0.85, 0.9, 1.0), brightness: 280.0, ..default() });
     // Key light from the upper left, a softer fill from the right, a rim from behind.
     world.spawn((
-        DirectionalLight { illuminance: 6500.0, shadow_maps_enabled: false, color: Color::srgb(1.0, 0.97, 0.92), ..default() },
+        DirectionalLight { illuminance: 8500.0, shadow_maps_enabled: true, color: Color::srgb(1.0, 0.97, 0.92), ..default() },
         Transform::from_xyz(-0.9, 1.2, 1.6).looking_at(Vec3::ZERO, Vec3::Y),
     ));
     world.spawn((
-        DirectionalLight { illuminance: 2200.0, shadow_maps_enabled: false, color: Color::srgb(0.9, 0.95, 1.0), ..default() },
+        DirectionalLight { illuminance: 1600.0, shadow_maps_enabled: false, color: Color::srgb(0.9, 0.95, 1.0), ..default() },
         Transform::from_xyz(1.4, 0.3, 1.0).looking_at(Vec3::ZERO, Vec3::Y),
     ));
     world.spawn((
@@ -275,15 +276,20 @@ fn caption(sheet: &mut Sheet, cells: &[Cell], layout: Layout) {
         px[3] = 255;
     }
     let big = (layout.cell / 150).max(1);
-    let small = (big * 2 / 3).max(1);
+    // The largest scale (at most `big`) at which a line fits the picture's width.
+    let fit = |text: &str, scale: u32| {
+        (1..=scale).rev().find(|&s| font::text_width(text, s) + 8 <= layout.cell).unwrap_or(1)
+    };
     for (i, cell) in cells.iter().enumerate() {
         let (x0, y0) = layout.origin(i);
-        let mut lines = cell.label.lines();
-        let first = lines.next().unwrap_or("");
-        let second = lines.next();
-        let total = font::line_height(big) + second.map_or(0, |_| font::line_height(small) + small * 3);
+        let lines: Vec<(&str, u32)> = cell
+            .label
+            .lines()
+            .map(|text| (text, fit(text, big)))
+            .collect();
+        let total: u32 = lines.iter().map(|&(_, s)| font::line_height(s) + 3 * s).sum();
         let mut y = y0 + layout.cell + layout.caption.saturating_sub(total) / 2;
-        for (text, scale) in std::iter::once((first, big)).chain(second.map(|s| (s, small))) {
+        for (text, scale) in lines {
             let w = font::text_width(text, scale);
             let x = x0 as i64 + (layout.cell as i64 - w as i64) / 2;
             font::draw_text(&mut sheet.rgba, sheet.width, x, y as i64, text, scale, CAPTION_COLOR);

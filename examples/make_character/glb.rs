@@ -25,6 +25,8 @@ pub struct MaterialDef {
     pub base_color: [f32; 4],
     pub metallic: f32,
     pub roughness: f32,
+    /// Drawn without lighting (`KHR_materials_unlit`); viewers without the extension light it.
+    pub unlit: bool,
 }
 
 /// One blend shape of a part: per-vertex deltas over the part's whole vertex set.
@@ -186,8 +188,18 @@ pub fn write(root_name: &str, parts: &[Part], materials: &[MaterialDef]) -> Vec<
     };
     let mut bin = Bin { data: Vec::new() };
 
+    if materials.iter().any(|m| m.unlit) {
+        root.extensions_used.push("KHR_materials_unlit".into());
+    }
     for m in materials {
+        // Other gltf-json features (Bevy enables several) add fields to this struct.
+        #[allow(clippy::needless_update)]
+        let extensions = m.unlit.then(|| json::extensions::material::Material {
+            unlit: Some(json::extensions::material::Unlit {}),
+            ..Default::default()
+        });
         root.push(json::Material {
+            extensions,
             name: Some(m.name.into()),
             pbr_metallic_roughness: json::material::PbrMetallicRoughness {
                 base_color_factor: json::material::PbrBaseColorFactor(m.base_color),

@@ -673,13 +673,13 @@ pub const SKIN_TONE: V3 = v3(0.80, 0.47, 0.33);
 /// Vertex colours: skin tone with blushed cheeks, nose tip and lips; a darker, deeper mouth.
 fn paint(skin: &mut Skin) {
     let base = SKIN_TONE;
-    let blush = v3(0.86, 0.30, 0.25);
-    let lip = v3(0.68, 0.22, 0.22);
+    let blush = v3(0.88, 0.28, 0.24);
+    let lip = v3(0.70, 0.19, 0.20);
     for (i, p) in skin.mesh.positions.iter().enumerate() {
         let q = v3(p.x.abs(), p.y, p.z);
         let mut c = base;
         let cheek = bump3(q, v3(0.047, 0.160, 0.07), v3(0.026, 0.018, 0.03));
-        c = c.lerp(blush, 0.75 * cheek);
+        c = c.lerp(blush, 0.9 * cheek);
         let nose = bump3(*p, v3(0.0, 0.162, 0.11), v3(0.01, 0.008, 0.01));
         c = c.lerp(blush, 0.35 * nose);
         match skin.kind[i] {

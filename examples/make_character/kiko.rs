@@ -27,15 +27,16 @@ pub const NAME: &str = "Kiko";
 /// The materials, indexed by [`mesh::Mat`].
 pub fn materials() -> Vec<MaterialDef> {
     vec![
-        MaterialDef { name: "Skin", base_color: [1.0, 1.0, 1.0, 1.0], metallic: 0.0, roughness: 0.55 },
-        MaterialDef { name: "InnerMouth", base_color: [0.45, 0.09, 0.11, 1.0], metallic: 0.0, roughness: 0.6 },
-        MaterialDef { name: "Sclera", base_color: [0.90, 0.90, 0.88, 1.0], metallic: 0.0, roughness: 0.2 },
-        MaterialDef { name: "Iris", base_color: [0.04, 0.30, 0.42, 1.0], metallic: 0.0, roughness: 0.15 },
-        MaterialDef { name: "Pupil", base_color: [0.01, 0.01, 0.015, 1.0], metallic: 0.0, roughness: 0.15 },
-        MaterialDef { name: "Teeth", base_color: [0.93, 0.92, 0.86, 1.0], metallic: 0.0, roughness: 0.35 },
-        MaterialDef { name: "Tongue", base_color: [0.80, 0.30, 0.33, 1.0], metallic: 0.0, roughness: 0.5 },
-        MaterialDef { name: "Hair", base_color: [0.34, 0.13, 0.05, 1.0], metallic: 0.0, roughness: 0.55 },
-        MaterialDef { name: "Brow", base_color: [0.17, 0.065, 0.03, 1.0], metallic: 0.0, roughness: 0.7 },
+        MaterialDef { name: "Skin", base_color: [1.0, 1.0, 1.0, 1.0], metallic: 0.0, roughness: 0.55, unlit: false },
+        MaterialDef { name: "InnerMouth", base_color: [0.45, 0.09, 0.11, 1.0], metallic: 0.0, roughness: 0.6, unlit: false },
+        MaterialDef { name: "Sclera", base_color: [0.90, 0.90, 0.88, 1.0], metallic: 0.0, roughness: 0.2, unlit: false },
+        MaterialDef { name: "Iris", base_color: [0.04, 0.30, 0.42, 1.0], metallic: 0.0, roughness: 0.15, unlit: false },
+        MaterialDef { name: "Pupil", base_color: [0.01, 0.01, 0.015, 1.0], metallic: 0.0, roughness: 0.15, unlit: false },
+        MaterialDef { name: "Teeth", base_color: [0.93, 0.92, 0.86, 1.0], metallic: 0.0, roughness: 0.35, unlit: false },
+        MaterialDef { name: "Tongue", base_color: [0.80, 0.30, 0.33, 1.0], metallic: 0.0, roughness: 0.5, unlit: false },
+        MaterialDef { name: "Hair", base_color: [0.34, 0.13, 0.05, 1.0], metallic: 0.0, roughness: 0.72, unlit: false },
+        MaterialDef { name: "Brow", base_color: [0.085, 0.034, 0.018, 1.0], metallic: 0.0, roughness: 0.7, unlit: false },
+        MaterialDef { name: "Highlight", base_color: [1.0, 1.0, 1.0, 1.0], metallic: 0.0, roughness: 1.0, unlit: true },
     ]
 }
 

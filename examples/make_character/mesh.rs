@@ -19,6 +19,8 @@ pub enum Mat {
     Tongue = 6,
     Hair = 7,
     Brow = 8,
+    /// The painted catch-light on each eye (unlit).
+    Highlight = 9,
 }
 
 /// Triangles drawn with one material (one glTF primitive).

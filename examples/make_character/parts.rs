@@ -69,8 +69,30 @@ pub fn eyeball() -> (MeshData, Vec<V3>) {
             }
         }
     }
+    // A painted catch-light: a small disc just above the cornea, up and toward the character's
+    // right (where the key light of the gallery comes from), unlit so it always reads.
+    let g = m.group(Mat::Highlight);
+    let axis = v3(-0.19, 0.23, 1.0).normalize();
+    let side = V3::Y.cross(axis).normalize();
+    let up = axis.cross(side);
+    let center = m.vertex(axis * (EYE_RADIUS + 0.00025));
+    normals.push(axis);
+    let ring: Vec<u32> = (0..HIGHLIGHT_SEGMENTS)
+        .map(|k| {
+            let a = k as f64 / HIGHLIGHT_SEGMENTS as f64 * std::f64::consts::TAU;
+            // Slightly oval, about 5 degrees across at its widest.
+            let d = (axis + side * (deg(5.2) * a.cos()) + up * (deg(4.2) * a.sin())).normalize();
+            normals.push(d);
+            m.vertex(d * (EYE_RADIUS + 0.00025))
+        })
+        .collect();
+    for k in 0..HIGHLIGHT_SEGMENTS {
+        m.tri(g, center, ring[k], ring[(k + 1) % HIGHLIGHT_SEGMENTS]);
+    }
     (m, normals)
 }
+
+const HIGHLIGHT_SEGMENTS: usize = 12;
 
 // ----------------------------------------------------------------------------------------------
 // Jaw-carried parts

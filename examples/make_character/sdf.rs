@@ -43,12 +43,12 @@ pub fn skin(p: V3) -> f64 {
     // A big round head (mascot proportions): almost a ball, slightly flattened at the sides.
     let ball = ellipsoid(p, v3(0.0, 0.202, -0.002), v3(0.091, 0.102, 0.099));
     // Round lower face and full cheeks.
-    let lower = ellipsoid(p, v3(0.0, 0.15, 0.03), v3(0.058, 0.053, 0.068));
+    let lower = ellipsoid(p, v3(0.0, 0.148, 0.03), v3(0.064, 0.054, 0.068));
     let mut d = smin(ball, lower, 0.03);
-    let cheek = sphere(pm, v3(0.041, 0.158, 0.059), 0.033);
+    let cheek = sphere(pm, v3(0.042, 0.155, 0.058), 0.0345);
     d = smin(d, cheek, 0.025);
     // Small rounded chin.
-    let chin = ellipsoid(p, v3(0.0, 0.103, 0.066), v3(0.021, 0.0145, 0.02));
+    let chin = ellipsoid(p, v3(0.0, 0.103, 0.065), v3(0.025, 0.0145, 0.02));
     d = smin(d, chin, 0.018);
     // The muzzle the mouth sits on.
     let muzzle = ellipsoid(p, v3(0.0, 0.133, 0.078), v3(0.03, 0.024, 0.025));

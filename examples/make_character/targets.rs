@@ -262,9 +262,9 @@ fn brow_motion(base: &str) -> Option<BrowMotion> {
         // "downward movement of the outer portion of the brow": stylised as the whole brow
         // lowering and knitting toward the nose, most at the inner end (a frown).
         "browDown" => BrowMotion {
-            inner: v3(-0.0026, -0.0082, 0.0),
-            middle: v3(-0.0012, -0.0060, 0.0),
-            outer: v3(0.0, -0.0026, 0.0),
+            inner: v3(-0.0024, -0.0070, 0.0),
+            middle: v3(-0.0011, -0.0052, 0.0),
+            outer: v3(0.0, -0.0024, 0.0),
         },
         // "upward movement of the inner portion of both eyebrows" (worry).
         "browInnerUp" => BrowMotion {
@@ -289,8 +289,10 @@ fn brow_t(x: f64) -> f64 {
 }
 
 /// Displacement of a brow motion at parameter `t` along the brow (quadratic through the three
-/// control displacements).
+/// control displacements, in a smoothed parameter).
 fn brow_at(m: &BrowMotion, t: f64) -> V3 {
+    // Flat at both ends, so the field has no kink where `t` is clamped beyond the brow.
+    let t = smoothstep(0.0, 1.0, t);
     let a = (1.0 - t) * (1.0 - 2.0 * t);
     let b = 4.0 * t * (1.0 - t);
     let c = t * (2.0 * t - 1.0);
@@ -314,7 +316,8 @@ fn brow_weight(p: V3, bilateral: bool) -> f64 {
     let k = (f.floor() as usize).min(on.len() - 2);
     let brow_y = mix(on[k].y, on[k + 1].y, f - k as f64);
     let dy = p.y - brow_y;
-    let vertical = if dy >= 0.0 { bump(dy, 0.022) } else { bump(-dy, 0.013) };
+    // Gentle below the brow (into the upper lid) so a lowered brow does not crease the skin.
+    let vertical = if dy >= 0.0 { bump(dy, 0.022) } else { bump(-dy, 0.021) };
     vertical * inner * outer * front_mask(p) * upper_mask(p)
 }
 
