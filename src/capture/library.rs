@@ -354,13 +354,7 @@ impl TransitionLibrary {
         let text = self.to_ron()?;
         let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
         std::fs::create_dir_all(dir).map_err(|e| CaptureError::io(dir, e))?;
-        let file_name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let temp = dir.join(format!(".{file_name}.tmp{}", std::process::id()));
-        std::fs::write(&temp, text).map_err(|e| CaptureError::io(&temp, e))?;
-        std::fs::rename(&temp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&temp);
-            CaptureError::io(path, e)
-        })
+        crate::io::write_atomic(path, text.as_bytes()).map_err(|e| CaptureError::io(path, e))
     }
 }
 

@@ -261,26 +261,8 @@ impl SketchProfile {
     /// Saves atomically: writes a temporary file beside `path`, flushes it, then renames it
     /// over `path`, so a crash never leaves a half-written profile.
     pub fn save(&self, path: &Path) -> Result<(), ProfileError> {
-        use std::io::Write;
-        let io = |source| ProfileError::Io {
-            path: path.to_path_buf(),
-            source,
-        };
-        let file_name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "profile".into());
-        let temp = path.with_file_name(format!(".{file_name}.tmp"));
-        let result = (|| {
-            let mut f = std::fs::File::create(&temp)?;
-            f.write_all(self.to_ron().as_bytes())?;
-            f.sync_all()?;
-            std::fs::rename(&temp, path)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_file(&temp);
-        }
-        result.map_err(io)
+        crate::io::write_atomic(path, self.to_ron().as_bytes())
+            .map_err(|source| ProfileError::Io { path: path.to_path_buf(), source })
     }
 
     /// The default profile (module doc): one canonical stroke per region and expression.
