@@ -336,6 +336,14 @@ impl TransitionLibrary {
         Ok(library)
     }
 
+    /// The library shipped in `assets/transitions/default.transitions.ron` (built by the
+    /// `build_transitions` example from the MIT Live Link Face takes), compiled into the crate so
+    /// the data-driven interpolators work without any file.
+    pub fn bundled() -> Result<TransitionLibrary, CaptureError> {
+        const BUNDLED: &str = include_str!("../../assets/transitions/default.transitions.ron");
+        TransitionLibrary::from_ron(BUNDLED, Path::new("assets/transitions/default.transitions.ron"))
+    }
+
     /// Loads a library file.
     pub fn load(path: &Path) -> Result<TransitionLibrary, CaptureError> {
         let text = std::fs::read_to_string(path).map_err(|e| CaptureError::io(path, e))?;
@@ -361,6 +369,17 @@ impl TransitionLibrary {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bundled_library_curves_run_from_zero_to_one() {
+        let library = TransitionLibrary::bundled().expect("the shipped library must parse");
+        assert!(library.curves.len() > 100, "{} curves", library.curves.len());
+        for c in &library.curves {
+            assert!(c.samples.iter().all(|v| v.is_finite()), "{}", c.take);
+            let (first, last) = (c.samples[0], *c.samples.last().unwrap());
+            assert!(first.abs() < 1e-3 && (last - 1.0).abs() < 1e-3, "{}: {first} .. {last}", c.take);
+        }
+    }
 
     fn synthetic_take() -> WeightCapture {
         // Brow and smile channels: hold, step up, hold, step down; 30 fps, 12 s.

@@ -30,7 +30,8 @@ pub enum Interpolation {
     Smoothstep,
     /// The paper's method: a library curve fitted by stretching its flat leading part.
     Paper,
-    /// Expected progress learned from capture (the default: it is the most accurate).
+    /// Expected progress learned from capture (the default: it is the most accurate; the
+    /// shipped library is [`TransitionLibrary::bundled`]).
     #[default]
     Learned,
 }
