@@ -50,7 +50,6 @@ fn main() -> AppExit {
         .add_plugins((
             EguiPlugin::default(),
             SketchFacePlugin::default(),
-            SketchInputPlugin::default(),
         ))
         .insert_resource(active)
         .init_resource::<LastStrokes>()

@@ -36,17 +36,23 @@ pub mod timeline;
 
 use bevy::app::{PluginGroup, PluginGroupBuilder};
 
-/// Everything this crate adds to an app, as a plugin group: add it once, configure it with
-/// [`SketchFacePlugin::set`] like `DefaultPlugins`, or disable parts.
+/// Everything this crate adds to an app, as a plugin group of one plugin per concern: the face
+/// runtime (rig binding and pose application), sketch input, and lip-sync playback. Configure it
+/// through its fields, or like `DefaultPlugins` with `set` / `disable`.
 #[derive(Default)]
 pub struct SketchFacePlugin {
     /// Settings of the face runtime.
     pub runtime: runtime::FaceRuntimeSettings,
+    /// Where strokes may start and when they count.
+    pub sketch_input: sketch::SketchInputSettings,
 }
 
 impl PluginGroup for SketchFacePlugin {
     fn build(self) -> PluginGroupBuilder {
-        PluginGroupBuilder::start::<Self>().add(runtime::FaceRuntimePlugin { settings: self.runtime })
+        PluginGroupBuilder::start::<Self>()
+            .add(runtime::FaceRuntimePlugin { settings: self.runtime })
+            .add(sketch::SketchInputPlugin { settings: self.sketch_input })
+            .add(lipsync::LipSyncPlugin)
     }
 }
 

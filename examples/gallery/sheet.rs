@@ -263,6 +263,7 @@ fn build_app() -> Headless {
     )
     .add_plugins(SketchFacePlugin {
         runtime: bevy_sketch_face::runtime::FaceRuntimeSettings { log_reports: false },
+        ..default()
     });
     app.finish();
     app.cleanup();
