@@ -207,7 +207,9 @@ fn morph_animations(
     Ok(out)
 }
 
-fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
+/// Target names from `mesh.extras.targetNames` (the common exporter convention), else
+/// `target_<k>`, the same fallback as [`crate::rig::inspect_gltf`] and the runtime binding.
+pub(crate) fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
     let from_extras = mesh.extras().as_ref().and_then(|raw| {
         let value: serde_json::Value = serde_json::from_str(raw.get()).ok()?;
         let names = value.get("targetNames")?.as_array()?;
@@ -215,7 +217,7 @@ fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
     });
     match from_extras {
         Some(names) if names.len() == count => names,
-        _ => (0..count).map(|k| format!("target{k}")).collect(),
+        _ => (0..count).map(|k| format!("target_{k}")).collect(),
     }
 }
 

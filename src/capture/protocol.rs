@@ -194,26 +194,34 @@ impl Episode {
 pub fn movement_episodes(track: &RegionTrack, config: &ProtocolConfig) -> Vec<Episode> {
     let speed = smoothed_speed(track, config);
     let n = speed.len();
+    fast_runs(&speed, config.speed_threshold, config.merge_gap)
+        .into_iter()
+        .map(|(start, run_end)| Episode { start, run_end, end: run_end.min(n - 1) })
+        .filter(|e| distance(track.pose(e.end), track.pose(e.start)) >= config.min_displacement)
+        .collect()
+}
+
+/// Maximal runs `[start, end)` of frames whose speed exceeds `threshold`; a run starting less
+/// than `merge_gap` frames after the previous one ends is merged into it.
+pub fn fast_runs(speed: &[f32], threshold: f32, merge_gap: usize) -> Vec<(usize, usize)> {
+    let n = speed.len();
     let mut runs: Vec<(usize, usize)> = Vec::new();
     let mut t = 0;
     while t < n {
-        if speed[t] > config.speed_threshold {
+        if speed[t] > threshold {
             let start = t;
-            while t < n && speed[t] > config.speed_threshold {
+            while t < n && speed[t] > threshold {
                 t += 1;
             }
             match runs.last_mut() {
-                Some(last) if start - last.1 < config.merge_gap => last.1 = t,
+                Some(last) if start - last.1 < merge_gap => last.1 = t,
                 _ => runs.push((start, t)),
             }
         } else {
             t += 1;
         }
     }
-    runs.into_iter()
-        .map(|(start, run_end)| Episode { start, run_end, end: run_end.min(n - 1) })
-        .filter(|e| distance(track.pose(e.end), track.pose(e.start)) >= config.min_displacement)
-        .collect()
+    runs
 }
 
 /// Key frames: the first frame, the last frame and every kept episode's settle frame (sorted, unique).

@@ -306,22 +306,7 @@ pub fn segment_transitions(signal: &[f32], config: &SegmentConfig) -> Vec<Segmen
         .map(|t| raw[t.saturating_sub(half)..(t + width - half).min(n)].iter().sum::<f32>() / width as f32)
         .collect();
     let threshold = config.speed_ranges_per_second * range / config.frame_rate as f32;
-    let mut runs: Vec<(usize, usize)> = Vec::new();
-    let mut t = 0;
-    while t < n {
-        if speed[t] > threshold {
-            let start = t;
-            while t < n && speed[t] > threshold {
-                t += 1;
-            }
-            match runs.last_mut() {
-                Some(last) if start - last.1 < config.merge_gap => last.1 = t,
-                _ => runs.push((start, t)),
-            }
-        } else {
-            t += 1;
-        }
-    }
+    let runs = super::protocol::fast_runs(&speed, threshold, config.merge_gap);
     let mut segments = Vec::new();
     let mut previous_settle = 0;
     for (onset, run_end) in runs {

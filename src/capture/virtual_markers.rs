@@ -79,7 +79,7 @@ impl VirtualMarkerRig {
             };
             deltas.push(pick(&all)?);
         }
-        let target_names = target_names(&mesh, deltas.len());
+        let target_names = super::gltf_anim::target_names(&mesh, deltas.len());
         let landmarks = file.landmark_vertex_in_primitive0.len();
         if let Some((name, bad)) = file
             .multipie68_regions
@@ -187,19 +187,6 @@ fn lower_first(name: &str) -> String {
     match chars.next() {
         Some(c) => c.to_lowercase().chain(chars).collect(),
         None => String::new(),
-    }
-}
-
-/// Target names from `mesh.extras.targetNames` (the common exporter convention), else `target<k>`.
-fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
-    let from_extras = mesh.extras().as_ref().and_then(|raw| {
-        let value: serde_json::Value = serde_json::from_str(raw.get()).ok()?;
-        let names = value.get("targetNames")?.as_array()?;
-        Some(names.iter().map(|n| n.as_str().unwrap_or_default().to_string()).collect::<Vec<_>>())
-    });
-    match from_extras {
-        Some(names) if names.len() == count => names,
-        _ => (0..count).map(|k| format!("target{k}")).collect(),
     }
 }
 
