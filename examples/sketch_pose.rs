@@ -5,7 +5,7 @@
 //! cargo run --example sketch_pose -- me.sketch.ron  # a user's sketch profile
 //! ```
 //!
-//! Draw with the left mouse button (or a finger/pen where Bevy's `touch` feature is on): a
+//! Draw with the left mouse button, a finger or a pen (several fingers may draw at once): a
 //! stroke that starts in the upper-left quarter is the character's right eye, upper-right its
 //! left eye, lower half its mouth. Try an arc bowed upward for a happy eye, a line slanting
 //! down towards the nose for an angry one, a smile or a frown, a circle for surprise.
@@ -170,7 +170,7 @@ fn overlay(
     for stroke in last.strokes.iter().flatten() {
         painter.add(line(stroke, egui::Color32::from_rgb(120, 190, 255)));
     }
-    if let Some((_, stroke)) = state.current() {
+    for (_, stroke) in state.in_progress() {
         painter.add(line(stroke, egui::Color32::from_rgb(255, 210, 90)));
     }
     egui::Window::new("Sketch")

@@ -4,15 +4,17 @@
 //! [`FacePose`] of every entity marked [`SketchTarget`].
 //!
 //! Input is Bevy's own: the left mouse button with the primary window's cursor position, and
-//! [`Touches`] (a pen arrives as a touch where winit reports it so). `Touches` is only filled when
-//! Bevy's `touch` feature is on; without it the touch path is simply idle. Positions are the
+//! [`TouchInput`] messages, one stroke per finger, so several fingers can draw at once. A pen
+//! arrives as a touch where the platform reports it so (Windows pointer input, iOS Pencil) and
+//! as the mouse elsewhere (X11 and macOS tablets); both paths draw strokes. The messages are read
+//! directly, so Bevy's `touch` feature (its `Touches` resource) is not needed. Positions are the
 //! window's logical coordinates (origin top-left, y down), which is the [`Stroke`] convention.
 //!
 //! Systems run in `Update`, in [`SketchSystems::Input`] then [`SketchSystems::Recognize`]; the
 //! face runtime applies the pose later, in `PostUpdate`. Strokes grow in a buffer kept between
 //! frames, so the input system does not allocate per frame.
 
-use bevy::input::touch::Touches;
+use bevy::input::touch::{TouchInput, TouchPhase};
 use bevy::prelude::*;
 use bevy::window::PrimaryWindow;
 
@@ -126,60 +128,94 @@ pub enum SketchSystems {
     Recognize,
 }
 
-/// Which pointer draws the current stroke.
+/// Which pointer draws a stroke.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Pointer {
     Mouse,
     Touch(u64),
 }
 
-/// The stroke being drawn, kept between frames.
-#[derive(Resource, Debug, Default)]
-pub struct SketchInputState {
-    drawing: Option<(Pointer, FaceRegion)>,
+/// One stroke being drawn.
+#[derive(Debug)]
+struct StrokeInProgress {
+    pointer: Pointer,
+    region: FaceRegion,
     stroke: Stroke,
     length: f32,
 }
 
-impl SketchInputState {
-    /// The region and points of the stroke being drawn, if any (for drawing it on screen).
-    pub fn current(&self) -> Option<(FaceRegion, &Stroke)> {
-        self.drawing.map(|(_, region)| (region, &self.stroke))
-    }
-
-    fn start(&mut self, pointer: Pointer, region: FaceRegion, position: Vec2, t: f32) {
-        self.drawing = Some((pointer, region));
-        self.stroke.points.clear();
-        self.stroke
-            .points
-            .push(StrokePoint::new(position.x, position.y, t));
-        self.length = 0.0;
+impl StrokeInProgress {
+    fn new(pointer: Pointer, region: FaceRegion, position: Vec2, t: f32) -> Self {
+        let mut stroke = Stroke::default();
+        stroke.points.push(StrokePoint::new(position.x, position.y, t));
+        StrokeInProgress { pointer, region, stroke, length: 0.0 }
     }
 
     fn extend(&mut self, position: Vec2, t: f32, min_step: f32) {
         if let Some(last) = self.stroke.points.last() {
             let step = position.distance(Vec2::new(last.x, last.y));
-            if step < min_step || self.stroke.points.len() >= Stroke::MAX_POINTS {
+            // Also rejects NaN positions: the comparison is false and the point is skipped.
+            if !(step >= min_step) || self.stroke.points.len() >= Stroke::MAX_POINTS {
                 return;
             }
             self.length += step;
         }
-        self.stroke
-            .points
-            .push(StrokePoint::new(position.x, position.y, t));
+        self.stroke.points.push(StrokePoint::new(position.x, position.y, t));
     }
 
-    fn finish(&mut self, settings: &SketchInputSettings) -> Option<StrokeFinished> {
-        let (_, region) = self.drawing.take()?;
-        if self.length < settings.min_length {
-            self.stroke.points.clear();
-            return None;
+    fn finish(self, settings: &SketchInputSettings) -> Option<StrokeFinished> {
+        (self.length >= settings.min_length).then_some(StrokeFinished { region: self.region, stroke: self.stroke })
+    }
+}
+
+/// The strokes being drawn, kept between frames: at most one by the mouse and one per finger
+/// or pen, so two fingers can draw both eyes at once.
+#[derive(Resource, Debug, Default)]
+pub struct SketchInputState {
+    active: Vec<StrokeInProgress>,
+}
+
+impl SketchInputState {
+    /// The region and points of the first stroke being drawn, if any (for drawing it on screen).
+    pub fn current(&self) -> Option<(FaceRegion, &Stroke)> {
+        self.in_progress().next()
+    }
+
+    /// Every stroke being drawn, oldest first.
+    pub fn in_progress(&self) -> impl Iterator<Item = (FaceRegion, &Stroke)> {
+        self.active.iter().map(|s| (s.region, &s.stroke))
+    }
+
+    fn position_of(&self, pointer: Pointer) -> Option<usize> {
+        self.active.iter().position(|s| s.pointer == pointer)
+    }
+
+    fn start(&mut self, pointer: Pointer, region: FaceRegion, position: Vec2, t: f32) {
+        if let Some(i) = self.position_of(pointer) {
+            // A lost release (focus change mid-stroke): the new press starts over.
+            self.active.swap_remove(i);
         }
-        // The message owns the points; the buffer starts again (one allocation per stroke).
-        Some(StrokeFinished {
-            region,
-            stroke: std::mem::take(&mut self.stroke),
-        })
+        self.active.push(StrokeInProgress::new(pointer, region, position, t));
+    }
+
+    fn extend(&mut self, pointer: Pointer, position: Vec2, t: f32, min_step: f32) {
+        if let Some(i) = self.position_of(pointer) {
+            self.active[i].extend(position, t, min_step);
+        }
+    }
+
+    fn finish(&mut self, pointer: Pointer, settings: &SketchInputSettings) -> Option<StrokeFinished> {
+        let i = self.position_of(pointer)?;
+        // `remove`, not `swap_remove`: keeps the oldest-first order of `in_progress`.
+        self.active.remove(i).finish(settings)
+    }
+
+    fn cancel(&mut self, pointer: Pointer) {
+        self.active.retain(|s| s.pointer != pointer);
+    }
+
+    fn touching(&self) -> bool {
+        self.active.iter().any(|s| matches!(s.pointer, Pointer::Touch(_)))
     }
 }
 
@@ -198,65 +234,69 @@ impl Plugin for SketchInputPlugin {
             .init_resource::<ActiveSketchProfile>()
             .add_message::<StrokeFinished>()
             .add_message::<StrokeRecognized>()
+            // Bevy's winit backend writes `TouchInput` whether or not its `touch` feature
+            // (which only adds the `Touches` resource) is on; registering it here makes sure
+            // the messages are kept. `add_message` is a no-op if it is registered already.
+            .add_message::<TouchInput>()
             .configure_sets(Update, (SketchSystems::Input, SketchSystems::Recognize).chain())
             .add_systems(Update, collect_strokes.in_set(SketchSystems::Input))
             .add_systems(Update, recognize_strokes.in_set(SketchSystems::Recognize));
     }
 }
 
-/// Turns the left mouse button and touches into strokes inside the configured areas.
+/// Turns the left mouse button, touches and pens into strokes inside the configured areas.
 pub fn collect_strokes(
     settings: Res<SketchInputSettings>,
     mut state: ResMut<SketchInputState>,
     mouse: Option<Res<ButtonInput<MouseButton>>>,
-    touches: Option<Res<Touches>>,
-    windows: Query<&Window, With<PrimaryWindow>>,
+    mut touches: MessageReader<TouchInput>,
+    primary: Query<&Window, With<PrimaryWindow>>,
+    windows: Query<&Window>,
     time: Res<Time>,
     mut finished: MessageWriter<StrokeFinished>,
 ) {
     let t = time.elapsed_secs();
-    let window = windows.single().ok();
-    let size = window.map_or(Vec2::ZERO, |w| w.size());
-    let cursor = window.and_then(|w| w.cursor_position());
 
-    match state.drawing {
-        None => {
-            if let (Some(mouse), Some(position)) = (&mouse, cursor)
-                && mouse.just_pressed(MouseButton::Left)
-                && let Some(region) = settings.region_at(position, size)
-            {
-                state.start(Pointer::Mouse, region, position, t);
-            } else if let Some(touches) = &touches {
-                for touch in touches.iter_just_pressed() {
-                    if let Some(region) = settings.region_at(touch.position(), size) {
-                        state.start(Pointer::Touch(touch.id()), region, touch.position(), t);
-                        break;
-                    }
+    // Touches and pens: every phase of every finger, in order.
+    for touch in touches.read() {
+        let pointer = Pointer::Touch(touch.id);
+        match touch.phase {
+            TouchPhase::Started => {
+                let size = windows.get(touch.window).map_or(Vec2::ZERO, |w| w.size());
+                if let Some(region) = settings.region_at(touch.position, size) {
+                    state.start(pointer, region, touch.position, t);
                 }
             }
-        }
-        Some((Pointer::Mouse, _)) => {
-            if let Some(position) = cursor {
-                state.extend(position, t, settings.min_step);
+            TouchPhase::Moved => state.extend(pointer, touch.position, t, settings.min_step),
+            TouchPhase::Ended => {
+                state.extend(pointer, touch.position, t, settings.min_step);
+                if let Some(message) = state.finish(pointer, &settings) {
+                    finished.write(message);
+                }
             }
-            let released = mouse.as_ref().is_none_or(|m| !m.pressed(MouseButton::Left));
-            if released && let Some(message) = state.finish(&settings) {
-                finished.write(message);
-            }
+            TouchPhase::Canceled => state.cancel(pointer),
         }
-        Some((Pointer::Touch(id), _)) => {
-            let Some(touches) = &touches else {
-                state.drawing = None;
-                return;
-            };
-            if let Some(touch) = touches.get_pressed(id) {
-                state.extend(touch.position(), t, settings.min_step);
-            } else if touches.just_canceled(id) {
-                state.drawing = None;
-            } else if let Some(message) = state.finish(&settings) {
-                finished.write(message);
-            }
+    }
+
+    // The mouse (and pens that the platform reports as a mouse, as X11 and macOS do).
+    let window = primary.single().ok();
+    let cursor = window.and_then(|w| w.cursor_position());
+    let size = window.map_or(Vec2::ZERO, |w| w.size());
+    let pressed = mouse.as_ref().is_some_and(|m| m.pressed(MouseButton::Left));
+    if state.position_of(Pointer::Mouse).is_some() {
+        if let Some(position) = cursor {
+            state.extend(Pointer::Mouse, position, t, settings.min_step);
         }
+        if !pressed && let Some(message) = state.finish(Pointer::Mouse, &settings) {
+            finished.write(message);
+        }
+    } else if let (Some(mouse), Some(position)) = (&mouse, cursor)
+        && mouse.just_pressed(MouseButton::Left)
+        // Platforms that emulate the mouse from touches would draw each stroke twice.
+        && !state.touching()
+        && let Some(region) = settings.region_at(position, size)
+    {
+        state.start(Pointer::Mouse, region, position, t);
     }
 }
 
@@ -345,6 +385,77 @@ mod tests {
             Expression::Neutral,
             "other regions untouched"
         );
+    }
+
+    fn touch(app: &mut App, id: u64, phase: TouchPhase, position: Vec2) {
+        let window = app
+            .world_mut()
+            .query_filtered::<Entity, With<PrimaryWindow>>()
+            .single(app.world())
+            .unwrap();
+        app.world_mut().write_message(TouchInput { phase, position, window, force: None, id });
+    }
+
+    fn finished_strokes(app: &mut App) -> Vec<StrokeFinished> {
+        let messages = app.world().resource::<Messages<StrokeFinished>>();
+        messages.iter_current_update_messages().cloned().collect()
+    }
+
+    #[test]
+    fn two_fingers_draw_both_eyes_at_once_and_a_canceled_touch_draws_nothing() {
+        let mut app = app();
+        let target = app.world_mut().spawn((FacePose::default(), SketchTarget)).id();
+        // Finger 1 in the viewer's right half (the character's left eye), finger 2 in the
+        // left half; both draw a raised arc (a happy eye, y down on screen) in the same frames.
+        let arc = |x0: f32, s: f32| Vec2::new(x0 + 160.0 * s, 200.0 - 50.0 * (std::f32::consts::PI * s).sin());
+        touch(&mut app, 1, TouchPhase::Started, arc(520.0, 0.0));
+        touch(&mut app, 2, TouchPhase::Started, arc(120.0, 0.0));
+        touch(&mut app, 3, TouchPhase::Started, Vec2::new(400.0, 500.0));
+        app.update();
+        assert_eq!(app.world().resource::<SketchInputState>().in_progress().count(), 3);
+        let mut sent = Vec::new();
+        for i in 1..=30 {
+            let s = i as f32 / 30.0;
+            touch(&mut app, 1, TouchPhase::Moved, arc(520.0, s));
+            touch(&mut app, 2, TouchPhase::Moved, arc(120.0, s));
+            touch(&mut app, 3, TouchPhase::Moved, Vec2::new(400.0 + 5.0 * i as f32, 500.0));
+            app.update();
+            sent.extend(finished_strokes(&mut app));
+        }
+        touch(&mut app, 1, TouchPhase::Ended, arc(520.0, 1.0));
+        touch(&mut app, 2, TouchPhase::Ended, arc(120.0, 1.0));
+        touch(&mut app, 3, TouchPhase::Canceled, Vec2::new(550.0, 500.0));
+        app.update();
+        sent.extend(finished_strokes(&mut app));
+        let regions: Vec<FaceRegion> = sent.iter().map(|m| m.region).collect();
+        assert_eq!(regions, vec![FaceRegion::LeftEye, FaceRegion::RightEye], "the canceled touch sends nothing");
+        assert!(sent.iter().all(|m| m.stroke.points.len() == 31), "every touch point is kept");
+        assert_eq!(app.world().resource::<SketchInputState>().in_progress().count(), 0);
+        let pose = app.world().get::<FacePose>(target).unwrap();
+        assert_eq!(pose.dominant_expression(FaceRegion::LeftEye), Expression::Happy, "{:?}", pose.expressions);
+        assert_eq!(pose.dominant_expression(FaceRegion::RightEye), Expression::Happy, "{:?}", pose.expressions);
+        assert_eq!(pose.dominant_expression(FaceRegion::Mouth), Expression::Neutral, "the canceled mouth stroke changes nothing");
+    }
+
+    #[test]
+    fn a_mouse_press_while_a_finger_draws_is_taken_as_touch_emulation_and_ignored() {
+        let mut app = app();
+        touch(&mut app, 7, TouchPhase::Started, Vec2::new(300.0, 450.0));
+        set_cursor(&mut app, Vec2::new(300.0, 450.0));
+        mouse(&mut app, |m| m.press(MouseButton::Left));
+        app.update();
+        assert_eq!(app.world().resource::<SketchInputState>().in_progress().count(), 1);
+        // NaN positions from a broken driver are skipped, not recorded.
+        touch(&mut app, 7, TouchPhase::Moved, Vec2::new(f32::NAN, 450.0));
+        touch(&mut app, 7, TouchPhase::Moved, Vec2::new(400.0, 450.0));
+        touch(&mut app, 7, TouchPhase::Ended, Vec2::new(500.0, 450.0));
+        mouse(&mut app, |m| m.release(MouseButton::Left));
+        app.update();
+        let sent = finished_strokes(&mut app);
+        assert_eq!(sent.len(), 1);
+        assert_eq!(sent[0].region, FaceRegion::Mouth);
+        assert!(sent[0].stroke.points.iter().all(|p| p.x.is_finite()));
+        assert_eq!(sent[0].stroke.points.len(), 3);
     }
 
     #[test]
