@@ -267,8 +267,10 @@ pub fn warp_distance(a: &PointCue, b: &PointCue, band: usize, direction_weight: 
     }
     // Column j of the matrix lives at index j + 1; index 0 is the border (0 before the first
     // row, so that the path starts at (0, 0); infinite after).
-    let mut prev = [f32::INFINITY; MAX_CUE_POINTS + 1];
-    let mut cur = [f32::INFINITY; MAX_CUE_POINTS + 1];
+    let mut rows = [[f32::INFINITY; MAX_CUE_POINTS + 1]; 2];
+    let [prev, cur] = &mut rows;
+    // Swapping the references, not the rows: a row is 516 bytes, copied three times a swap.
+    let (mut prev, mut cur) = (prev, cur);
     prev[0] = 0.0;
     // `if a < b` rather than `f32::min`: costs are never NaN, and the plain compare keeps the
     // serial dependency of the row short.
@@ -321,9 +323,11 @@ pub fn warp_distances<const L: usize>(
     };
     let min = |a: f32, b: f32| if a < b { a } else { b };
     let total_limits: [f32; L] = std::array::from_fn(|k| limits[k] * n as f32);
-    let mut prev = [[f32::INFINITY; MAX_CUE_POINTS + 1]; L];
-    let mut cur = [[f32::INFINITY; MAX_CUE_POINTS + 1]; L];
-    for row in &mut prev {
+    let mut rows = [[[f32::INFINITY; MAX_CUE_POINTS + 1]; L]; 2];
+    let [prev, cur] = &mut rows;
+    // Swapping the references, not the rows (see `warp_distance`).
+    let (mut prev, mut cur) = (prev, cur);
+    for row in prev.iter_mut() {
         row[0] = 0.0;
     }
     let mut alive = [true; L];
