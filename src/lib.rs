@@ -29,16 +29,19 @@ pub mod face;
 pub mod io;
 pub mod lipsync;
 pub mod rig;
+#[cfg(feature = "bevy")]
 pub mod runtime;
 pub mod sketch;
 pub mod timeline;
 // (modules: one line each, keep sorted)
 
+#[cfg(feature = "bevy")]
 use bevy::app::{PluginGroup, PluginGroupBuilder};
 
 /// Everything this crate adds to an app, as a plugin group of one plugin per concern: the face
 /// runtime (rig binding and pose application), sketch input, and lip-sync playback. Configure it
 /// through its fields, or like `DefaultPlugins` with `set` / `disable`.
+#[cfg(feature = "bevy")]
 #[derive(Default)]
 pub struct SketchFacePlugin {
     /// Settings of the face runtime.
@@ -47,6 +50,7 @@ pub struct SketchFacePlugin {
     pub sketch_input: sketch::SketchInputSettings,
 }
 
+#[cfg(feature = "bevy")]
 impl PluginGroup for SketchFacePlugin {
     fn build(self) -> PluginGroupBuilder {
         PluginGroupBuilder::start::<Self>()
@@ -57,6 +61,7 @@ impl PluginGroup for SketchFacePlugin {
 }
 
 /// The types most users need: `use bevy_sketch_face::prelude::*;`.
+#[cfg(feature = "bevy")]
 pub mod prelude {
     pub use crate::SketchFacePlugin;
     pub use crate::face::{Expression, FacePose, FaceRegion, MouthShape};

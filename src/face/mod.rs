@@ -5,11 +5,13 @@
 //! Nothing here knows about a particular character; [`crate::rig`] maps these names onto a
 //! character's own morph targets.
 
+#[cfg(feature = "bevy")]
 use bevy::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A part of the face that gets its own stroke and its own expression (the paper's key model).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy", derive(Reflect))]
 pub enum FaceRegion {
     /// The character's own left eye (and brow): on the viewer's right when it faces the camera.
     LeftEye,
@@ -41,7 +43,8 @@ impl FaceRegion {
 }
 
 /// One entry of a region's expression database.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy", derive(Reflect))]
 pub enum Expression {
     /// The rest face: every region's `N` in the blend formula.
     Neutral,
@@ -92,7 +95,8 @@ impl Expression {
 }
 
 /// Rhubarb Lip Sync's mouth shapes (Preston Blair / Hanna-Barbera), `X` being rest.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, Reflect)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy", derive(Reflect))]
 pub enum MouthShape {
     /// Closed lips: P, B, M.
     A,
@@ -162,8 +166,8 @@ impl MouthShape {
 ///
 /// Weights are not required to sum to one: each one scales its pose's offset from neutral
 /// (`B_new = N + sum_i a_i (B_i - N)`), and the result is clamped per target.
-#[derive(Component, Clone, Debug, PartialEq, Serialize, Deserialize, Reflect)]
-#[reflect(Component, Default, Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy", derive(Component, Reflect), reflect(Component, Default, Clone, Debug))]
 pub struct FacePose {
     /// `expressions[region][expression]`, each in `[0, 1]`. The neutral column is ignored by the
     /// blend (neutral is the origin) but kept so a recogniser can report it.

@@ -25,6 +25,7 @@ pub mod cues;
 pub mod features;
 pub mod model;
 pub mod phones;
+#[cfg(feature = "bevy")]
 pub mod player;
 pub mod score;
 pub mod stream;
@@ -35,6 +36,7 @@ pub use audio::{AudioError, MonoStream};
 pub use calibration::SpeakerCalibration;
 pub use cues::{CueError, CueTrack, MouthCue};
 pub use model::{FrameOutput, ModelParams};
+#[cfg(feature = "bevy")]
 pub use player::{LipSyncAnalysis, LipSyncFailed, LipSyncPlayback, LipSyncPlugin};
 pub use stream::LiveLipSync;
 pub use track::{LipSyncTrack, MouthWeights};

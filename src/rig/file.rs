@@ -21,7 +21,9 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
+#[cfg(feature = "bevy")]
 use bevy::asset::{Asset, AssetLoader, LoadContext, io::Reader};
+#[cfg(feature = "bevy")]
 use bevy::reflect::TypePath;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -51,7 +53,8 @@ pub enum RigBase {
 }
 
 /// The contents of a `*.facerig.ron` file; a Bevy asset.
-#[derive(Asset, TypePath, Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy", derive(Asset, TypePath))]
 #[serde(deny_unknown_fields)]
 pub struct FaceRigFile {
     /// Format version, [`RIG_FILE_VERSION`].
@@ -192,9 +195,11 @@ impl FaceRigFile {
 }
 
 /// Loads `*.facerig.ron` files as [`FaceRigFile`] assets.
+#[cfg(feature = "bevy")]
 #[derive(Default, TypePath)]
 pub struct FaceRigFileLoader;
 
+#[cfg(feature = "bevy")]
 impl AssetLoader for FaceRigFileLoader {
     type Asset = FaceRigFile;
     type Settings = ();

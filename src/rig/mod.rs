@@ -25,7 +25,9 @@ mod inspect;
 pub mod presets;
 
 pub use compiled::{CompiledRig, EvalScratch};
-pub use file::{FaceRigFile, FaceRigFileLoader, RigBase, RigFileError, RIG_FILE_VERSION};
+#[cfg(feature = "bevy")]
+pub use file::FaceRigFileLoader;
+pub use file::{FaceRigFile, RigBase, RigFileError, RIG_FILE_VERSION};
 pub use inspect::{GltfInspectError, GltfTargets, MeshTargets, inspect_gltf, inspect_gltf_bytes};
 pub use presets::{ArkitSpelling, PresetSource};
 

@@ -24,6 +24,7 @@ pub mod closed;
 pub mod detail;
 pub mod dollar_log;
 pub mod matcher;
+#[cfg(feature = "bevy")]
 pub mod plugin;
 pub mod profile;
 pub mod recognize;
@@ -32,6 +33,7 @@ pub mod table;
 
 pub use analysis::{PaperFeatures, StrokeAnalysis, analyze};
 pub use matcher::{BestSettings, MatchSettings, RecognitionMode};
+#[cfg(feature = "bevy")]
 pub use plugin::{
     ActiveSketchProfile, SketchInputPlugin, SketchInputSettings, SketchSystems, SketchTarget, StrokeFinished,
     StrokeRecognized,

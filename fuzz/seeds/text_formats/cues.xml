@@ -1,0 +1,1 @@
+<rhubarbResult><metadata><soundFile>a.wav</soundFile><duration>0.8</duration></metadata><mouthCues><mouthCue start="0.00" end="0.25">X</mouthCue><mouthCue start="0.25" end="0.80">D</mouthCue></mouthCues></rhubarbResult>
