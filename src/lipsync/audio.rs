@@ -450,10 +450,14 @@ impl<R: Read> MonoStream<R> {
     }
 }
 
+/// Most samples reserved up front from a header's claimed length (65 s at 16 kHz): a header may
+/// lie (a fuzzer found one claiming 2 GB in 400 bytes), so longer signals grow as they decode.
+pub const PREALLOCATE_LIMIT: usize = 1 << 20;
+
 /// Decodes a whole WAV file to mono at its own rate. Returns the samples and the rate.
 pub fn decode_mono_native<R: Read>(reader: R) -> Result<(Vec<f32>, u32), AudioError> {
     let mut stream = MonoStream::new(reader)?;
-    let mut all = Vec::with_capacity(stream.info.frames.min(1 << 26) as usize);
+    let mut all = Vec::with_capacity((stream.info.frames as usize).min(PREALLOCATE_LIMIT));
     let mut chunk = Vec::new();
     while stream.read_native_chunk(&mut chunk)? > 0 {
         all.extend_from_slice(&chunk);
@@ -465,7 +469,7 @@ pub fn decode_mono_native<R: Read>(reader: R) -> Result<(Vec<f32>, u32), AudioEr
 pub fn decode_mono_16k<R: Read>(reader: R) -> Result<Vec<f32>, AudioError> {
     let mut stream = MonoStream::new(reader)?;
     let expected = (stream.info.frames as f64 * INTERNAL_RATE as f64 / stream.info.sample_rate as f64).ceil();
-    let mut all = Vec::with_capacity((expected as usize).min(1 << 26));
+    let mut all = Vec::with_capacity((expected as usize).min(PREALLOCATE_LIMIT));
     let mut chunk = Vec::new();
     while stream.read_chunk(&mut chunk)? {
         all.extend_from_slice(&chunk);

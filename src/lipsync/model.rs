@@ -648,6 +648,10 @@ pub(crate) mod test_signals {
 
     /// The vowel /a/ of [`vowel`].
     pub const AA: [(f32, f32); 3] = [(730.0, 90.0), (1090.0, 110.0), (2440.0, 170.0)];
+    /// The vowel /i/ (Peterson and Barney's averages for men).
+    pub const IY: [(f32, f32); 3] = [(270.0, 60.0), (2290.0, 100.0), (3010.0, 170.0)];
+    /// The vowel /u/.
+    pub const UW: [(f32, f32); 3] = [(300.0, 60.0), (870.0, 80.0), (2240.0, 150.0)];
 }
 
 #[cfg(test)]

@@ -1,12 +1,14 @@
 //! [`LipSyncTrack`]: the analysis of one recording, 10 ms frames of shape weights and jaw
 //! openness, readable at any frame rate (default 30 fps) and convertible to mouth cues.
 
+use std::collections::VecDeque;
 use std::io::Read;
 use std::path::Path;
 
 use crate::face::MouthShape;
 
-use super::audio::{AudioError, MonoStream};
+use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT};
+use super::features::HOP;
 use super::cues::{CueTrack, MouthCue};
 use super::features::FRAME_SECONDS;
 use super::model::{Analyzer, FrameOutput, ModelParams};
@@ -47,13 +49,30 @@ impl LipSyncTrack {
         let mut stream = MonoStream::new(reader)?;
         let duration = stream.info().duration_seconds();
         let mut analyzer = Analyzer::new(model.clone());
-        let mut frames = Vec::with_capacity((duration / FRAME_SECONDS) as usize + 2);
+        // The header's length is not trusted for the reservation (see PREALLOCATE_LIMIT).
+        let mut frames = Vec::with_capacity(((duration / FRAME_SECONDS) as usize + 2).min(PREALLOCATE_LIMIT / HOP));
         let mut chunk = Vec::new();
         while stream.read_chunk(&mut chunk)? {
             analyzer.push(&chunk, |f| frames.push(*f));
         }
         analyzer.finish(|f| frames.push(*f));
         Ok(LipSyncTrack { frames, duration })
+    }
+
+    /// Analyses a WAV stream straight to mouth cues at `fps`, in memory bounded whatever the
+    /// length (a 2-hour file holds a few frames and the cues, not 720,000 analysed frames). The
+    /// cues equal [`LipSyncTrack::to_cues`] of the whole track.
+    pub fn cues_from_wav_reader<R: Read>(model: &ModelParams, reader: R, fps: f64) -> Result<CueTrack, AudioError> {
+        let mut stream = MonoStream::new(reader)?;
+        let mut analyzer = Analyzer::new(model.clone());
+        let mut cues = StreamingCues::new(fps);
+        let duration = stream.info().duration_seconds();
+        let mut chunk = Vec::new();
+        while stream.read_chunk(&mut chunk)? {
+            analyzer.push(&chunk, |f| cues.push(f));
+        }
+        analyzer.finish(|f| cues.push(f));
+        Ok(cues.finish(duration))
     }
 
     /// Analyses a WAV file.
@@ -113,8 +132,7 @@ impl LipSyncTrack {
     }
 
     fn span(&self, k: usize, fps: f64) -> (usize, usize) {
-        let lo = ((k as f64 / fps) / FRAME_SECONDS - 0.5).ceil().max(0.0) as usize;
-        let hi = (((k + 1) as f64 / fps) / FRAME_SECONDS - 0.5).ceil().max(0.0) as usize;
+        let (lo, hi, _) = frame_span(k, fps);
         (lo.min(self.frames.len()), hi.min(self.frames.len()))
     }
 
@@ -127,26 +145,7 @@ impl LipSyncTrack {
             lo = nearest.min(self.frames.len().saturating_sub(1));
             hi = (lo + 1).min(self.frames.len());
         }
-        // weight the 10 ms frames by closeness to the output frame's centre, where the shape is
-        // seen (and sampled by the metrics)
-        let centre = (k as f64 + 0.5) / fps;
-        let mut scores = [0.0f32; MouthShape::COUNT];
-        for (i, f) in self.frames[lo..hi].iter().enumerate() {
-            let t = ((lo + i) as f64 + 0.5) * FRAME_SECONDS;
-            let w = (1.0 - (t - centre).abs() * fps).max(0.05) as f32;
-            for (s, v) in scores.iter_mut().zip(&f.scores) {
-                *s += w * v;
-            }
-        }
-        let mut best = MouthShape::X;
-        let mut best_score = f32::NEG_INFINITY;
-        for shape in MouthShape::ALL {
-            if scores[shape.index()] > best_score {
-                best_score = scores[shape.index()];
-                best = shape;
-            }
-        }
-        best
+        decide_shape(self.frames[lo..hi].iter().enumerate().map(|(i, f)| (lo + i, f)), k, fps)
     }
 
     /// Mouth cues at `fps` (one decision per output frame, runs merged), first cue at 0.
@@ -162,6 +161,115 @@ impl LipSyncTrack {
             cues.push(MouthCue { start: 0.0, shape: MouthShape::X });
         }
         CueTrack { cues, duration: self.duration }
+    }
+}
+
+/// The 10 ms frames whose centres fall in output frame `k` at `fps`, as unclamped indices
+/// `lo..hi` (empty when frames are sparser than the output, fps > 100), and the frame nearest to
+/// its centre.
+fn frame_span(k: usize, fps: f64) -> (usize, usize, usize) {
+    let lo = ((k as f64 / fps) / FRAME_SECONDS - 0.5).ceil().max(0.0) as usize;
+    let hi = (((k + 1) as f64 / fps) / FRAME_SECONDS - 0.5).ceil().max(0.0) as usize;
+    let nearest = (((k as f64 + 0.5) / fps) / FRAME_SECONDS) as usize;
+    (lo, hi, nearest)
+}
+
+/// The shape with the best decision score over `frames` (absolute index, frame), each weighted
+/// by closeness to the output frame's centre, where the shape is seen (and sampled by the
+/// metrics).
+fn decide_shape<'a>(frames: impl Iterator<Item = (usize, &'a FrameOutput)>, k: usize, fps: f64) -> MouthShape {
+    let centre = (k as f64 + 0.5) / fps;
+    let mut scores = [0.0f32; MouthShape::COUNT];
+    for (i, f) in frames {
+        let t = (i as f64 + 0.5) * FRAME_SECONDS;
+        let w = (1.0 - (t - centre).abs() * fps).max(0.05) as f32;
+        for (s, v) in scores.iter_mut().zip(&f.scores) {
+            *s += w * v;
+        }
+    }
+    let mut best = MouthShape::X;
+    let mut best_score = f32::NEG_INFINITY;
+    for shape in MouthShape::ALL {
+        if scores[shape.index()] > best_score {
+            best_score = scores[shape.index()];
+            best = shape;
+        }
+    }
+    best
+}
+
+/// Mouth cues decided while frames arrive ([`LipSyncTrack::to_cues`] without the whole track):
+/// keeps only the frames that the next output frame needs.
+#[derive(Clone, Debug)]
+pub struct StreamingCues {
+    fps: f64,
+    window: VecDeque<FrameOutput>,
+    /// Absolute index of `window[0]`.
+    base: usize,
+    /// Frames pushed so far.
+    received: usize,
+    /// Next output frame to decide.
+    next: usize,
+    cues: Vec<MouthCue>,
+}
+
+impl StreamingCues {
+    /// Cues at `fps` output frames per second.
+    pub fn new(fps: f64) -> StreamingCues {
+        StreamingCues { fps, window: VecDeque::new(), base: 0, received: 0, next: 0, cues: Vec::new() }
+    }
+
+    /// Adds the next analysed frame and decides every output frame it completes.
+    pub fn push(&mut self, frame: &FrameOutput) {
+        self.window.push_back(*frame);
+        self.received += 1;
+        loop {
+            let (lo, hi, nearest) = frame_span(self.next, self.fps);
+            let ready = if lo < hi { hi <= self.received } else { nearest < self.received };
+            if !ready {
+                break;
+            }
+            self.decide(self.received);
+        }
+    }
+
+    /// Decides output frame `self.next` as [`LipSyncTrack::shape_at_frame`] does on a track of
+    /// `len` frames, then forgets the frames no later output frame needs.
+    fn decide(&mut self, len: usize) {
+        let k = self.next;
+        let (mut lo, mut hi, nearest) = frame_span(k, self.fps);
+        (lo, hi) = (lo.min(len), hi.min(len));
+        if lo >= hi {
+            lo = nearest.min(len.saturating_sub(1));
+            hi = (lo + 1).min(len);
+        }
+        let base = self.base;
+        let frames = (lo..hi).filter_map(|i| i.checked_sub(base).and_then(|j| self.window.get(j)).map(|f| (i, f)));
+        let shape = decide_shape(frames, k, self.fps);
+        if self.cues.last().is_none_or(|c| c.shape != shape) {
+            self.cues.push(MouthCue { start: k as f64 / self.fps, shape });
+        }
+        self.next += 1;
+        let (lo, _, nearest) = frame_span(self.next, self.fps);
+        // The last frame stays: output frames past the end fall back to it.
+        while self.window.len() > 1 && self.base < lo.min(nearest) {
+            self.window.pop_front();
+            self.base += 1;
+        }
+    }
+
+    /// Decides the output frames left up to `duration` seconds and returns the cues.
+    pub fn finish(mut self, duration: f64) -> CueTrack {
+        let count = (duration * self.fps).ceil() as usize;
+        while self.next < count {
+            self.decide(self.received);
+        }
+        // Frames decided before the end was known may lie past it (a header longer than the data).
+        self.cues.retain(|c| c.start < duration || c.start == 0.0);
+        if self.cues.is_empty() {
+            self.cues.push(MouthCue { start: 0.0, shape: MouthShape::X });
+        }
+        CueTrack { cues: self.cues, duration }
     }
 }
 
@@ -187,6 +295,30 @@ mod tests {
         assert_eq!(cues.cues[0].start, 0.0);
         assert_eq!(cues.duration, track.duration);
         assert!(cues.cues.windows(2).all(|w| w[0].shape != w[1].shape && w[0].start < w[1].start));
+    }
+
+    #[test]
+    fn streamed_cues_equal_the_whole_track_cues_at_any_frame_rate() {
+        let model = ModelParams::builtin();
+        // Speech-like: vowels of different openness with pauses, so the cues change often.
+        let mut signal = test_signals::vowel(0.4, 0.15, test_signals::AA);
+        signal.extend(test_signals::vowel(0.3, 0.1, test_signals::IY));
+        signal.extend(test_signals::vowel(0.25, 0.2, test_signals::UW));
+        signal.extend(vec![0.0; 1234]);
+        let track = LipSyncTrack::analyze_samples(&model, &signal);
+        for fps in [12.0, 24.0, 29.97, 30.0, 60.0, 100.0, 120.0, 240.0] {
+            let mut streaming = StreamingCues::new(fps);
+            let mut most_held = 0;
+            for frame in &track.frames {
+                streaming.push(frame);
+                most_held = most_held.max(streaming.window.len());
+            }
+            let streamed = streaming.finish(track.duration);
+            let whole = track.to_cues(fps);
+            assert!(whole.cues.len() > 3, "{fps} fps: the signal should change shapes: {whole:?}");
+            assert_eq!(streamed, whole, "{fps} fps");
+            assert!(most_held <= (100.0 / fps).ceil() as usize + 2, "{fps} fps: held {most_held} frames");
+        }
     }
 
     #[test]
