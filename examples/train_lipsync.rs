@@ -1,8 +1,18 @@
 //! Trains the lip-sync model shipped in `assets/lipsync/lipsync_model.bin`.
 //!
-//! 1. Make a labelled corpus with espeak-ng (Debian package `espeak-ng`):
+//! 1. Make labelled corpora with espeak-ng (Debian package `espeak-ng`) and with Flite and
+//!    Festival (Debian packages `flite festival festvox-kallpc16k festvox-kdlpc16k festlex-cmu`):
 //!    `python3 tools/gen_espeak_corpus.py /tmp/espeak_corpus --count 1500 --seed 1`
-//! 2. Fit: `cargo run --release --example train_lipsync -- --manifest /tmp/espeak_corpus/train.manifest --out assets/lipsync/lipsync_model.bin`
+//!    `python3 tools/gen_festival_corpus.py /tmp/festival_corpus --count 1500 --seed 1`
+//! 2. Fit (about 6 minutes on one core):
+//!    `cargo run --release --example train_lipsync -- --manifest /tmp/espeak_corpus/train.manifest
+//!    --manifest /tmp/festival_corpus/train.manifest --hidden 128 --epochs 8 --input-dropout 0.2
+//!    --hold-out flite:rms --hold-out festival:ked_diphone --out assets/lipsync/lipsync_model.bin`
+//!
+//! The two held-out voices (besides five automatically held-out espeak-ng voices) never train the
+//! classifier; the decision constants are chosen on them, so they are chosen where the classifier
+//! meets an unseen kind of voice. Input dropout makes the classifier rely on no single feature,
+//! which carries over better to voices it has not heard.
 //!
 //! Deterministic for a given corpus, seed and settings (single-threaded, seeded augmentation
 //! and initialisation). Prints per-epoch validation accuracy on held-out corpus utterances and
@@ -17,9 +27,10 @@ use clap::Parser;
 #[derive(Parser)]
 #[command(about = "Fit the lip-sync model on a labelled manifest (e.g. the espeak-ng corpus)")]
 struct Args {
-    /// Manifest of `id<TAB>phones.tsv<TAB>audio.wav` lines.
-    #[arg(long)]
-    manifest: PathBuf,
+    /// Manifest of `id<TAB>phones.tsv<TAB>audio.wav[<TAB>voice]` lines; repeat the option to
+    /// train on several corpora (read in the order given).
+    #[arg(long, required = true)]
+    manifest: Vec<PathBuf>,
     /// Where to write the model file.
     #[arg(long)]
     out: PathBuf,
@@ -38,6 +49,10 @@ struct Args {
     /// Smallest and largest filter-bank warp (vocal-tract length perturbation).
     #[arg(long, num_args = 2, default_values_t = [0.85, 1.18])]
     warp: Vec<f32>,
+    /// A voice (manifest fourth column) to hold out for validation and the decision constants,
+    /// besides the automatic choice; repeatable.
+    #[arg(long = "hold-out")]
+    hold_out: Vec<String>,
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -45,19 +60,23 @@ struct Args {
 
 fn main() {
     let args = Args::parse();
-    let corpus = match load_corpus(&args.manifest) {
-        Ok(c) => c,
-        Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(1);
+    let mut corpus = Vec::new();
+    for manifest in &args.manifest {
+        match load_corpus(manifest) {
+            Ok(c) => corpus.extend(c),
+            Err(e) => {
+                eprintln!("error: {e}");
+                std::process::exit(1);
+            }
         }
-    };
+    }
     let seconds: f64 = corpus.iter().map(|u| u.samples.len() as f64 / 16000.0).sum();
     println!("corpus: {} utterances, {:.0} s of audio", corpus.len(), seconds);
     let config = TrainConfig { hidden: args.hidden, epochs: args.epochs, copies: args.copies,
         seed: args.seed,
         input_dropout: args.input_dropout,
         warp_range: (args.warp[0], args.warp[1]),
+        hold_out: args.hold_out.clone(),
         ..TrainConfig::default()
     };
     let started = std::time::Instant::now();

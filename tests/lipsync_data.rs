@@ -73,16 +73,16 @@ fn analyse_manifest(manifest: &PathBuf) -> Scores {
 }
 
 /// Regression guard on real speech (dev.manifest is never used for fitting). The shipped model
-/// measured set_acc 0.846, closed_f1 0.783, pbm_rec 0.722, vow_closed 0.062, open_r 0.525 here;
-/// Rhubarb without transcript scores 0.850 / 0.752 / 0.306 / 0.072 / 0.504. The bounds below keep
-/// the four metrics that beat Rhubarb beating it, and set_acc within 0.01 of it.
+/// measured set_acc 0.865, closed_f1 0.827, pbm_rec 0.639, vow_closed 0.034, open_r 0.605 here;
+/// Rhubarb without transcript scores 0.850 / 0.752 / 0.306 / 0.072 / 0.504. The bounds keep every
+/// score beating Rhubarb's, and pbm_rec at the 0.6.
 #[test]
 fn real_speech_scores_hold() {
     let Some(dir) = speech_dir() else { return };
     let s = analyse_manifest(&dir.join("dev.manifest"));
     println!("dev.manifest: {s}");
     assert_eq!(s.files, 5);
-    assert!(s.set_acc >= 0.84, "{s}");
+    assert!(s.set_acc > 0.850, "{s}");
     assert!(s.closed_f1 > 0.752, "{s}");
     assert!(s.pbm_rec >= 0.6, "{s}");
     assert!(s.vow_closed < 0.072, "{s}");

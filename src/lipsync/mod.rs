@@ -17,7 +17,7 @@
 //!   compute pool and a component driving `FacePose::mouth_shapes` in step with the audio clock.
 //!
 //! The shipped model (`assets/lipsync/lipsync_model.bin`) was trained only on synthetic speech
-//! from espeak-ng (see `tools/gen_espeak_corpus.py`).
+//! from espeak-ng, Flite and Festival (`tools/gen_espeak_corpus.py`, `tools/gen_festival_corpus.py`).
 
 pub mod audio;
 pub mod calibration;

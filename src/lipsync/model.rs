@@ -193,7 +193,8 @@ const MAGIC: &[u8; 8] = b"LSYNMDL1";
 const BUILTIN_MODEL: &[u8] = include_bytes!("../../assets/lipsync/lipsync_model.bin");
 
 impl ModelParams {
-    /// The shipped model (trained on espeak-ng speech by `examples/train_lipsync.rs`).
+    /// The shipped model (trained on espeak-ng, Flite and Festival speech by
+    /// `examples/train_lipsync.rs`).
     pub fn builtin() -> ModelParams {
         // The shipped bytes are checked by a unit test; failing here would be a build defect.
         ModelParams::from_bytes(BUILTIN_MODEL).expect("the built-in lip-sync model is valid")

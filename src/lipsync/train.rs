@@ -1,7 +1,8 @@
 //! Fitting [`ModelParams`] from labelled speech (plain Rust, deterministic for a given seed):
 //! corpus loading, augmentation, mini-batch Adam on the classifier, and the choice of the shape
 //! decision constants on held-out utterances. Used by `examples/train_lipsync.rs` with the
-//! espeak-ng corpus of `tools/gen_espeak_corpus.py`.
+//! espeak-ng corpus of `tools/gen_espeak_corpus.py` and the Flite/Festival corpus of
+//! `tools/gen_festival_corpus.py`.
 
 use std::path::{Path, PathBuf};
 
@@ -78,6 +79,9 @@ pub enum TrainError {
         /// What was wrong.
         detail: String,
     },
+    /// A voice asked to be held out does not occur in the corpus.
+    #[error("held-out voice {0:?} is not in the corpus (check the manifests' fourth column)")]
+    UnknownVoice(String),
     /// Too little data to fit anything.
     #[error("the corpus is too small: {0}")]
     TooSmall(String),
@@ -290,6 +294,10 @@ pub struct TrainConfig {
     pub jaw_loss_weight: f32,
     /// Share of standardised inputs zeroed at random in each training step.
     pub input_dropout: f32,
+    /// Voices (manifest fourth column) held out for validation and the decision constants in
+    /// addition to the automatic choice, e.g. whole voices of another synthesizer, so the
+    /// constants are chosen where the classifier meets an unseen kind of voice, as on real speech.
+    pub hold_out: Vec<String>,
 }
 
 impl Default for TrainConfig {
@@ -308,6 +316,7 @@ impl Default for TrainConfig {
             warp_range: (0.85, 1.18),
             jaw_loss_weight: 3.0,
             input_dropout: 0.0,
+            hold_out: Vec::new(),
         }
     }
 }
@@ -399,11 +408,23 @@ pub fn fit(corpus: &[Utterance], config: &TrainConfig, mut log: impl FnMut(&str)
     let mut speakers: Vec<&str> = corpus.iter().map(|u| u.speaker.as_str()).collect();
     speakers.sort_unstable();
     speakers.dedup();
-    let held_out: Vec<&str> = if speakers.len() >= 2 * stride {
-        speakers.iter().enumerate().filter(|(i, _)| i % stride == stride / 2).map(|(_, s)| *s).collect()
+    let mut held_out: Vec<&str> = if speakers.len() >= 2 * stride {
+        speakers
+            .iter()
+            .filter(|s| !config.hold_out.iter().any(|h| h == *s))
+            .enumerate()
+            .filter(|(i, _)| i % stride == stride / 2)
+            .map(|(_, s)| *s)
+            .collect()
     } else {
         Vec::new()
     };
+    for voice in &config.hold_out {
+        if !speakers.contains(&voice.as_str()) {
+            return Err(TrainError::UnknownVoice(voice.clone()));
+        }
+        held_out.push(voice.as_str());
+    }
     let (mut train_utts, mut val_utts) = (Vec::new(), Vec::new());
     for (i, u) in corpus.iter().enumerate() {
         let validation = if held_out.is_empty() { i % stride == stride - 1 } else { held_out.contains(&u.speaker.as_str()) };

@@ -1,0 +1,170 @@
+#!/usr/bin/env python3
+"""Generate a labelled lip-sync training corpus with Flite and Festival voices (Debian packages).
+
+usage: gen_festival_corpus.py OUT_DIR [--count N] [--seed S] [--first-id K]
+
+Writes OUT_DIR/fNNNNN.wav (16 kHz mono 16-bit, as the synthesizers render it), OUT_DIR/fNNNNN.phones.tsv
+(`start<TAB>end<TAB>PHONE`, ARPAbet without stress, `sil` for pauses; times are the synthesizer's own
+segment end times: `flite -psdur`, or Festival's Segment relation) and OUT_DIR/train.manifest
+(`id<TAB>phones.tsv<TAB>audio.wav<TAB>voice`, the format of gen_espeak_corpus.py, whose word list
+and sentence maker are reused, so run this script from the same tools/ folder).
+
+Voices (all US English or Scottish English, all under licenses that allow any use, including
+commercial, with the copyright notice kept):
+  flite:awb, flite:rms  CMU Flite 2.2 clustergen voices (Debian `flite` / `libflite1`) built from
+                        the CMU ARCTIC databases of speakers awb and rms; Flite and CMU ARCTIC are
+                        under CMU's free BSD-style license.
+  flite:kal16           Flite's diphone voice of speaker kal (CMU, same license).
+  festival:ked_diphone  Festival 2.5 with the CSTR/OGI diphone voice ked (Debian `festival`,
+                        `festvox-kdlpc16k`, `festlex-cmu`); University of Edinburgh free license.
+  festival:kal_diphone  Festival with kal (Debian `festvox-kallpc16k`), same license.
+The CMU ARCTIC voice slt (flite:slt, festvox-us-slt-hts) is deliberately NOT used: the shared dev
+file arctic_a0009 is slt's recording, so a voice trained on it would leak into the test. MBROLA
+voices are not used either (their license forbids commercial use).
+
+Each utterance draws a voice, a speaking-rate stretch and a pitch (mean and range) from a seeded RNG,
+so the corpus is deterministic for a given seed and package versions.
+Requires: apt-get install flite festival festvox-kallpc16k festvox-kdlpc16k festlex-cmu
+"""
+import os
+import random
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from gen_espeak_corpus import sentence  # noqa: E402  (shared word list and sentence maker)
+
+# Festival / Flite "radio" phone set (CMU, ARPAbet-like, lower case) -> ARPAbet of viseme_map.tsv.
+# The schwa ax maps to AH as in CMUdict (AH0), which is how the real-speech alignments label it.
+PHONES = {
+    "pau": ["sil"], "h#": ["sil"], "brth": ["sil"],
+    "aa": ["AA"], "ae": ["AE"], "ah": ["AH"], "ao": ["AO"], "aw": ["AW"], "ax": ["AH"],
+    "axr": ["ER"], "ay": ["AY"], "eh": ["EH"], "er": ["ER"], "ey": ["EY"], "ih": ["IH"],
+    "iy": ["IY"], "ow": ["OW"], "oy": ["OY"], "uh": ["UH"], "uw": ["UW"],
+    "b": ["B"], "ch": ["CH"], "d": ["D"], "dh": ["DH"], "dx": ["D"], "f": ["F"], "g": ["G"],
+    "hh": ["HH"], "jh": ["JH"], "k": ["K"], "l": ["L"], "el": ["AH", "L"], "m": ["M"],
+    "em": ["AH", "M"], "n": ["N"], "en": ["AH", "N"], "nx": ["N"], "ng": ["NG"], "p": ["P"],
+    "r": ["R"], "s": ["S"], "sh": ["SH"], "t": ["T"], "th": ["TH"], "v": ["V"], "w": ["W"],
+    "y": ["Y"], "z": ["Z"], "zh": ["ZH"],
+}
+
+# (engine, voice, natural mean pitch in Hz for the pitch draw)
+VOICES = [
+    ("flite", "awb", 110.0),
+    ("flite", "rms", 105.0),
+    ("flite", "kal16", 105.0),
+    ("festival", "ked_diphone", 105.0),
+    ("festival", "kal_diphone", 105.0),
+]
+
+
+def synth_flite(voice, text, stretch, f0_mean, f0_std, wav_path):
+    """Runs flite; returns [(phone, end_seconds)]."""
+    out = subprocess.run(
+        ["flite", "-voice", voice, "--setf", "duration_stretch=%.3f" % stretch,
+         "--setf", "int_f0_target_mean=%.1f" % f0_mean, "--setf", "int_f0_target_stddev=%.1f" % f0_std,
+         "-t", text, "-o", wav_path, "-psdur"],
+        check=True, capture_output=True, text=True).stdout
+    segs = []
+    for token in out.split():
+        name, _, end = token.rpartition(":")
+        segs.append((name, float(end)))
+    return segs
+
+
+def scheme_string(text):
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def synth_festival(voice, text, stretch, f0_mean, f0_std, wav_path, scratch):
+    """Runs festival in batch mode; returns [(phone, end_seconds)]."""
+    script = os.path.join(scratch, "utt.scm")
+    with open(script, "w") as f:
+        f.write("(voice_%s)\n" % voice)
+        f.write("(Parameter.set 'Duration_Stretch %.3f)\n" % stretch)
+        f.write("(set! int_lr_params '((target_f0_mean %.1f) (target_f0_std %.1f) "
+                "(model_f0_mean 170) (model_f0_std 34)))\n" % (f0_mean, f0_std))
+        f.write("(set! utt (Utterance Text %s))\n(utt.synth utt)\n" % scheme_string(text))
+        f.write("(utt.save.wave utt %s 'riff)\n" % scheme_string(wav_path))
+        f.write("(mapcar (lambda (s) (format t \"SEG %s %f\\n\" (item.name s) (item.feat s \"end\"))) "
+                "(utt.relation.items utt 'Segment))\n")
+    out = subprocess.run(["festival", "-b", script], check=True, capture_output=True, text=True).stdout
+    segs = []
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[0] == "SEG":
+            segs.append((parts[1], float(parts[2])))
+    return segs
+
+
+def wav_seconds(path):
+    import wave
+    with wave.open(path) as w:
+        return w.getnframes() / w.getframerate()
+
+
+def main():
+    args = sys.argv[1:]
+    if not args or args[0].startswith("-"):
+        print(__doc__)
+        sys.exit(2)
+    out = args[0]
+    count = int(args[args.index("--count") + 1]) if "--count" in args else 1000
+    seed = int(args[args.index("--seed") + 1]) if "--seed" in args else 1
+    first = int(args[args.index("--first-id") + 1]) if "--first-id" in args else 0
+    os.makedirs(out, exist_ok=True)
+    rng = random.Random(seed)
+    unknown = {}
+    manifest = []
+    with tempfile.TemporaryDirectory() as scratch:
+        for u in range(first, first + count):
+            engine, voice, natural_f0 = rng.choice(VOICES)
+            stretch = rng.uniform(0.8, 1.35)
+            f0_mean = natural_f0 * rng.uniform(0.75, 1.6)
+            f0_std = f0_mean * rng.uniform(0.05, 0.25)
+            text = " ".join(sentence(rng) for _ in range(rng.randint(1, 3)))
+            ident = "f%05d" % u
+            wav_path = os.path.join(out, ident + ".wav")
+            try:
+                if engine == "flite":
+                    segs = synth_flite(voice, text, stretch, f0_mean, f0_std, wav_path)
+                else:
+                    segs = synth_festival(voice, text, stretch, f0_mean, f0_std, wav_path, scratch)
+            except FileNotFoundError:
+                sys.exit("%s not found: apt-get install flite festival festvox-kallpc16k "
+                         "festvox-kdlpc16k festlex-cmu" % engine)
+            end = wav_seconds(wav_path)
+            rows = []
+            start = 0.0
+            for name, stop in segs:
+                stop = min(stop, end)
+                if stop <= start:
+                    continue
+                phones = PHONES.get(name)
+                if phones is None:
+                    unknown[name] = unknown.get(name, 0) + 1
+                    phones = ["sil"]
+                step = (stop - start) / len(phones)
+                for j, ph in enumerate(phones):
+                    rows.append((start + j * step, start + (j + 1) * step, ph))
+                start = stop
+            if rows and rows[-1][1] < end:
+                rows.append((rows[-1][1], end, "sil"))
+            with open(os.path.join(out, ident + ".phones.tsv"), "w") as f:
+                for a, b, ph in rows:
+                    f.write("%.4f\t%.4f\t%s\n" % (a, b, ph))
+            name = "%s:%s" % (engine, voice)
+            with open(os.path.join(out, ident + ".txt"), "w") as f:
+                f.write("%s\t%s\n" % (name, text))
+            manifest.append("%s\t%s.phones.tsv\t%s.wav\t%s" % (ident, ident, ident, name))
+    with open(os.path.join(out, "train.manifest"), "w") as f:
+        f.write("# id\tphones.tsv\taudio.wav\tvoice  (flite/festival corpus, seed %d)\n" % seed)
+        f.write("\n".join(manifest) + "\n")
+    if unknown:
+        print("unmapped phones (labelled sil):", unknown, file=sys.stderr)
+    print("wrote %d utterances to %s" % (count, out))
+
+
+if __name__ == "__main__":
+    main()
