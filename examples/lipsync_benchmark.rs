@@ -9,7 +9,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use bevy_sketch_face::lipsync::model::ModelParams;
-use bevy_sketch_face::lipsync::score::{ScoreAccumulator, parse_phones};
+use bevy_sketch_face::face::MouthShape;
+use bevy_sketch_face::lipsync::phones::{phone_openness, shape_openness};
+use bevy_sketch_face::lipsync::score::{ScoreAccumulator, parse_phones, pearson, phone_at};
 use bevy_sketch_face::lipsync::train::read_manifest;
 use bevy_sketch_face::lipsync::{LipSyncTrack, SpeakerCalibration};
 use clap::Parser;
@@ -63,6 +65,7 @@ fn main() {
     let mut pooled = ScoreAccumulator::new(args.fps, 1);
     let mut audio_seconds = 0.0;
     let mut busy = 0.0;
+    let (mut spoken, mut jaw, mut blended) = (Vec::new(), Vec::new(), Vec::new());
     for entry in &entries {
         let mut track = None;
         for _ in 0..args.repeat.max(1) {
@@ -74,7 +77,7 @@ fn main() {
             audio_seconds += t.duration;
             track.get_or_insert((t, cues));
         }
-        let (_, cues) = track.expect("analysed at least once");
+        let (track, cues) = track.expect("analysed at least once");
         let out = args.out.join(format!("{}.tsv", entry.id));
         cues.save(&out).unwrap_or_else(|e| fail(format!("{}: {e}", out.display())));
         let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
@@ -82,6 +85,15 @@ fn main() {
         // score the file as written (two-decimal times), like score_set.py does
         let written = bevy_sketch_face::lipsync::CueTrack::load(&out).unwrap_or_else(|e| fail(e.to_string()));
         pooled.add(&phones, &written.cues);
+        // The weights' own quality (scoring.md: report it apart from the argmax scores): the jaw
+        // channel, and the openness of the blended shapes, against the spoken phone's openness.
+        for k in 0..track.frame_count(args.fps) {
+            let t = (k as f64 + 0.5) / args.fps;
+            let w = track.weights_at(t);
+            spoken.push(phone_openness(phone_at(&phones, t)) as f64);
+            jaw.push(w.jaw as f64);
+            blended.push(MouthShape::ALL.iter().map(|s| w.shapes[s.index()] * shape_openness(*s)).sum::<f32>() as f64);
+        }
         if args.per_file {
             let mut single = ScoreAccumulator::new(args.fps, 1);
             single.add(&phones, &written.cues);
@@ -89,6 +101,12 @@ fn main() {
         }
     }
     println!("{}", pooled.scores());
+    println!(
+        "weights: jaw channel r = {:.3}, openness of the blended shapes r = {:.3} (against the phone's jaw openness, {} frames)",
+        pearson(&jaw, &spoken),
+        pearson(&blended, &spoken),
+        spoken.len()
+    );
     println!(
         "speed: {:.0} x real time ({:.1} s of audio in {:.3} s, one thread, decode + resample + analysis + cues)",
         audio_seconds / busy.max(1e-9),
