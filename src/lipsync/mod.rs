@@ -39,4 +39,4 @@ pub use model::{FrameOutput, ModelParams};
 #[cfg(feature = "bevy")]
 pub use player::{LipSyncAnalysis, LipSyncFailed, LipSyncPlayback, LipSyncPlugin};
 pub use stream::LiveLipSync;
-pub use track::{LipSyncTrack, MouthWeights};
+pub use track::{LipSyncTrack, MouthWeights, StreamingCues};
