@@ -6,6 +6,8 @@ usage: python3 fuzz/make_seeds.py
 wav: 50 ms tones in every encoding the reader supports (PCM 8/16/24/32-bit, float 32, mono and
 stereo, 8/16/22.05/44.1/48 kHz). stroke: a few strokes (arc, line, circle, one point) as f32
 triples. text_formats: the project's own rig file and a Rhubarb TSV/JSON/XML example.
+gltf_and_capture: a tiny glTF with a morph target and a weights animation, a Live Link Face CSV,
+a TRC marker file.
 """
 import math
 import os
@@ -71,6 +73,39 @@ def main():
     write('text_formats', 'cues.xml', b'<rhubarbResult><metadata><soundFile>a.wav</soundFile><duration>0.8</duration>'
           b'</metadata><mouthCues><mouthCue start="0.00" end="0.25">X</mouthCue>'
           b'<mouthCue start="0.25" end="0.80">D</mouthCue></mouthCues></rhubarbResult>')
+    # gltf_and_capture: a glTF with one morph target and a weights animation (buffers as data URIs),
+    # a Live Link Face CSV and a TRC marker file.
+    import base64
+    import json
+    positions = struct.pack('<9f', 0, 0, 0, 1, 0, 0, 0, 1, 0)
+    deltas = struct.pack('<9f', 0, 0, 0.1, 0, 0, 0.1, 0, 0, 0.1)
+    times = struct.pack('<2f', 0.0, 1.0)
+    weights = struct.pack('<2f', 0.0, 1.0)
+    blob = positions + deltas + times + weights
+    gltf = {
+        'asset': {'version': '2.0'},
+        'buffers': [{'byteLength': len(blob), 'uri': 'data:application/octet-stream;base64,' + base64.b64encode(blob).decode()}],
+        'bufferViews': [{'buffer': 0, 'byteOffset': o, 'byteLength': n} for o, n in [(0, 36), (36, 36), (72, 8), (80, 8)]],
+        'accessors': [
+            {'bufferView': 0, 'componentType': 5126, 'count': 3, 'type': 'VEC3', 'min': [0, 0, 0], 'max': [1, 1, 0]},
+            {'bufferView': 1, 'componentType': 5126, 'count': 3, 'type': 'VEC3', 'min': [0, 0, 0.1], 'max': [0, 0, 0.1]},
+            {'bufferView': 2, 'componentType': 5126, 'count': 2, 'type': 'SCALAR', 'min': [0], 'max': [1]},
+            {'bufferView': 3, 'componentType': 5126, 'count': 2, 'type': 'SCALAR'},
+        ],
+        'meshes': [{'primitives': [{'attributes': {'POSITION': 0}, 'targets': [{'POSITION': 1}]}],
+                    'weights': [0.0], 'extras': {'targetNames': ['jawOpen']}}],
+        'nodes': [{'mesh': 0}],
+        'scenes': [{'nodes': [0]}],
+        'animations': [{'channels': [{'sampler': 0, 'target': {'node': 0, 'path': 'weights'}}],
+                        'samplers': [{'input': 2, 'output': 3}]}],
+    }
+    write('gltf_and_capture', 'morph.gltf', json.dumps(gltf).encode())
+    write('gltf_and_capture', 'take.csv', b'Timecode,BlendShapeCount,EyeBlinkLeft,JawOpen,MouthSmileLeft\n'
+          b'00:00:00:00.000,3,0.0,0.1,0.2\n00:00:00:01.000,3,0.5,0.3,0.2\n00:00:00:02.000,3,0.9,0.0,0.1\n')
+    write('gltf_and_capture', 'markers.trc', b'PathFileType\t4\t(X/Y/Z)\tm.trc\n'
+          b'DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n'
+          b'30\t30\t2\t2\tmm\t30\t1\t2\nFrame#\tTime\tA\t\t\tB\n\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n'
+          b'1\t0.0\t1\t2\t3\t4\t5\t6\n2\t0.0333\t1.5\t2\t3\t4\t5.5\t6\n')
 
 
 if __name__ == '__main__':

@@ -9,6 +9,7 @@
 
 use std::path::Path;
 
+use gltf::accessor::{DataType, Dimensions};
 use gltf::animation::{Interpolation, Property, util::ReadOutputs};
 
 use super::{CaptureError, WeightCapture};
@@ -130,16 +131,106 @@ impl MorphAnimation {
 
 /// Reads every morph-weight animation channel of a glTF or GLB file.
 pub fn read_gltf_morph_animations(path: &Path) -> Result<Vec<MorphAnimation>, CaptureError> {
-    let (document, buffers, _) = gltf::import(path)
-        .map_err(|e| CaptureError::Gltf { path: path.to_path_buf(), reason: format!("cannot load glTF: {e}") })?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| CaptureError::Gltf { path: path.to_path_buf(), reason: format!("cannot read: {e}") })?;
+    check_vertex_accessors(&bytes, path)?;
+    let (document, buffers) = guarded_import(path, || gltf::import(path))?;
     morph_animations(&document, &buffers, path)
 }
 
 /// Reads the morph-weight animations of glTF/GLB bytes (`path` only names them in errors).
 pub fn parse_gltf_morph_animations(bytes: &[u8], path: &Path) -> Result<Vec<MorphAnimation>, CaptureError> {
-    let (document, buffers, _) = gltf::import_slice(bytes)
-        .map_err(|e| CaptureError::Gltf { path: path.to_path_buf(), reason: format!("cannot load glTF: {e}") })?;
+    check_vertex_accessors(bytes, path)?;
+    let (document, buffers) = guarded_import(path, || gltf::import_slice(bytes))?;
     morph_animations(&document, &buffers, path)
+}
+
+/// Rejects what `gltf` 1.4 would panic on: a mesh whose vertex attributes or morph targets name an
+/// accessor the file lacks, and unknown animation paths or interpolations.
+/// `gltf` 1.4's validator indexes those unchecked and panics (found by the `gltf_and_capture`
+/// fuzz target); an app built with `panic = "abort"` could not even catch that.
+fn check_vertex_accessors(bytes: &[u8], path: &Path) -> Result<(), CaptureError> {
+    use serde_json::Value;
+    let failed = |reason: String| CaptureError::Gltf { path: path.to_path_buf(), reason };
+    // Anything that is not glTF JSON is left to `gltf`, whose errors for it are typed.
+    let Ok(json) = crate::rig::inspect::json_chunk(bytes) else { return Ok(()) };
+    let Ok(root) = serde_json::from_slice::<Value>(json) else { return Ok(()) };
+    let accessors = root.get("accessors").and_then(Value::as_array).map_or(0, Vec::len);
+    let meshes = root.get("meshes").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+    for (m, mesh) in meshes.iter().enumerate() {
+        let primitives = mesh.get("primitives").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+        for (p, primitive) in primitives.iter().enumerate() {
+            let targets = primitive.get("targets").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+            for semantics in primitive.get("attributes").into_iter().chain(targets) {
+                for (name, index) in semantics.as_object().into_iter().flatten() {
+                    if let Some(index) = index.as_u64()
+                        && index as usize >= accessors
+                    {
+                        return Err(failed(format!(
+                            "mesh {m} primitive {p}: attribute {name} names accessor {index}, but the file has \
+                             {accessors} accessors; re-export the file or check it with the Khronos glTF validator"
+                        )));
+                    }
+                }
+            }
+        }
+    }
+    // `gltf` keeps an unknown animation path or interpolation as `Checked::Invalid` and panics
+    // when asked for it (found by the fuzz target too).
+    let animations = root.get("animations").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+    for (a, animation) in animations.iter().enumerate() {
+        let channels = animation.get("channels").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+        for (c, channel) in channels.iter().enumerate() {
+            let path_name = channel.get("target").and_then(|t| t.get("path"));
+            if let Some(name) = path_name
+                && !matches!(name.as_str(), Some("translation" | "rotation" | "scale" | "weights"))
+            {
+                return Err(failed(format!(
+                    "animation {a} channel {c}: target path {name} is not translation, rotation, scale or weights; \
+                     re-export the file"
+                )));
+            }
+        }
+        let samplers = animation.get("samplers").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+        for (k, sampler) in samplers.iter().enumerate() {
+            if let Some(name) = sampler.get("interpolation")
+                && !matches!(name.as_str(), Some("LINEAR" | "STEP" | "CUBICSPLINE"))
+            {
+                return Err(failed(format!(
+                    "animation {a} sampler {k}: interpolation {name} is not LINEAR, STEP or CUBICSPLINE; re-export the file"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+type Imported = (gltf::Document, Vec<gltf::buffer::Data>, Vec<gltf::image::Data>);
+
+/// Runs a `gltf` import, turning its errors and its panics into [`CaptureError::Gltf`]. The
+/// panic guard is there because `gltf` 1.4's validator indexes accessors unchecked: a mesh that
+/// names an accessor the file lacks panics inside `import` (found by the `gltf_and_capture`
+/// fuzz target).
+fn guarded_import(
+    path: &Path,
+    import: impl FnOnce() -> gltf::Result<Imported>,
+) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), CaptureError> {
+    let failed = |reason: String| CaptureError::Gltf { path: path.to_path_buf(), reason };
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(import)) {
+        Ok(Ok((document, buffers, _))) => Ok((document, buffers)),
+        Ok(Err(e)) => Err(failed(format!("cannot load glTF: {e}"))),
+        Err(panic) => {
+            let detail = panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("no detail");
+            Err(failed(format!(
+                "the glTF is malformed (an index points past its array; the glTF reader stopped: {detail}); \
+                 re-export the file or check it with the Khronos glTF validator"
+            )))
+        }
+    }
 }
 
 fn morph_animations(
@@ -171,6 +262,21 @@ fn morph_animations(
                 .read_inputs()
                 .ok_or_else(|| err(format!("animation `{animation_name}`: key times are unreadable")))?
                 .collect();
+            // `gltf` 1.4 reaches `unreachable!()` for weights stored as u32 (or any type but
+            // the five the spec allows): found by the `gltf_and_capture` fuzz target.
+            let output = channel.sampler().output();
+            if !matches!(
+                output.data_type(),
+                DataType::I8 | DataType::U8 | DataType::I16 | DataType::U16 | DataType::F32
+            ) || output.dimensions() != Dimensions::Scalar
+            {
+                return Err(err(format!(
+                    "animation `{animation_name}`: morph weights must be scalar float, byte or short values, \
+                     found {:?} {:?}; re-export the file",
+                    output.dimensions(),
+                    output.data_type()
+                )));
+            }
             let values: Vec<f32> = match reader.read_outputs() {
                 Some(ReadOutputs::MorphTargetWeights(w)) => w.into_f32().collect(),
                 _ => return Err(err(format!("animation `{animation_name}`: weights are unreadable"))),
@@ -223,6 +329,25 @@ pub(crate) fn target_names(mesh: &gltf::Mesh, count: usize) -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn an_unknown_animation_path_is_an_error_not_a_panic() {
+        let json = br#"{"asset":{"version":"2.0"},"animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"we1ghts"}}],"samplers":[{"input":0,"output":0}]}]}"#;
+        match parse_gltf_morph_animations(json, Path::new("broken.gltf")) {
+            Err(CaptureError::Gltf { reason, .. }) => assert!(reason.contains("we1ghts"), "{reason}"),
+            other => panic!("expected a glTF error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_mesh_naming_a_missing_accessor_is_an_error_not_a_panic() {
+        // Found by the fuzzer: the mesh's POSITION points at accessor 0, and there is none.
+        let json = br#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]}"#;
+        match parse_gltf_morph_animations(json, Path::new("broken.gltf")) {
+            Err(CaptureError::Gltf { reason, .. }) => assert!(reason.contains("names accessor 0"), "{reason}"),
+            other => panic!("expected a glTF error, got {other:?}"),
+        }
+    }
+
     use super::*;
 
     fn base64(bytes: &[u8]) -> String {

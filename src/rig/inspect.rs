@@ -142,7 +142,8 @@ pub fn inspect_gltf_bytes(bytes: &[u8]) -> Result<GltfTargets, GltfInspectError>
 }
 
 /// The JSON of a `.gltf`, or the JSON chunk of a `.glb`.
-fn json_chunk(bytes: &[u8]) -> Result<&[u8], GltfInspectError> {
+/// The JSON part of glTF or GLB bytes.
+pub(crate) fn json_chunk(bytes: &[u8]) -> Result<&[u8], GltfInspectError> {
     if bytes.starts_with(b"glTF") {
         let u32_at = |at: usize| -> Option<usize> {
             bytes.get(at..at + 4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)

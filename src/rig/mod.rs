@@ -21,7 +21,7 @@
 
 mod compiled;
 mod file;
-mod inspect;
+pub(crate) mod inspect;
 pub mod presets;
 
 pub use compiled::{CompiledRig, EvalScratch};
