@@ -129,27 +129,41 @@ impl MorphAnimation {
     }
 }
 
-/// Reads every morph-weight animation channel of a glTF or GLB file.
+/// Reads every morph-weight animation channel of a glTF or GLB file (external buffers are
+/// found next to it).
 pub fn read_gltf_morph_animations(path: &Path) -> Result<Vec<MorphAnimation>, CaptureError> {
     let bytes = std::fs::read(path)
         .map_err(|e| CaptureError::Gltf { path: path.to_path_buf(), reason: format!("cannot read: {e}") })?;
-    check_vertex_accessors(&bytes, path)?;
-    let (document, buffers) = guarded_import(path, || gltf::import(path))?;
+    let (document, buffers) = import(&bytes, path.parent(), path)?;
     morph_animations(&document, &buffers, path)
 }
 
 /// Reads the morph-weight animations of glTF/GLB bytes (`path` only names them in errors).
 pub fn parse_gltf_morph_animations(bytes: &[u8], path: &Path) -> Result<Vec<MorphAnimation>, CaptureError> {
-    check_vertex_accessors(bytes, path)?;
-    let (document, buffers) = guarded_import(path, || gltf::import_slice(bytes))?;
+    let (document, buffers) = import(bytes, None, path)?;
     morph_animations(&document, &buffers, path)
 }
 
+/// Parses the document and loads its buffers (not its images: animations need none), from
+/// bytes read once. `base` is the folder of external buffer files, if any.
+fn import(
+    bytes: &[u8],
+    base: Option<&Path>,
+    path: &Path,
+) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), CaptureError> {
+    reject_what_gltf_panics_on(bytes, path)?;
+    guarded(path, || {
+        let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(bytes)?;
+        let buffers = gltf::import_buffers(&document, base, blob)?;
+        Ok((document, buffers))
+    })
+}
+
 /// Rejects what `gltf` 1.4 would panic on: a mesh whose vertex attributes or morph targets name an
-/// accessor the file lacks, and unknown animation paths or interpolations.
-/// `gltf` 1.4's validator indexes those unchecked and panics (found by the `gltf_and_capture`
-/// fuzz target); an app built with `panic = "abort"` could not even catch that.
-fn check_vertex_accessors(bytes: &[u8], path: &Path) -> Result<(), CaptureError> {
+/// accessor the file lacks (its validator indexes them unchecked), and unknown animation paths or
+/// interpolations. Found by the `gltf_and_capture` fuzz target; an app built with
+/// `panic = "abort"` could not even catch those panics.
+fn reject_what_gltf_panics_on(bytes: &[u8], path: &Path) -> Result<(), CaptureError> {
     use serde_json::Value;
     let failed = |reason: String| CaptureError::Gltf { path: path.to_path_buf(), reason };
     // Anything that is not glTF JSON is left to `gltf`, whose errors for it are typed.
@@ -205,19 +219,13 @@ fn check_vertex_accessors(bytes: &[u8], path: &Path) -> Result<(), CaptureError>
     Ok(())
 }
 
-type Imported = (gltf::Document, Vec<gltf::buffer::Data>, Vec<gltf::image::Data>);
-
-/// Runs a `gltf` import, turning its errors and its panics into [`CaptureError::Gltf`]. The
-/// panic guard is there because `gltf` 1.4's validator indexes accessors unchecked: a mesh that
-/// names an accessor the file lacks panics inside `import` (found by the `gltf_and_capture`
-/// fuzz target).
-fn guarded_import(
-    path: &Path,
-    import: impl FnOnce() -> gltf::Result<Imported>,
-) -> Result<(gltf::Document, Vec<gltf::buffer::Data>), CaptureError> {
+/// Runs `gltf` code, turning its errors and its panics into [`CaptureError::Gltf`]: the backstop
+/// for `gltf` panics that [`reject_what_gltf_panics_on`] does not foresee (the fuzz target still
+/// meets some inside `Gltf::from_slice`).
+fn guarded<T>(path: &Path, run: impl FnOnce() -> gltf::Result<T>) -> Result<T, CaptureError> {
     let failed = |reason: String| CaptureError::Gltf { path: path.to_path_buf(), reason };
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(import)) {
-        Ok(Ok((document, buffers, _))) => Ok((document, buffers)),
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)) {
+        Ok(Ok(value)) => Ok(value),
         Ok(Err(e)) => Err(failed(format!("cannot load glTF: {e}"))),
         Err(panic) => {
             let detail = panic
@@ -226,7 +234,7 @@ fn guarded_import(
                 .or_else(|| panic.downcast_ref::<&str>().copied())
                 .unwrap_or("no detail");
             Err(failed(format!(
-                "the glTF is malformed (an index points past its array; the glTF reader stopped: {detail}); \
+                "the glTF is malformed (the glTF reader stopped: {detail}); \
                  re-export the file or check it with the Khronos glTF validator"
             )))
         }
@@ -403,6 +411,39 @@ mod tests {
             tmax = times[times.len() - 1],
         );
         json.into_bytes()
+    }
+
+    #[test]
+    fn a_file_with_an_external_buffer_reads_like_the_same_bytes_embedded() {
+        let embedded = gltf_json("LINEAR", &[0.0, 1.0], &[0.0, 0.0, 1.0, 0.5]);
+        let text = String::from_utf8(embedded.clone()).unwrap();
+        let (head, rest) = text.split_once("data:application/octet-stream;base64,").unwrap();
+        let (b64, tail) = rest.split_once('"').unwrap();
+        let dir = std::env::temp_dir().join(format!("gltf_anim_external_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bin = decode_base64(b64);
+        std::fs::write(dir.join("face.bin"), &bin).unwrap();
+        std::fs::write(dir.join("face.gltf"), format!("{head}face.bin\"{tail}")).unwrap();
+        let from_file = read_gltf_morph_animations(&dir.join("face.gltf"));
+        let missing = {
+            std::fs::remove_file(dir.join("face.bin")).unwrap();
+            read_gltf_morph_animations(&dir.join("face.gltf"))
+        };
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(from_file.unwrap(), parse_gltf_morph_animations(&embedded, Path::new("t.gltf")).unwrap());
+        assert!(matches!(missing, Err(CaptureError::Gltf { .. })), "{missing:?}");
+    }
+
+    fn decode_base64(text: &str) -> Vec<u8> {
+        const ABC: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let values: Vec<u32> =
+            text.bytes().filter(|&c| c != b'=').map(|c| ABC.iter().position(|&a| a == c).unwrap() as u32).collect();
+        let mut out = Vec::new();
+        for chunk in values.chunks(4) {
+            let n = chunk.iter().enumerate().fold(0u32, |n, (k, v)| n | v << (18 - 6 * k));
+            out.extend(&n.to_be_bytes()[1..chunk.len()]);
+        }
+        out
     }
 
     #[test]
