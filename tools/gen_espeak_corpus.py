@@ -141,6 +141,23 @@ def sentence(rng):
     return text[0].upper() + text[1:] + rng.choice([".", ".", ".", "?", "!"])
 
 
+def write_labels(out, ident, rows, voice, text):
+    """Writes ident.phones.tsv and ident.txt next to ident.wav; returns the manifest line."""
+    with open(os.path.join(out, ident + ".phones.tsv"), "w") as f:
+        for a, b, ph in rows:
+            f.write("%.4f\t%.4f\t%s\n" % (a, b, ph))
+    with open(os.path.join(out, ident + ".txt"), "w") as f:
+        f.write("%s\t%s\n" % (voice, text))
+    return "%s\t%s.phones.tsv\t%s.wav\t%s" % (ident, ident, ident, voice)
+
+
+def write_manifest(out, lines, source, seed):
+    """Writes OUT/train.manifest from the lines of write_labels."""
+    with open(os.path.join(out, "train.manifest"), "w") as f:
+        f.write("# id\tphones.tsv\taudio.wav\tvoice  (%s, seed %d)\n" % (source, seed))
+        f.write("\n".join(lines) + "\n")
+
+
 def main():
     args = sys.argv[1:]
     if not args:
@@ -208,15 +225,8 @@ def main():
             w.setsampwidth(2)
             w.setframerate(rate)
             w.writeframes(b"".join(int(s).to_bytes(2, "little", signed=True) for s in samples))
-        with open(os.path.join(out, ident + ".phones.tsv"), "w") as f:
-            for a, b, ph in rows:
-                f.write("%.4f\t%.4f\t%s\n" % (a, b, ph))
-        with open(os.path.join(out, ident + ".txt"), "w") as f:
-            f.write("%s\t%s\n" % (voice, text))
-        manifest.append("%s\t%s.phones.tsv\t%s.wav\t%s" % (ident, ident, ident, voice))
-    with open(os.path.join(out, "train.manifest"), "w") as f:
-        f.write("# id\tphones.tsv\taudio.wav\tvoice  (espeak-ng corpus, seed %d)\n" % seed)
-        f.write("\n".join(manifest) + "\n")
+        manifest.append(write_labels(out, ident, rows, voice, text))
+    write_manifest(out, manifest, "espeak-ng corpus", seed)
     if unknown:
         print("unmapped espeak phonemes (labelled sil):", unknown, file=sys.stderr)
     print("wrote %d utterances to %s" % (count, out))

@@ -33,7 +33,8 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gen_espeak_corpus import sentence  # noqa: E402  (shared word list and sentence maker)
+# Shared word list, sentence maker and label writers.
+from gen_espeak_corpus import sentence, write_labels, write_manifest  # noqa: E402
 
 # Festival / Flite "radio" phone set (CMU, ARPAbet-like, lower case) -> ARPAbet of viseme_map.tsv.
 # The schwa ax maps to AH as in CMUdict (AH0), which is how the real-speech alignments label it.
@@ -151,16 +152,8 @@ def main():
                 start = stop
             if rows and rows[-1][1] < end:
                 rows.append((rows[-1][1], end, "sil"))
-            with open(os.path.join(out, ident + ".phones.tsv"), "w") as f:
-                for a, b, ph in rows:
-                    f.write("%.4f\t%.4f\t%s\n" % (a, b, ph))
-            name = "%s:%s" % (engine, voice)
-            with open(os.path.join(out, ident + ".txt"), "w") as f:
-                f.write("%s\t%s\n" % (name, text))
-            manifest.append("%s\t%s.phones.tsv\t%s.wav\t%s" % (ident, ident, ident, name))
-    with open(os.path.join(out, "train.manifest"), "w") as f:
-        f.write("# id\tphones.tsv\taudio.wav\tvoice  (flite/festival corpus, seed %d)\n" % seed)
-        f.write("\n".join(manifest) + "\n")
+            manifest.append(write_labels(out, ident, rows, "%s:%s" % (engine, voice), text))
+    write_manifest(out, manifest, "flite/festival corpus", seed)
     if unknown:
         print("unmapped phones (labelled sil):", unknown, file=sys.stderr)
     print("wrote %d utterances to %s" % (count, out))
