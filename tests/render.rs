@@ -8,9 +8,14 @@
 //!   With no Vulkan adapter and `SKETCH_FACE_DATA` unset it prints why it skipped; in CI
 //!   (`SKETCH_FACE_DATA` set) a missing adapter fails it.
 
+use std::path::Path;
+
 use bevy::prelude::*;
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::rig::PresetSource;
+
+mod common;
+use common::{headless_app, update_until};
 
 #[allow(dead_code)]
 #[path = "../examples/gallery/sheet.rs"]
@@ -20,29 +25,10 @@ const KIKO: &str = "characters/kiko.glb";
 
 #[test]
 fn kiko_loads_in_bevy_and_its_arkit_rig_is_complete() {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        AssetPlugin { file_path: format!("{}/assets", env!("CARGO_MANIFEST_DIR")), ..default() },
-        TransformPlugin,
-        bevy::mesh::MeshPlugin,
-        ImagePlugin::default(),
-        bevy::animation::AnimationPlugin,
-        bevy::world_serialization::WorldSerializationPlugin,
-        bevy::gltf::GltfPlugin::default(),
-        SketchFacePlugin::default(),
-    ));
-    app.finish();
-    app.cleanup();
+    let mut app = headless_app(&Path::new(env!("CARGO_MANIFEST_DIR")).join("assets"));
     let scene = app.world().resource::<AssetServer>().load(GltfAssetLabel::Scene(0).from_asset(KIKO));
     let kiko = app.world_mut().spawn((WorldAssetRoot(scene), FaceCharacter::default())).id();
-    let mut frames = 0;
-    while app.world().get::<FaceBinding>(kiko).is_none() {
-        app.update();
-        frames += 1;
-        assert!(frames < 2000, "kiko.glb did not load and bind in Bevy");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
+    update_until(&mut app, "kiko.glb to load and bind in Bevy", |world| world.get::<FaceBinding>(kiko).is_some());
     let binding = app.world().get::<FaceBinding>(kiko).expect("bound");
     // One morph node per moving part: head skin, two eyeballs, lower teeth, tongue, brows.
     assert_eq!(binding.nodes.len(), 6, "morph nodes bound");

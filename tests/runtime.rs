@@ -5,7 +5,7 @@
 //! skipped; set but missing, they fail.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use bevy::asset::LoadState;
@@ -13,6 +13,9 @@ use bevy::mesh::morph::MorphWeights;
 use bevy::prelude::*;
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::rig::{self, ArkitSpelling, GltfInspectError, PresetSource};
+
+mod common;
+use common::{headless_app, update_until};
 
 const ICT: &str = "characters/ict_face/ict_face_arkit53.glb";
 const MORPH_TEST: &str = "characters/morph_stress_test/MorphStressTest.gltf";
@@ -30,36 +33,6 @@ fn data_dir() -> Option<PathBuf> {
         assert!(dir.join(file).is_file(), "SKETCH_FACE_DATA is set but {file} is missing in {}", dir.display());
     }
     Some(dir)
-}
-
-fn headless_app(asset_root: &Path) -> App {
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        AssetPlugin { file_path: asset_root.display().to_string(), ..default() },
-        TransformPlugin,
-        bevy::mesh::MeshPlugin,
-        ImagePlugin::default(),
-        bevy::animation::AnimationPlugin,
-        bevy::world_serialization::WorldSerializationPlugin,
-        bevy::gltf::GltfPlugin::default(),
-        SketchFacePlugin::default(),
-    ));
-    app.finish();
-    app.cleanup();
-    app
-}
-
-/// Updates until `done` holds; fails after a bounded number of frames.
-fn update_until(app: &mut App, what: &str, mut done: impl FnMut(&mut World) -> bool) {
-    for _ in 0..2000 {
-        app.update();
-        if done(app.world_mut()) {
-            return;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    panic!("timed out waiting for {what}");
 }
 
 fn spawn_character(app: &mut App, path: &str, pose: FacePose) -> Entity {
