@@ -1,7 +1,8 @@
 //! Lip-sync benchmark: analyses every file of a manifest without any transcript, writes one
 //! Rhubarb-style cue file per id (`OUT/ID.tsv`, 30 fps decisions), prints the five pooled scores
 //! of `scoring.md` section 2 (the same numbers as `score_set.py MANIFEST OUT .tsv`) and the
-//! speed as a multiple of real time (one thread: decoding, resampling and analysis).
+//! speed as a multiple of real time (one thread: decoding, resampling and analysis), and a
+//! block-bootstrap interval of `open_r` (how much of the score is the sample).
 //!
 //! `cargo run --release --example lipsync_benchmark -- --manifest FILE --out DIR [--model FILE]`
 
@@ -101,6 +102,16 @@ fn main() {
         }
     }
     println!("{}", pooled.scores());
+    // How much of that is the sample: 1 s blocks, because neighbouring frames are not independent.
+    let block = args.fps.round().max(1.0) as usize;
+    let goal = bevy_sketch_face::lipsync::train::GOAL[4];
+    match pooled.open_r_interval(block, 2000, goal, 1) {
+        Some(i) => println!(
+            "open_r 95 % interval (block bootstrap, {block}-frame blocks, 2000 resamples): [{:.3}, {:.3}]; share of resamples >= {goal}: {:.3}",
+            i.low, i.high, i.share_at_least
+        ),
+        None => println!("open_r interval: too few frames to resample"),
+    }
     println!(
         "weights: jaw channel r = {:.3}, openness of the blended shapes r = {:.3} (against the phone's jaw openness, {} frames)",
         pearson(&jaw, &spoken),

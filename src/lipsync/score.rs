@@ -109,6 +109,8 @@ pub struct ScoreAccumulator {
     vowel_closed: usize,
     shown_open: Vec<f64>,
     spoken_open: Vec<f64>,
+    /// Index into `shown_open` where each file starts (bootstrap blocks never span two files).
+    file_starts: Vec<usize>,
 }
 
 impl Default for ScoreAccumulator {
@@ -135,6 +137,7 @@ impl ScoreAccumulator {
             vowel_closed: 0,
             shown_open: Vec::new(),
             spoken_open: Vec::new(),
+            file_starts: Vec::new(),
         }
     }
 
@@ -145,6 +148,7 @@ impl ScoreAccumulator {
         let n = (end * self.fps) as usize;
         let predicted: Vec<MouthShape> = (0..n).map(|f| shape_at(cues, (f as f64 + 0.5) / self.fps)).collect();
         self.files += 1;
+        self.file_starts.push(self.shown_open.len());
         for (f, &pred) in predicted.iter().enumerate() {
             let t = (f as f64 + 0.5) / self.fps;
             let mut allowed = [false; MouthShape::COUNT];
@@ -205,6 +209,67 @@ impl ScoreAccumulator {
     }
 }
 
+/// A two-sided confidence interval of a score.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interval {
+    /// Lower bound.
+    pub low: f64,
+    /// Upper bound.
+    pub high: f64,
+    /// Share of resamples at or above the threshold asked for.
+    pub share_at_least: f64,
+}
+
+impl ScoreAccumulator {
+    /// A 95 % block-bootstrap interval of the pooled `open_r`: the frames are cut into blocks
+    /// of `block_frames` (never spanning two files, because neighbouring frames are strongly
+    /// correlated and a plain frame bootstrap would be far too narrow), the blocks are resampled
+    /// with replacement `resamples` times, and the 2.5 % / 97.5 % quantiles of `open_r` are
+    /// returned, with the share of resamples reaching `threshold`. Deterministic for a seed.
+    /// `None` with fewer than two blocks or no finite resample.
+    pub fn open_r_interval(&self, block_frames: usize, resamples: usize, threshold: f64, seed: u64) -> Option<Interval> {
+        let block_frames = block_frames.max(1);
+        let mut blocks = Vec::new();
+        for (k, &start) in self.file_starts.iter().enumerate() {
+            let end = self.file_starts.get(k + 1).copied().unwrap_or(self.shown_open.len());
+            let mut b = start;
+            while b < end {
+                blocks.push(b..(b + block_frames).min(end));
+                b += block_frames;
+            }
+        }
+        if blocks.len() < 2 {
+            return None;
+        }
+        let mut rng = super::train::Rng::new(seed);
+        let (mut x, mut y) = (Vec::with_capacity(self.shown_open.len()), Vec::with_capacity(self.shown_open.len()));
+        let mut rs = Vec::with_capacity(resamples);
+        for _ in 0..resamples {
+            x.clear();
+            y.clear();
+            for _ in 0..blocks.len() {
+                let block = blocks[rng.below(blocks.len())].clone();
+                x.extend_from_slice(&self.shown_open[block.clone()]);
+                y.extend_from_slice(&self.spoken_open[block]);
+            }
+            let r = pearson(&x, &y);
+            if r.is_finite() {
+                rs.push(r);
+            }
+        }
+        if rs.is_empty() {
+            return None;
+        }
+        rs.sort_by(f64::total_cmp);
+        let quantile = |q: f64| rs[((rs.len() - 1) as f64 * q).round() as usize];
+        Some(Interval {
+            low: quantile(0.025),
+            high: quantile(0.975),
+            share_at_least: rs.iter().filter(|&&r| r >= threshold).count() as f64 / rs.len() as f64,
+        })
+    }
+}
+
 /// Pearson correlation; NaN when undefined (fewer than two values or zero variance).
 pub fn pearson(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len());
@@ -255,6 +320,40 @@ mod tests {
         assert_eq!(s.pbm_rec, 1.0);
         assert!(s.open_r.is_nan(), "constant output has no correlation");
         assert!(s.set_acc < 0.75);
+    }
+
+    #[test]
+    fn open_r_interval_brackets_the_estimate_and_widens_with_noise() {
+        // Alternating open vowels and closures; a noisy track shows D for some closures.
+        let mut text = String::new();
+        let mut clean = Vec::new();
+        let mut noisy = Vec::new();
+        for k in 0..40 {
+            let t = k as f64 * 0.5;
+            text.push_str(&format!("{t:.2}\t{:.2}\tAA\n{:.2}\t{:.2}\tM\n", t + 0.25, t + 0.25, t + 0.5));
+            clean.push(cue(t, 'D'));
+            clean.push(cue(t + 0.25, 'A'));
+            noisy.push(cue(t, if k % 3 == 0 { 'B' } else { 'D' }));
+            noisy.push(cue(t + 0.25, if k % 4 == 1 { 'D' } else { 'A' }));
+        }
+        let phones = parse_phones(&text).unwrap();
+        clean.push(cue(20.0, 'X'));
+        noisy.push(cue(20.0, 'X'));
+        let interval = |cues: &[MouthCue]| {
+            let mut acc = ScoreAccumulator::default();
+            acc.add(&phones, cues);
+            (acc.scores().open_r, acc.open_r_interval(30, 500, 0.9, 7).unwrap())
+        };
+        let (r_clean, i_clean) = interval(&clean);
+        let (r_noisy, i_noisy) = interval(&noisy);
+        assert!(r_clean > 0.99 && i_clean.low > 0.99, "{r_clean} {i_clean:?}");
+        assert!(i_noisy.low < r_noisy && r_noisy < i_noisy.high, "{r_noisy} {i_noisy:?}");
+        assert!(i_noisy.high - i_noisy.low > i_clean.high - i_clean.low);
+        assert!(i_clean.share_at_least == 1.0 && i_noisy.share_at_least < 0.5, "{i_clean:?} {i_noisy:?}");
+        // one block is not enough to resample
+        let mut short = ScoreAccumulator::default();
+        short.add(&phones, &clean);
+        assert!(short.open_r_interval(100_000, 10, 0.5, 1).is_none());
     }
 
     #[test]
