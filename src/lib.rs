@@ -65,6 +65,10 @@ impl PluginGroup for SketchFacePlugin {
 pub mod prelude {
     pub use crate::SketchFacePlugin;
     pub use crate::face::{Expression, FacePose, FaceRegion, MouthShape};
+    pub use crate::lipsync::{
+        LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
+        MouthCurve,
+    };
     pub use crate::rig::{FaceRig, FaceRigFile, RigReport};
     pub use crate::runtime::{FaceBinding, FaceCharacter, FaceRigBound, FaceSystems};
     pub use crate::sketch::{

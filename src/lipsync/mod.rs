@@ -8,13 +8,15 @@
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
 //!   co-articulation smoothing, shape weights and decision scores.
 //! - [`track`]: [`LipSyncTrack`], readable at any frame rate and as mouth cues.
+//! - [`curve`]: [`MouthCurve`], the compact form playback keeps (shape weights and jaw, 16-bit).
 //! - [`cues`]: Rhubarb TSV / JSON / XML cue files.
 //! - [`calibration`]: adapting the model to one speaker from a few labelled seconds (RON).
 //! - [`stream`]: live analysis of pushed audio chunks with a fixed latency under 100 ms.
 //! - [`score`]: the benchmark metrics of `scoring.md` section 2.
 //! - [`train`]: fitting the model (used by `examples/train_lipsync.rs`).
 //! - [`player`]: the Bevy layer (the only file here that uses ECS types): analysis on the async
-//!   compute pool and a component driving `FacePose::mouth_shapes` in step with the audio clock.
+//!   compute pool, events when it ends, and a component driving `FacePose::mouth_shapes` in step
+//!   with the audio clock.
 //!
 //! The shipped model (`assets/lipsync/lipsync_model.bin`) was trained only on synthetic speech
 //! from espeak-ng, Flite and Festival (`tools/gen_espeak_corpus.py`, `tools/gen_festival_corpus.py`).
@@ -22,6 +24,7 @@
 pub mod audio;
 pub mod calibration;
 pub mod cues;
+pub mod curve;
 pub mod features;
 pub mod model;
 pub mod phones;
@@ -35,8 +38,11 @@ pub mod train;
 pub use audio::{AudioError, MonoStream};
 pub use calibration::SpeakerCalibration;
 pub use cues::{CueError, CueTrack, MouthCue};
+pub use curve::MouthCurve;
 pub use model::{FrameOutput, ModelParams};
 #[cfg(feature = "bevy")]
-pub use player::{LipSyncAnalysis, LipSyncFailed, LipSyncPlayback, LipSyncPlugin};
+pub use player::{
+    LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
+};
 pub use stream::LiveLipSync;
 pub use track::{LipSyncTrack, MouthWeights, StreamingCues};

@@ -1,9 +1,11 @@
 //! The thin Bevy layer of lip-sync: analyse a WAV (or samples) on the async compute pool, off the
-//! main thread, then drive an entity's [`FacePose::mouth_shapes`] from the resulting
-//! [`LipSyncTrack`], in step with the audio clock.
+//! main thread, into a [`MouthCurve`], then drive an entity's [`FacePose::mouth_shapes`] from it in
+//! step with the audio clock.
 //!
-//! The clock advances with [`Time`]; when the entity also has a playing `AudioSink` (feature
-//! `audio`), the clock is corrected to the sink's position whenever they drift apart by more than
+//! When an analysis ends, [`LipSyncReady`] or [`LipSyncAnalysisFailed`] is triggered on the
+//! entity (observe it to start the audio, show a message, queue the next line). The clock advances
+//! with [`Time`]; when the entity also has a playing `AudioSink` (feature `audio`), the clock is
+//! corrected to the sink's position whenever they drift apart by more than
 //! [`SINK_DRIFT_SECONDS`] (with no audio device there is never a sink, and `Time` alone drives it).
 
 use std::path::PathBuf;
@@ -15,20 +17,33 @@ use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 use crate::face::FacePose;
 
 use super::audio::AudioError;
+use super::curve::MouthCurve;
 use super::model::ModelParams;
-use super::track::LipSyncTrack;
 
 /// Largest tolerated gap between the lip-sync clock and the audio sink's position.
 pub const SINK_DRIFT_SECONDS: f64 = 0.05;
 
-/// Registers the analysis polling and the mouth driver (in `Update`, in that order).
+/// System sets of lip-sync playback, in `Update`, in this order.
+#[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LipSyncSystems {
+    /// Finished analyses become playbacks (or failures).
+    Analyze,
+    /// Clocks advance (and follow audio sinks) and write the mouth shapes.
+    Drive,
+}
+
+/// Registers the analysis polling and the mouth driver.
 pub struct LipSyncPlugin;
 
 impl Plugin for LipSyncPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Update, (poll_lip_sync_analyses, drive_mouth_from_lip_sync).chain());
+        app.register_type::<LipSyncPlayback>()
+            .register_type::<LipSyncFailed>()
+            .configure_sets(Update, (LipSyncSystems::Analyze, LipSyncSystems::Drive).chain())
+            .add_systems(Update, poll_lip_sync_analyses.in_set(LipSyncSystems::Analyze))
+            .add_systems(Update, drive_mouth_from_lip_sync.in_set(LipSyncSystems::Drive));
         #[cfg(feature = "audio")]
-        app.add_systems(Update, sync_lip_sync_to_audio_sink.before(drive_mouth_from_lip_sync));
+        app.add_systems(Update, sync_lip_sync_to_audio_sink.in_set(LipSyncSystems::Drive).before(drive_mouth_from_lip_sync));
     }
 }
 
@@ -36,35 +51,60 @@ impl Plugin for LipSyncPlugin {
 /// [`LipSyncPlayback`] (playing from 0 if `autoplay`) or by a [`LipSyncFailed`].
 #[derive(Component)]
 pub struct LipSyncAnalysis {
-    task: Task<Result<LipSyncTrack, AudioError>>,
-    /// Start playing as soon as the track is ready.
+    task: Task<Result<MouthCurve, AudioError>>,
+    /// Start playing as soon as the curve is ready.
     pub autoplay: bool,
 }
 
 impl LipSyncAnalysis {
-    /// Analyses a WAV file with `model`.
+    /// Analyses a WAV file with `model`, streaming it (memory: the curve's 20 bytes per 10 ms).
     pub fn wav_file(path: impl Into<PathBuf>, model: Arc<ModelParams>) -> LipSyncAnalysis {
         let path = path.into();
-        let task = AsyncComputeTaskPool::get().spawn(async move { LipSyncTrack::analyze_wav(&model, &path) });
+        let task = AsyncComputeTaskPool::get().spawn(async move { MouthCurve::analyze_wav(&model, &path) });
         LipSyncAnalysis { task, autoplay: true }
     }
 
     /// Analyses 16 kHz mono samples with `model`.
     pub fn samples(samples: Vec<f32>, model: Arc<ModelParams>) -> LipSyncAnalysis {
-        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(LipSyncTrack::analyze_samples(&model, &samples)) });
+        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(MouthCurve::analyze_samples(&model, &samples)) });
         LipSyncAnalysis { task, autoplay: true }
+    }
+
+    /// The same analysis, waiting for an explicit `playing = true` (e.g. when the audio starts).
+    pub fn paused(mut self) -> LipSyncAnalysis {
+        self.autoplay = false;
+        self
     }
 }
 
 /// Why an analysis failed (the entity keeps its pose).
-#[derive(Component, Debug, Clone)]
+#[derive(Component, Debug, Clone, Reflect)]
 pub struct LipSyncFailed(pub String);
 
-/// A track being played on an entity's [`FacePose`].
-#[derive(Component, Debug, Clone)]
+/// Triggered on the entity when its analysis is ready and a [`LipSyncPlayback`] was inserted.
+#[derive(EntityEvent, Clone, Debug)]
+pub struct LipSyncReady {
+    /// The entity.
+    pub entity: Entity,
+    /// Length of the analysed audio, seconds.
+    pub duration: f64,
+}
+
+/// Triggered on the entity when its analysis failed (it also gets a [`LipSyncFailed`]).
+#[derive(EntityEvent, Clone, Debug)]
+pub struct LipSyncAnalysisFailed {
+    /// The entity.
+    pub entity: Entity,
+    /// What went wrong and what to do, from the typed error.
+    pub message: String,
+}
+
+/// A curve being played on an entity's [`FacePose`].
+#[derive(Component, Debug, Clone, Reflect)]
 pub struct LipSyncPlayback {
-    /// The analysis.
-    pub track: Arc<LipSyncTrack>,
+    /// The analysis (shared: many characters may say the same line).
+    #[reflect(ignore)]
+    pub curve: Arc<MouthCurve>,
     /// Playback position, seconds.
     pub time: f64,
     /// Whether the clock advances.
@@ -72,36 +112,40 @@ pub struct LipSyncPlayback {
 }
 
 impl LipSyncPlayback {
-    /// Playback of `track` from the start.
-    pub fn new(track: Arc<LipSyncTrack>, playing: bool) -> LipSyncPlayback {
-        LipSyncPlayback { track, time: 0.0, playing }
+    /// Playback of `curve` from the start.
+    pub fn new(curve: Arc<MouthCurve>, playing: bool) -> LipSyncPlayback {
+        LipSyncPlayback { curve, time: 0.0, playing }
     }
 
-    /// Whether the position has passed the end of the track.
+    /// Whether the position has passed the end of the curve.
     pub fn finished(&self) -> bool {
-        self.time >= self.track.duration
+        self.time >= self.curve.duration()
     }
 }
 
-/// Replaces finished [`LipSyncAnalysis`] tasks by their playback or failure.
+/// Replaces finished [`LipSyncAnalysis`] tasks by their playback or failure, and triggers
+/// [`LipSyncReady`] / [`LipSyncAnalysisFailed`].
 pub fn poll_lip_sync_analyses(mut commands: Commands, mut analyses: Query<(Entity, &mut LipSyncAnalysis)>) {
     for (entity, mut analysis) in &mut analyses {
         let Some(result) = block_on(poll_once(&mut analysis.task)) else { continue };
-        let mut entity = commands.entity(entity);
-        entity.remove::<LipSyncAnalysis>();
+        commands.entity(entity).remove::<LipSyncAnalysis>();
         match result {
-            Ok(track) => {
-                entity.insert(LipSyncPlayback::new(Arc::new(track), analysis.autoplay));
+            Ok(curve) => {
+                let duration = curve.duration();
+                commands.entity(entity).insert(LipSyncPlayback::new(Arc::new(curve), analysis.autoplay));
+                commands.trigger(LipSyncReady { entity, duration });
             }
             Err(error) => {
-                entity.insert(LipSyncFailed(error.to_string()));
+                let message = error.to_string();
+                commands.entity(entity).insert(LipSyncFailed(message.clone()));
+                commands.trigger(LipSyncAnalysisFailed { entity, message });
             }
         }
     }
 }
 
-/// Advances each playback with [`Time`] and writes the track's weights into the mouth shapes
-/// (rest once the track has ended).
+/// Advances each playback with [`Time`] and writes the curve's weights into the mouth shapes
+/// (rest once the curve has ended).
 pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSyncPlayback, &mut FacePose)>) {
     for (mut playback, mut pose) in &mut players {
         if playback.playing {
@@ -112,7 +156,7 @@ pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSy
             playback.playing = false;
             continue;
         }
-        pose.mouth_shapes = playback.track.weights_at(playback.time).shapes;
+        pose.mouth_shapes = playback.curve.weights_at(playback.time).shapes;
     }
 }
 
@@ -146,6 +190,10 @@ mod tests {
             .world_mut()
             .spawn((FacePose::default(), LipSyncAnalysis::samples(samples, Arc::new(ModelParams::builtin()))))
             .id();
+        app.init_resource::<ReadyDurations>();
+        app.world_mut().entity_mut(face).observe(|ready: On<LipSyncReady>, mut seen: ResMut<ReadyDurations>| {
+            seen.0.push(ready.duration);
+        });
         app.finish();
         app.cleanup();
         let mut ready = false;
@@ -158,6 +206,8 @@ mod tests {
             std::thread::sleep(Duration::from_millis(5));
         }
         assert!(ready, "the analysis never finished");
+        let durations = &app.world().resource::<ReadyDurations>().0;
+        assert!(durations.len() == 1 && (durations[0] - 2.0).abs() < 0.01, "ready events: {durations:?}");
         assert!(app.world().get::<LipSyncAnalysis>(face).is_none());
         // restart the clock at 0, then play to the middle of the vowel
         app.world_mut().get_mut::<LipSyncPlayback>(face).unwrap().time = 0.0;
@@ -183,6 +233,12 @@ mod tests {
         assert!(pose.mouth_shapes.iter().all(|w| *w == 0.0));
     }
 
+    #[derive(Resource, Default)]
+    struct ReadyDurations(Vec<f64>);
+
+    #[derive(Resource, Default)]
+    struct FailureMessages(Vec<(Entity, String)>);
+
     #[test]
     fn a_bad_file_reports_a_failure() {
         let mut app = App::new();
@@ -191,11 +247,20 @@ mod tests {
             .world_mut()
             .spawn((FacePose::default(), LipSyncAnalysis::wav_file("/nonexistent/speech.wav", Arc::new(ModelParams::builtin()))))
             .id();
+        app.init_resource::<FailureMessages>();
+        app.add_observer(|failed: On<LipSyncAnalysisFailed>, mut messages: ResMut<FailureMessages>| {
+            messages.0.push((failed.entity, failed.message.clone()));
+        });
         app.finish();
         app.cleanup();
         for _ in 0..400 {
             app.update();
-            if app.world().get::<LipSyncFailed>(face).is_some() {
+            if let Some(failed) = app.world().get::<LipSyncFailed>(face) {
+                let messages = &app.world().resource::<FailureMessages>().0;
+                assert_eq!(messages.len(), 1);
+                assert_eq!(messages[0].0, face);
+                assert_eq!(messages[0].1, failed.0);
+                assert!(!failed.0.is_empty());
                 return;
             }
             std::thread::sleep(Duration::from_millis(5));

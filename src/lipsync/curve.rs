@@ -1,0 +1,198 @@
+//! [`MouthCurve`]: what playback needs from an analysis, and nothing else: per 10 ms frame the
+//! nine shape weights and the jaw, quantised to 16 bits (20 bytes a frame, against 140 for a
+//! [`LipSyncTrack`] frame with its group probabilities and decision scores). A player holds a
+//! curve for as long as the line may be spoken, so this is the form a game keeps in memory; it
+//! can be built straight from a WAV stream without ever holding the full track.
+
+use std::io::Read;
+use std::path::Path;
+
+use crate::face::MouthShape;
+
+use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT};
+use super::features::{FRAME_SECONDS, HOP};
+use super::model::{Analyzer, FrameOutput, ModelParams};
+use super::track::{LipSyncTrack, MouthWeights};
+
+/// Values stored per frame: the nine shape weights, then the jaw.
+const CHANNELS: usize = MouthShape::COUNT + 1;
+/// Full scale of the quantisation (weights and jaw lie in `0..=1`).
+const SCALE: f32 = u16::MAX as f32;
+
+/// Shape weights and jaw per 10 ms frame, 16-bit, interpolated like [`LipSyncTrack::weights_at`]
+/// (the two agree within 1e-5).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MouthCurve {
+    frames: Vec<[u16; CHANNELS]>,
+    duration: f64,
+}
+
+fn quantise(x: f32) -> u16 {
+    // NaN cannot come out of the analysis, but a stored 0 is the safe reading of one
+    if x.is_nan() { 0 } else { (x.clamp(0.0, 1.0) * SCALE).round() as u16 }
+}
+
+fn pack(shapes: &[f32; MouthShape::COUNT], jaw: f32) -> [u16; CHANNELS] {
+    let mut out = [0; CHANNELS];
+    for (o, s) in out.iter_mut().zip(shapes) {
+        *o = quantise(*s);
+    }
+    out[MouthShape::COUNT] = quantise(jaw);
+    out
+}
+
+impl MouthCurve {
+    /// An empty curve for audio of `duration` seconds; add frames with [`MouthCurve::push`].
+    pub fn with_duration(duration: f64) -> MouthCurve {
+        MouthCurve { frames: Vec::new(), duration }
+    }
+
+    /// Appends the next analysed frame.
+    pub fn push(&mut self, frame: &FrameOutput) {
+        self.frames.push(pack(&frame.shapes, frame.jaw));
+    }
+
+    /// Analyses a WAV stream into a curve, decoding chunk by chunk: memory is the curve's 20
+    /// bytes a frame plus a few analysis frames.
+    pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<MouthCurve, AudioError> {
+        let mut stream = MonoStream::new(reader)?;
+        let duration = stream.info().duration_seconds();
+        let mut analyzer = Analyzer::new(model.clone());
+        let mut curve = MouthCurve::with_duration(duration);
+        // The header's length is not trusted for the reservation (see PREALLOCATE_LIMIT).
+        curve.frames.reserve(((duration / FRAME_SECONDS) as usize + 2).min(PREALLOCATE_LIMIT / HOP));
+        let mut chunk = Vec::new();
+        while stream.read_chunk(&mut chunk)? {
+            analyzer.push(&chunk, |f| curve.push(f));
+        }
+        analyzer.finish(|f| curve.push(f));
+        Ok(curve)
+    }
+
+    /// Analyses a WAV file into a curve.
+    pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<MouthCurve, AudioError> {
+        let file = std::fs::File::open(path)?;
+        MouthCurve::analyze_wav_reader(model, std::io::BufReader::new(file))
+    }
+
+    /// Analyses 16 kHz mono samples into a curve.
+    pub fn analyze_samples(model: &ModelParams, samples: &[f32]) -> MouthCurve {
+        let mut analyzer = Analyzer::new(model.clone());
+        let mut curve = MouthCurve::with_duration(samples.len() as f64 / super::audio::INTERNAL_RATE as f64);
+        curve.frames.reserve(samples.len() / HOP + 1);
+        analyzer.push(samples, |f| curve.push(f));
+        analyzer.finish(|f| curve.push(f));
+        curve
+    }
+
+    /// Length of the audio, seconds.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// Number of 10 ms frames.
+    pub fn len(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// Whether the curve has no frames.
+    pub fn is_empty(&self) -> bool {
+        self.frames.is_empty()
+    }
+
+    /// Bytes held by the frames.
+    pub fn frame_bytes(&self) -> usize {
+        self.frames.capacity() * std::mem::size_of::<[u16; CHANNELS]>()
+    }
+
+    fn unpack(frame: &[u16; CHANNELS]) -> MouthWeights {
+        let mut shapes = [0.0; MouthShape::COUNT];
+        for (s, q) in shapes.iter_mut().zip(frame) {
+            *s = *q as f32 / SCALE;
+        }
+        MouthWeights { shapes, jaw: frame[MouthShape::COUNT] as f32 / SCALE }
+    }
+
+    /// Weights at `t` seconds, interpolated linearly between frame centres (no allocation).
+    pub fn weights_at(&self, t: f64) -> MouthWeights {
+        let Some(first) = self.frames.first() else { return MouthWeights::default() };
+        let position = t / FRAME_SECONDS - 0.5;
+        // `!(position > 0)` also catches a NaN time, which reads as the start
+        if !(position > 0.0) {
+            return MouthCurve::unpack(first);
+        }
+        let i = position.floor() as usize;
+        if i + 1 >= self.frames.len() {
+            return MouthCurve::unpack(&self.frames[self.frames.len() - 1]);
+        }
+        let a = (position - i as f64) as f32;
+        let (p, q) = (MouthCurve::unpack(&self.frames[i]), MouthCurve::unpack(&self.frames[i + 1]));
+        let mut shapes = [0.0; MouthShape::COUNT];
+        for (k, s) in shapes.iter_mut().enumerate() {
+            *s = p.shapes[k] * (1.0 - a) + q.shapes[k] * a;
+        }
+        MouthWeights { shapes, jaw: p.jaw * (1.0 - a) + q.jaw * a }
+    }
+}
+
+impl From<&LipSyncTrack> for MouthCurve {
+    fn from(track: &LipSyncTrack) -> MouthCurve {
+        MouthCurve { frames: track.frames.iter().map(|f| pack(&f.shapes, f.jaw)).collect(), duration: track.duration }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lipsync::model::test_signals;
+
+    fn speechlike() -> Vec<f32> {
+        let mut s = test_signals::vowel(0.6, 0.3, test_signals::AA);
+        s.extend(test_signals::vowel(0.5, 0.2, test_signals::IY));
+        s
+    }
+
+    #[test]
+    fn reads_like_the_track_at_a_seventh_of_the_memory() {
+        let model = ModelParams::builtin();
+        let samples = speechlike();
+        let track = LipSyncTrack::analyze_samples(&model, &samples);
+        let curve = MouthCurve::analyze_samples(&model, &samples);
+        assert_eq!(curve, MouthCurve::from(&track));
+        assert_eq!(curve.len(), track.frames.len());
+        assert_eq!(curve.duration(), track.duration);
+        let mut worst = 0.0f32;
+        for k in -5..((track.duration / 0.0037) as i64 + 5) {
+            let t = k as f64 * 0.0037;
+            let (a, b) = (track.weights_at(t), curve.weights_at(t));
+            worst = worst.max((a.jaw - b.jaw).abs());
+            for s in 0..MouthShape::COUNT {
+                worst = worst.max((a.shapes[s] - b.shapes[s]).abs());
+            }
+        }
+        assert!(worst < 1e-5, "largest difference {worst}");
+        let track_bytes = track.frames.len() * std::mem::size_of::<FrameOutput>();
+        assert!(curve.frame_bytes() * 6 < track_bytes, "{} vs {track_bytes}", curve.frame_bytes());
+        // a NaN time reads as the start instead of panicking
+        assert_eq!(curve.weights_at(f64::NAN), curve.weights_at(0.0));
+        assert_eq!(MouthCurve::default().weights_at(1.0), MouthWeights::default());
+    }
+
+    #[test]
+    fn a_wav_stream_gives_the_same_curve() {
+        let model = ModelParams::builtin();
+        let samples = speechlike();
+        let mut bytes = std::io::Cursor::new(Vec::new());
+        {
+            let spec = hound::WavSpec { channels: 1, sample_rate: 16_000, bits_per_sample: 32, sample_format: hound::SampleFormat::Float };
+            let mut writer = hound::WavWriter::new(&mut bytes, spec).unwrap();
+            for s in &samples {
+                writer.write_sample(*s).unwrap();
+            }
+            writer.finalize().unwrap();
+        }
+        let from_wav = MouthCurve::analyze_wav_reader(&model, std::io::Cursor::new(bytes.into_inner())).unwrap();
+        assert_eq!(from_wav, MouthCurve::analyze_samples(&model, &samples));
+        assert!(MouthCurve::analyze_wav_reader(&model, std::io::Cursor::new(b"not a wav".to_vec())).is_err());
+    }
+}
