@@ -201,3 +201,34 @@ fn broken_files_get_clear_errors() {
     let targets = rig::inspect_gltf(data.join(ICT)).unwrap();
     assert_eq!(targets.all_names().len(), 53);
 }
+
+/// The bundled line, analysed off the main thread, drives Kiko's morph targets: the jaw opens
+/// while she speaks and rests after the line (no shared data needed).
+#[test]
+fn the_bundled_line_moves_kikos_jaw() {
+    let assets = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets"));
+    let mut app = headless_app(&assets);
+    let line = assets.join("audio/kiko_hello.wav");
+    let model = Arc::new(bevy_sketch_face::lipsync::ModelParams::builtin());
+    let kiko = spawn_character(&mut app, "characters/kiko.glb", FacePose::default());
+    app.world_mut().entity_mut(kiko).insert(LipSyncAnalysis::wav_file(line, model).paused());
+    wait_bound(&mut app, kiko);
+    update_until(&mut app, "the analysis of the bundled line", |world| world.get::<LipSyncPlayback>(kiko).is_some());
+    let duration = app.world().get::<LipSyncPlayback>(kiko).unwrap().curve.duration();
+    assert!((6.9..7.1).contains(&duration), "the line lasts 7 s, got {duration}");
+    let mut jaw = Vec::new();
+    for k in 0..=((duration + 0.5) / 0.05) as usize {
+        app.world_mut().get_mut::<LipSyncPlayback>(kiko).unwrap().time = k as f64 * 0.05;
+        // the driver writes the pose in Update, the runtime applies it in PostUpdate
+        app.update();
+        jaw.push(weights_by_name(&mut app, kiko)["jawOpen"]);
+    }
+    let speaking = &jaw[..(duration / 0.05) as usize];
+    let open_frames = speaking.iter().filter(|&&w| w > 0.2).count();
+    let max = speaking.iter().cloned().fold(0.0f32, f32::max);
+    eprintln!("jawOpen over the line: max {max:.2}, {open_frames} of {} frames above 0.2", speaking.len());
+    assert!(max > 0.4, "the jaw never opened much: max {max}");
+    assert!(open_frames > 20 && open_frames < speaking.len() * 9 / 10, "{open_frames} of {} frames open", speaking.len());
+    assert_eq!(*jaw.last().unwrap(), 0.0, "the mouth rests after the line");
+    assert!(jaw[0] < 0.1, "silence before the first word: {}", jaw[0]);
+}

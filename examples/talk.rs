@@ -1,0 +1,162 @@
+//! Kiko says a line: the WAV is analysed off the main thread (no transcript), then the audio and
+//! the mouth start together, and the mouth follows the audio clock.
+//!
+//! ```text
+//! cargo run --example talk                   # the bundled line (assets/audio/kiko_hello.wav)
+//! cargo run --example talk -- speech.wav     # any WAV: PCM 8-32 bit or float, any rate
+//! ```
+//!
+//! Space says it again; 0-6 set the eyes' expression while Kiko talks (neutral, happy, sad,
+//! angry, surprised, afraid, disgusted). Without an audio device the mouth runs on `Time` alone.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use bevy::prelude::*;
+use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
+use bevy_sketch_face::lipsync::ModelParams;
+use bevy_sketch_face::prelude::*;
+use bevy_sketch_face::runtime::FrameFace;
+
+const BUNDLED_LINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/audio/kiko_hello.wav");
+
+fn main() -> AppExit {
+    let path = std::env::args().nth(1).map_or_else(|| PathBuf::from(BUNDLED_LINE), PathBuf::from);
+    let bytes = match std::fs::read(&path) {
+        Ok(bytes) => bytes,
+        Err(err) => {
+            eprintln!("error: {}: {err}", path.display());
+            return AppExit::error();
+        }
+    };
+    App::new()
+        .add_plugins(DefaultPlugins.set(WindowPlugin {
+            primary_window: Some(Window { title: "bevy_sketch_face: talk".into(), ..default() }),
+            ..default()
+        }))
+        .add_plugins((EguiPlugin::default(), SketchFacePlugin::default()))
+        .insert_resource(Line { path, bytes: bytes.into(), status: Status::Analysing })
+        .add_systems(Startup, setup)
+        .add_systems(Update, keyboard)
+        .add_systems(EguiPrimaryContextPass, panel)
+        .add_observer(start_speaking)
+        .add_observer(report_failure)
+        .run()
+}
+
+/// The line to say, and how far along it is.
+#[derive(Resource)]
+struct Line {
+    path: PathBuf,
+    /// The file's bytes, checked by the analysis before they are played.
+    bytes: Arc<[u8]>,
+    status: Status,
+}
+
+enum Status {
+    Analysing,
+    Ready,
+    Failed(String),
+}
+
+fn setup(mut commands: Commands, assets: Res<AssetServer>, line: Res<Line>) {
+    let kiko = commands
+        .spawn((
+            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset("characters/kiko.glb"))),
+            FaceCharacter::default(),
+            FacePose::mixed(Expression::Happy, Expression::Happy, Expression::Neutral),
+            // paused: the mouth starts with the audio, in `start_speaking`
+            LipSyncAnalysis::wav_file(line.path.clone(), Arc::new(ModelParams::builtin())).paused(),
+        ))
+        .id();
+    commands.spawn((Camera3d::default(), Transform::from_xyz(0.0, 0.0, 2.0), FrameFace::new(kiko)));
+    commands.spawn((
+        DirectionalLight { illuminance: 6000.0, shadow_maps_enabled: false, ..default() },
+        Transform::from_xyz(1.0, 2.0, 3.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    commands.insert_resource(GlobalAmbientLight { brightness: 400.0, ..default() });
+}
+
+/// Starts (or restarts) the audio and the mouth together.
+fn say(commands: &mut Commands, entity: Entity, playback: &mut LipSyncPlayback, line: &Line, sources: &mut Assets<AudioSource>) {
+    playback.time = 0.0;
+    playback.playing = true;
+    commands.entity(entity).insert((
+        AudioPlayer::new(sources.add(AudioSource { bytes: line.bytes.clone() })),
+        PlaybackSettings::REMOVE,
+    ));
+}
+
+fn start_speaking(
+    ready: On<LipSyncReady>,
+    mut commands: Commands,
+    mut line: ResMut<Line>,
+    mut playbacks: Query<&mut LipSyncPlayback>,
+    mut sources: ResMut<Assets<AudioSource>>,
+) {
+    line.status = Status::Ready;
+    if let Ok(mut playback) = playbacks.get_mut(ready.entity) {
+        say(&mut commands, ready.entity, &mut playback, &line, &mut sources);
+    }
+}
+
+fn report_failure(failed: On<LipSyncAnalysisFailed>, mut line: ResMut<Line>) {
+    line.status = Status::Failed(failed.message.clone());
+}
+
+fn keyboard(
+    keys: Res<ButtonInput<KeyCode>>,
+    mut commands: Commands,
+    line: Res<Line>,
+    mut sources: ResMut<Assets<AudioSource>>,
+    mut faces: Query<(Entity, &mut FacePose, Option<&mut LipSyncPlayback>)>,
+) {
+    let digits = [
+        KeyCode::Digit0, KeyCode::Digit1, KeyCode::Digit2, KeyCode::Digit3, KeyCode::Digit4, KeyCode::Digit5,
+        KeyCode::Digit6,
+    ];
+    for (entity, mut pose, playback) in &mut faces {
+        for (digit, expression) in digits.iter().zip(Expression::ALL) {
+            if keys.just_pressed(*digit) {
+                pose.set_expression(FaceRegion::LeftEye, expression);
+                pose.set_expression(FaceRegion::RightEye, expression);
+            }
+        }
+        if let Some(mut playback) = playback
+            && keys.just_pressed(KeyCode::Space)
+        {
+            say(&mut commands, entity, &mut playback, &line, &mut sources);
+        }
+    }
+}
+
+fn panel(mut contexts: EguiContexts, line: Res<Line>, faces: Query<(&FacePose, Option<&LipSyncPlayback>)>) -> Result {
+    let ctx = contexts.ctx_mut()?;
+    egui::Window::new("Talk").default_pos([12.0, 12.0]).resizable(false).show(ctx, |ui| {
+        ui.label(format!("line: {}", line.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())));
+        ui.label("Space: say it again,  0-6: the eyes' expression");
+        ui.separator();
+        match &line.status {
+            Status::Analysing => {
+                ui.label("analysing the speech...");
+            }
+            Status::Failed(message) => {
+                ui.colored_label(egui::Color32::LIGHT_RED, message);
+            }
+            Status::Ready => {
+                for (pose, playback) in &faces {
+                    if let Some(playback) = playback {
+                        ui.label(format!("{:.2} s of {:.2} s", playback.time.min(playback.curve.duration()), playback.curve.duration()));
+                        let jaw = playback.curve.weights_at(playback.time).jaw;
+                        ui.add(egui::ProgressBar::new(jaw).text(format!("jaw {jaw:.2}")));
+                    }
+                    for shape in MouthShape::ALL {
+                        let w = pose.mouth_shapes[shape.index()];
+                        ui.add(egui::ProgressBar::new(w).desired_width(160.0).text(format!("{} {w:.2}", shape.letter())));
+                    }
+                }
+            }
+        }
+    });
+    Ok(())
+}
