@@ -4,9 +4,12 @@
 //! ```text
 //! cargo run --example talk                   # the bundled line (assets/audio/kiko_hello.wav)
 //! cargo run --example talk -- speech.wav     # any WAV: PCM 8-32 bit or float, any rate
+//! cargo run --example talk -- --live [speech.wav]
 //! ```
 //!
-//! Space says it again; 0-6 set the eyes' expression while Kiko talks (neutral, happy, sad,
+//! With `--live` nothing is analysed ahead: the samples are streamed to a `LiveVoiceMouth` as the
+//! audio plays, as a microphone or a text-to-speech engine would deliver them, and the mouth
+//! follows with the live latency (under 100 ms). Space says it again; 0-6 set the eyes' expression while Kiko talks (neutral, happy, sad,
 //! angry, surprised, afraid, disgusted). Without an audio device the mouth runs on `Time` alone.
 
 use std::path::PathBuf;
@@ -15,13 +18,16 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_sketch_face::lipsync::ModelParams;
+use bevy_sketch_face::lipsync::audio::{INTERNAL_RATE, read_wav_16k};
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::runtime::FrameFace;
 
 const BUNDLED_LINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/audio/kiko_hello.wav");
 
 fn main() -> AppExit {
-    let path = std::env::args().nth(1).map_or_else(|| PathBuf::from(BUNDLED_LINE), PathBuf::from);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let live = args.iter().any(|a| a == "--live");
+    let path = args.iter().find(|a| *a != "--live").map_or_else(|| PathBuf::from(BUNDLED_LINE), PathBuf::from);
     let bytes = match std::fs::read(&path) {
         Ok(bytes) => bytes,
         Err(err) => {
@@ -29,7 +35,23 @@ fn main() -> AppExit {
             return AppExit::error();
         }
     };
-    App::new()
+    // The live mode streams decoded samples; decoding first also checks the file for it.
+    let feed = if live {
+        match read_wav_16k(&path) {
+            Ok(samples) => Some(LiveFeed { samples, sent: 0, started: None }),
+            Err(err) => {
+                eprintln!("error: {}: {err}", path.display());
+                return AppExit::error();
+            }
+        }
+    } else {
+        None
+    };
+    let mut app = App::new();
+    if let Some(feed) = feed {
+        app.insert_resource(feed).add_systems(Update, feed_live_voice);
+    }
+    app
         .add_plugins(DefaultPlugins.set(WindowPlugin {
             primary_window: Some(Window { title: "bevy_sketch_face: talk".into(), ..default() }),
             ..default()
@@ -44,6 +66,17 @@ fn main() -> AppExit {
         .run()
 }
 
+/// The live mode's audio, streamed to the mouth as it plays.
+#[derive(Resource)]
+struct LiveFeed {
+    /// The whole line at 16 kHz (a microphone would deliver it bit by bit).
+    samples: Vec<f32>,
+    /// Samples sent so far.
+    sent: usize,
+    /// When the line started, in `Time` seconds.
+    started: Option<f64>,
+}
+
 /// The line to say, and how far along it is.
 #[derive(Resource)]
 struct Line {
@@ -54,21 +87,36 @@ struct Line {
 }
 
 enum Status {
+    Live,
     Analysing,
     Ready,
     Failed(String),
 }
 
-fn setup(mut commands: Commands, assets: Res<AssetServer>, line: Res<Line>) {
+fn setup(
+    mut commands: Commands,
+    assets: Res<AssetServer>,
+    mut line: ResMut<Line>,
+    feed: Option<Res<LiveFeed>>,
+    mut sources: ResMut<Assets<AudioSource>>,
+) {
+    let model = Arc::new(ModelParams::builtin());
     let kiko = commands
         .spawn((
             WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset("characters/kiko.glb"))),
             FaceCharacter::default(),
             FacePose::mixed(Expression::Happy, Expression::Happy, Expression::Neutral),
-            // paused: the mouth starts with the audio, in `start_speaking`
-            LipSyncAnalysis::wav_file(line.path.clone(), Arc::new(ModelParams::builtin())).paused(),
         ))
         .id();
+    if feed.is_some() {
+        let mouth = LiveVoiceMouth::new(model, INTERNAL_RATE).expect("16 kHz is the analyser's own rate");
+        commands.entity(kiko).insert(mouth);
+        line.status = Status::Live;
+        play_audio(&mut commands, kiko, &line, &mut sources);
+    } else {
+        // paused: the mouth starts with the audio, in `start_speaking`
+        commands.entity(kiko).insert(LipSyncAnalysis::wav_file(line.path.clone(), model).paused());
+    }
     commands.spawn((Camera3d::default(), Transform::from_xyz(0.0, 0.0, 2.0), FrameFace::new(kiko)));
     commands.spawn((
         DirectionalLight { illuminance: 6000.0, shadow_maps_enabled: false, ..default() },
@@ -77,14 +125,41 @@ fn setup(mut commands: Commands, assets: Res<AssetServer>, line: Res<Line>) {
     commands.insert_resource(GlobalAmbientLight { brightness: 400.0, ..default() });
 }
 
-/// Starts (or restarts) the audio and the mouth together.
-fn say(commands: &mut Commands, entity: Entity, playback: &mut LipSyncPlayback, line: &Line, sources: &mut Assets<AudioSource>) {
-    playback.time = 0.0;
-    playback.playing = true;
+fn play_audio(commands: &mut Commands, entity: Entity, line: &Line, sources: &mut Assets<AudioSource>) {
     commands.entity(entity).insert((
         AudioPlayer::new(sources.add(AudioSource { bytes: line.bytes.clone() })),
         PlaybackSettings::REMOVE,
     ));
+}
+
+/// Starts (or restarts) the audio and the mouth together.
+fn say(commands: &mut Commands, entity: Entity, playback: &mut LipSyncPlayback, line: &Line, sources: &mut Assets<AudioSource>) {
+    playback.time = 0.0;
+    playback.playing = true;
+    play_audio(commands, entity, line, sources);
+}
+
+/// Sends the samples due by now, as a live source would; the mouth lags by the live latency.
+fn feed_live_voice(
+    time: Res<Time>,
+    mut feed: ResMut<LiveFeed>,
+    mouths: Query<Entity, With<LiveVoiceMouth>>,
+    mut samples: MessageWriter<VoiceSamples>,
+    mut ended: MessageWriter<VoiceEnded>,
+) {
+    let now = time.elapsed_secs_f64();
+    let started = *feed.started.get_or_insert(now);
+    let due = (((now - started) * INTERNAL_RATE as f64) as usize).min(feed.samples.len());
+    if due <= feed.sent {
+        return;
+    }
+    for entity in &mouths {
+        samples.write(VoiceSamples { entity, samples: feed.samples[feed.sent..due].to_vec() });
+        if due == feed.samples.len() {
+            ended.write(VoiceEnded { entity });
+        }
+    }
+    feed.sent = due;
 }
 
 fn start_speaking(
@@ -108,9 +183,19 @@ fn keyboard(
     keys: Res<ButtonInput<KeyCode>>,
     mut commands: Commands,
     line: Res<Line>,
+    feed: Option<ResMut<LiveFeed>>,
     mut sources: ResMut<Assets<AudioSource>>,
     mut faces: Query<(Entity, &mut FacePose, Option<&mut LipSyncPlayback>)>,
 ) {
+    if let Some(mut feed) = feed
+        && keys.just_pressed(KeyCode::Space)
+    {
+        feed.sent = 0;
+        feed.started = None;
+        for (entity, _, _) in &faces {
+            play_audio(&mut commands, entity, &line, &mut sources);
+        }
+    }
     let digits = [
         KeyCode::Digit0, KeyCode::Digit1, KeyCode::Digit2, KeyCode::Digit3, KeyCode::Digit4, KeyCode::Digit5,
         KeyCode::Digit6,
@@ -130,7 +215,11 @@ fn keyboard(
     }
 }
 
-fn panel(mut contexts: EguiContexts, line: Res<Line>, faces: Query<(&FacePose, Option<&LipSyncPlayback>)>) -> Result {
+fn panel(
+    mut contexts: EguiContexts,
+    line: Res<Line>,
+    faces: Query<(&FacePose, Option<&LipSyncPlayback>, Option<&LiveVoiceMouth>)>,
+) -> Result {
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("Talk").default_pos([12.0, 12.0]).resizable(false).show(ctx, |ui| {
         ui.label(format!("line: {}", line.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())));
@@ -143,8 +232,11 @@ fn panel(mut contexts: EguiContexts, line: Res<Line>, faces: Query<(&FacePose, O
             Status::Failed(message) => {
                 ui.colored_label(egui::Color32::LIGHT_RED, message);
             }
-            Status::Ready => {
-                for (pose, playback) in &faces {
+            Status::Live | Status::Ready => {
+                for (pose, playback, live) in &faces {
+                    if let Some(live) = live {
+                        ui.label(format!("live: the mouth lags the voice by {:.0} ms", live.latency_seconds() * 1000.0));
+                    }
                     if let Some(playback) = playback {
                         ui.label(format!("{:.2} s of {:.2} s", playback.time.min(playback.curve.duration()), playback.curve.duration()));
                         let jaw = playback.curve.weights_at(playback.time).jaw;

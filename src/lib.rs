@@ -67,7 +67,7 @@ pub mod prelude {
     pub use crate::face::{Expression, FacePose, FaceRegion, MouthShape};
     pub use crate::lipsync::{
         LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
-        MouthCurve,
+        LiveVoiceMouth, MouthCurve, VoiceEnded, VoiceSamples,
     };
     pub use crate::rig::{FaceRig, FaceRigFile, RigReport};
     pub use crate::runtime::{FaceBinding, FaceCharacter, FaceRigBound, FaceSystems};

@@ -43,6 +43,7 @@ pub use model::{FrameOutput, ModelParams};
 #[cfg(feature = "bevy")]
 pub use player::{
     LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
+    LiveVoiceMouth, VoiceEnded, VoiceSamples,
 };
 pub use stream::LiveLipSync;
 pub use track::{LipSyncTrack, MouthWeights, StreamingCues};

@@ -2,6 +2,10 @@
 //! main thread, into a [`MouthCurve`], then drive an entity's [`FacePose::mouth_shapes`] from it in
 //! step with the audio clock.
 //!
+//! For live voice or text-to-speech, give the entity a [`LiveVoiceMouth`] and write
+//! [`VoiceSamples`] messages as audio arrives (then [`VoiceEnded`]); the mouth follows with the
+//! fixed latency of [`LiveLipSync`] (under 100 ms).
+//!
 //! When an analysis ends, [`LipSyncReady`] or [`LipSyncAnalysisFailed`] is triggered on the
 //! entity (observe it to start the audio, show a message, queue the next line). The clock advances
 //! with [`Time`]; when the entity also has a playing `AudioSink` (feature `audio`), the clock is
@@ -18,7 +22,8 @@ use crate::face::FacePose;
 
 use super::audio::AudioError;
 use super::curve::MouthCurve;
-use super::model::ModelParams;
+use super::model::{FrameOutput, ModelParams};
+use super::stream::LiveLipSync;
 
 /// Largest tolerated gap between the lip-sync clock and the audio sink's position.
 pub const SINK_DRIFT_SECONDS: f64 = 0.05;
@@ -41,7 +46,9 @@ impl Plugin for LipSyncPlugin {
             .register_type::<LipSyncFailed>()
             .configure_sets(Update, (LipSyncSystems::Analyze, LipSyncSystems::Drive).chain())
             .add_systems(Update, poll_lip_sync_analyses.in_set(LipSyncSystems::Analyze))
-            .add_systems(Update, drive_mouth_from_lip_sync.in_set(LipSyncSystems::Drive));
+            .add_message::<VoiceSamples>()
+            .add_message::<VoiceEnded>()
+            .add_systems(Update, (drive_mouth_from_lip_sync, drive_mouth_from_live_voice).in_set(LipSyncSystems::Drive));
         #[cfg(feature = "audio")]
         app.add_systems(Update, sync_lip_sync_to_audio_sink.in_set(LipSyncSystems::Drive).before(drive_mouth_from_lip_sync));
     }
@@ -160,6 +167,75 @@ pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSy
     }
 }
 
+/// Live lip-sync on an entity with a [`FacePose`]: fed by [`VoiceSamples`] messages.
+#[derive(Component)]
+#[require(FacePose)]
+pub struct LiveVoiceMouth {
+    analyser: LiveLipSync,
+    model: Arc<ModelParams>,
+    rate: u32,
+    /// Frames that became ready this update (kept to reuse its allocation).
+    ready: Vec<FrameOutput>,
+}
+
+impl LiveVoiceMouth {
+    /// Live analysis of mono audio at `rate` Hz with `model`; fails on a rate the resampler
+    /// cannot take (zero, or absurdly high).
+    pub fn new(model: Arc<ModelParams>, rate: u32) -> Result<LiveVoiceMouth, AudioError> {
+        let analyser = LiveLipSync::new((*model).clone(), rate)?;
+        Ok(LiveVoiceMouth { analyser, model, rate, ready: Vec::with_capacity(64) })
+    }
+
+    /// Delay between a sound arriving and the mouth showing it, seconds.
+    pub fn latency_seconds(&self) -> f64 {
+        self.analyser.latency_seconds()
+    }
+}
+
+/// Mono samples of live voice for `entity`'s [`LiveVoiceMouth`], at the rate it was made with.
+#[derive(Message, Clone, Debug)]
+pub struct VoiceSamples {
+    /// The speaking entity.
+    pub entity: Entity,
+    /// The next samples, any length.
+    pub samples: Vec<f32>,
+}
+
+/// The live voice of `entity` stopped: the last frames are flushed and the mouth rests.
+#[derive(Message, Clone, Copy, Debug)]
+pub struct VoiceEnded {
+    /// The entity that stopped speaking.
+    pub entity: Entity,
+}
+
+/// Feeds [`VoiceSamples`] to each [`LiveVoiceMouth`] and shows the newest analysed frame.
+pub fn drive_mouth_from_live_voice(
+    mut samples: MessageReader<VoiceSamples>,
+    mut ended: MessageReader<VoiceEnded>,
+    mut mouths: Query<(&mut LiveVoiceMouth, &mut FacePose)>,
+) {
+    for message in samples.read() {
+        let Ok((mut mouth, mut pose)) = mouths.get_mut(message.entity) else { continue };
+        let mouth = &mut *mouth;
+        mouth.ready.clear();
+        mouth.analyser.push(&message.samples, &mut mouth.ready);
+        if let Some(frame) = mouth.ready.last() {
+            pose.mouth_shapes = frame.shapes;
+        }
+    }
+    for message in ended.read() {
+        let Ok((mut mouth, mut pose)) = mouths.get_mut(message.entity) else { continue };
+        let mouth = &mut *mouth;
+        mouth.ready.clear();
+        mouth.analyser.finish(&mut mouth.ready);
+        // a fresh analyser for the next utterance (the rate was accepted once, so it is again)
+        if let Ok(analyser) = LiveLipSync::new((*mouth.model).clone(), mouth.rate) {
+            mouth.analyser = analyser;
+        }
+        pose.mouth_shapes = [0.0; crate::face::MouthShape::COUNT];
+    }
+}
+
 /// Snaps the lip-sync clock to the audio sink's position when they drift apart.
 #[cfg(feature = "audio")]
 pub fn sync_lip_sync_to_audio_sink(mut players: Query<(&mut LipSyncPlayback, &bevy::audio::AudioSink)>) {
@@ -231,6 +307,43 @@ mod tests {
         }
         let pose = app.world().get::<FacePose>(face).unwrap();
         assert!(pose.mouth_shapes.iter().all(|w| *w == 0.0));
+    }
+
+    #[test]
+    fn live_voice_opens_the_mouth_within_the_latency_and_rests_when_it_ends() {
+        let mut app = App::new();
+        app.add_plugins((MinimalPlugins, LipSyncPlugin));
+        let rate = 48_000;
+        let mouth = LiveVoiceMouth::new(Arc::new(ModelParams::builtin()), rate).unwrap();
+        assert!(mouth.latency_seconds() < 0.1, "latency {}", mouth.latency_seconds());
+        let face = app.world_mut().spawn(mouth).id();
+        assert!(app.world().get::<FacePose>(face).is_some(), "LiveVoiceMouth requires a FacePose");
+        let vowel = crate::lipsync::audio::resample(&test_signals::vowel(1.0, 0.3, test_signals::AA), 16_000, rate).unwrap();
+        let open = |app: &App| {
+            let pose = app.world().get::<FacePose>(face).unwrap();
+            [crate::face::MouthShape::C, crate::face::MouthShape::D].iter().map(|s| pose.mouth_shapes[s.index()]).sum::<f32>()
+        };
+        // 20 ms chunks, one per update, as a microphone callback would deliver them
+        let chunk = rate as usize / 50;
+        let mut first_open = None;
+        for (k, samples) in vowel.chunks(chunk).enumerate() {
+            app.world_mut().write_message(VoiceSamples { entity: face, samples: samples.to_vec() });
+            app.update();
+            if first_open.is_none() && open(&app) > 0.5 {
+                first_open = Some(k);
+            }
+        }
+        // the vowel starts after 0.3 s of silence, i.e. at chunk 15; the mouth may lag by the latency
+        let first_open = first_open.expect("the mouth never opened during the vowel");
+        assert!((15..=15 + 6).contains(&first_open), "opened at chunk {first_open}");
+        app.world_mut().write_message(VoiceEnded { entity: face });
+        app.update();
+        assert!(app.world().get::<FacePose>(face).unwrap().mouth_shapes.iter().all(|w| *w == 0.0));
+        // messages for an entity without a live mouth are ignored
+        let other = app.world_mut().spawn(FacePose::default()).id();
+        app.world_mut().write_message(VoiceSamples { entity: other, samples: vec![0.5; 480] });
+        app.update();
+        assert!(LiveVoiceMouth::new(Arc::new(ModelParams::builtin()), 0).is_err());
     }
 
     #[derive(Resource, Default)]
