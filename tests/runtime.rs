@@ -232,3 +232,30 @@ fn the_bundled_line_moves_kikos_jaw() {
     assert_eq!(*jaw.last().unwrap(), 0.0, "the mouth rests after the line");
     assert!(jaw[0] < 0.1, "silence before the first word: {}", jaw[0]);
 }
+
+/// Speaker calibrations are assets: a saved one loads equal, a corrupt one fails with the RON error.
+#[test]
+fn speaker_calibrations_load_as_assets() {
+    use bevy_sketch_face::lipsync::{ModelParams, SpeakerCalibration};
+    let dir = std::env::temp_dir().join(format!("bsf_calibration_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut saved = SpeakerCalibration::neutral(&ModelParams::builtin());
+    saved.name = "narrator".into();
+    saved.group_bias[3] = 0.25;
+    saved.jaw_bias = -0.5;
+    saved.save(dir.join("narrator.calibration.ron")).unwrap();
+    std::fs::write(dir.join("broken.calibration.ron"), "(name: \"narrator\", cepstral_mean: [1.0, 2.0]").unwrap();
+
+    let mut app = headless_app(&dir);
+    let good: Handle<SpeakerCalibration> = app.world().resource::<AssetServer>().load("narrator.calibration.ron");
+    let bad: Handle<SpeakerCalibration> = app.world().resource::<AssetServer>().load("broken.calibration.ron");
+    update_until(&mut app, "both loads to end", |world| {
+        let server = world.resource::<AssetServer>();
+        matches!(server.load_state(&good), LoadState::Loaded) && matches!(server.load_state(&bad), LoadState::Failed(_))
+    });
+    let loaded = app.world().resource::<Assets<SpeakerCalibration>>().get(&good).unwrap().clone();
+    assert_eq!(loaded, saved);
+    let LoadState::Failed(error) = app.world().resource::<AssetServer>().load_state(&bad) else { unreachable!() };
+    assert!(error.to_string().contains("calibration RON is malformed"), "{error}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -2,10 +2,15 @@
 //! model to them. The calibration replaces the normaliser's prior cepstral mean with the
 //! speaker's own (so the first seconds of every recording start adapted) and learns one bias per
 //! phone group and one for the jaw, correcting the model's systematic confusions for that voice.
-//! It is a small RON asset ([`SpeakerCalibration::to_ron`]).
+//! It is a small RON file ([`SpeakerCalibration::to_ron`]), and a Bevy asset: files named
+//! `*.calibration.ron` load through [`SpeakerCalibrationLoader`] (registered by `LipSyncPlugin`).
 
 use std::path::Path;
 
+#[cfg(feature = "bevy")]
+use bevy::asset::{Asset, AssetLoader, LoadContext, io::Reader};
+#[cfg(feature = "bevy")]
+use bevy::reflect::TypePath;
 use serde::{Deserialize, Serialize};
 
 use super::features::extract;
@@ -14,8 +19,9 @@ use super::phones::PhoneGroup;
 use super::score::PhoneInterval;
 use super::train::{labels_of, statics_of};
 
-/// One speaker's adaptation of a [`ModelParams`].
+/// One speaker's adaptation of a [`ModelParams`]; a Bevy asset (`*.calibration.ron`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "bevy", derive(Asset, TypePath))]
 pub struct SpeakerCalibration {
     /// Who or what was recorded (free text).
     pub name: String,
@@ -173,6 +179,35 @@ impl SpeakerCalibration {
     /// Loads a RON file.
     pub fn load(path: impl AsRef<Path>) -> Result<SpeakerCalibration, CalibrationError> {
         SpeakerCalibration::from_ron(&std::fs::read_to_string(path)?)
+    }
+}
+
+/// Loads `*.calibration.ron` files as [`SpeakerCalibration`] assets.
+#[cfg(feature = "bevy")]
+#[derive(Default, TypePath)]
+pub struct SpeakerCalibrationLoader;
+
+#[cfg(feature = "bevy")]
+impl AssetLoader for SpeakerCalibrationLoader {
+    type Asset = SpeakerCalibration;
+    type Settings = ();
+    type Error = CalibrationError;
+
+    async fn load(
+        &self,
+        reader: &mut dyn Reader,
+        _settings: &(),
+        _load_context: &mut LoadContext<'_>,
+    ) -> Result<SpeakerCalibration, CalibrationError> {
+        let mut bytes = Vec::new();
+        reader.read_to_end(&mut bytes).await?;
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|e| CalibrationError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
+        SpeakerCalibration::from_ron(text)
+    }
+
+    fn extensions(&self) -> &[&str] {
+        &["calibration.ron"]
     }
 }
 

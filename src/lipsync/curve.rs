@@ -117,8 +117,8 @@ impl MouthCurve {
     pub fn weights_at(&self, t: f64) -> MouthWeights {
         let Some(first) = self.frames.first() else { return MouthWeights::default() };
         let position = t / FRAME_SECONDS - 0.5;
-        // `!(position > 0)` also catches a NaN time, which reads as the start
-        if !(position > 0.0) {
+        // a NaN time reads as the start
+        if position.is_nan() || position <= 0.0 {
             return MouthCurve::unpack(first);
         }
         let i = position.floor() as usize;

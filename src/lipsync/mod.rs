@@ -37,6 +37,8 @@ pub mod train;
 
 pub use audio::{AudioError, MonoStream};
 pub use calibration::SpeakerCalibration;
+#[cfg(feature = "bevy")]
+pub use calibration::SpeakerCalibrationLoader;
 pub use cues::{CueError, CueTrack, MouthCue};
 pub use curve::MouthCurve;
 pub use model::{FrameOutput, ModelParams};

@@ -42,7 +42,9 @@ pub struct LipSyncPlugin;
 
 impl Plugin for LipSyncPlugin {
     fn build(&self, app: &mut App) {
-        app.register_type::<LipSyncPlayback>()
+        app.init_asset::<super::calibration::SpeakerCalibration>()
+            .init_asset_loader::<super::calibration::SpeakerCalibrationLoader>()
+            .register_type::<LipSyncPlayback>()
             .register_type::<LipSyncFailed>()
             .configure_sets(Update, (LipSyncSystems::Analyze, LipSyncSystems::Drive).chain())
             .add_systems(Update, poll_lip_sync_analyses.in_set(LipSyncSystems::Analyze))

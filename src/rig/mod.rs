@@ -121,7 +121,7 @@ impl RigReport {
         let any_expr = self
             .expressions
             .iter()
-            .any(|row| row.iter().skip(1).any(|r| moves(r)));
+            .any(|row| row.iter().skip(1).any(&moves));
         let any_shape = self.mouth_shapes.iter().take(MouthShape::COUNT - 1).any(moves);
         (self.detection.expressions.is_some() || self.detection.speech.is_some() || self.from_rig_file)
             && (any_expr || any_shape)
