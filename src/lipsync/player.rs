@@ -37,14 +37,18 @@ pub enum LipSyncSystems {
     Drive,
 }
 
-/// Registers the analysis polling and the mouth driver.
+/// Registers the analysis polling, the mouth drivers, the live-voice messages and, when the app
+/// has an `AssetServer` (it does with `DefaultPlugins`), the speaker calibration asset. Without
+/// one (a bare `MinimalPlugins` server) lip-sync works from files and samples alone.
 pub struct LipSyncPlugin;
 
 impl Plugin for LipSyncPlugin {
     fn build(&self, app: &mut App) {
-        app.init_asset::<super::calibration::SpeakerCalibration>()
-            .init_asset_loader::<super::calibration::SpeakerCalibrationLoader>()
-            .register_type::<LipSyncPlayback>()
+        if app.world().contains_resource::<AssetServer>() {
+            app.init_asset::<super::calibration::SpeakerCalibration>()
+                .init_asset_loader::<super::calibration::SpeakerCalibrationLoader>();
+        }
+        app.register_type::<LipSyncPlayback>()
             .register_type::<LipSyncFailed>()
             .configure_sets(Update, (LipSyncSystems::Analyze, LipSyncSystems::Drive).chain())
             .add_systems(Update, poll_lip_sync_analyses.in_set(LipSyncSystems::Analyze))
