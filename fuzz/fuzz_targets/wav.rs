@@ -1,11 +1,11 @@
 //! Any bytes as a WAV file: decoding, mixing down, resampling and the whole lip-sync analysis
-//! must return a track or a typed `AudioError`, never panic, and never allocate more than the
+//! must return a track (and the same playback curve) or a typed `AudioError`, never panic, and never allocate more than the
 //! bytes can back (libFuzzer's `-rss_limit_mb` catches a header that lies about its length).
 #![no_main]
 
 use std::sync::OnceLock;
 
-use bevy_sketch_face::lipsync::{LipSyncTrack, ModelParams};
+use bevy_sketch_face::lipsync::{LipSyncTrack, ModelParams, MouthCurve};
 use libfuzzer_sys::fuzz_target;
 
 fn model() -> &'static ModelParams {
@@ -21,5 +21,12 @@ fuzz_target!(|data: &[u8]| {
         }
         let cues = track.to_cues(30.0);
         assert_eq!(cues.cues.first().map(|c| c.start), Some(0.0));
+        // the playback curve, streamed from the same bytes, is the track's, quantised
+        let curve = MouthCurve::analyze_wav_reader(model(), std::io::Cursor::new(data)).expect("decoded once, decodes again");
+        assert_eq!(curve, MouthCurve::from(&track));
+        let w = curve.weights_at(track.duration * 0.5);
+        assert!(w.jaw.is_finite() && w.shapes.iter().all(|s| s.is_finite()));
+    } else {
+        assert!(MouthCurve::analyze_wav_reader(model(), std::io::Cursor::new(data)).is_err());
     }
 });

@@ -4,7 +4,10 @@
 //! memory.
 //!
 //! Non-finite samples (NaN, +-inf, only possible in float files) are replaced by silence (0.0)
-//! and counted in [`MonoStream::non_finite_samples`]; they never reach the analysis.
+//! and counted in [`MonoStream::non_finite_samples`]; they never reach the analysis. Float
+//! samples beyond +-[`SAMPLE_LIMIT`] (36 dB over full scale: a broken file, not a recording) are
+//! clipped to it, because sums of such values overflow `f32` inside the resampler's and the
+//! features' FFTs (a fuzzer found a file that made `rubato` panic that way).
 
 use std::fs::File;
 use std::io::{BufReader, Read};
@@ -248,18 +251,24 @@ enum SampleSource<R: Read> {
     Packed { reader: R, bytes: Vec<u8> },
 }
 
+/// Largest magnitude a sample keeps (full scale is 1.0); larger ones are clipped.
+pub const SAMPLE_LIMIT: f32 = 64.0;
+
+/// A sample the analysis can take: NaN and infinities become 0.0 (counted in `non_finite`),
+/// magnitudes beyond [`SAMPLE_LIMIT`] are clipped.
+pub fn clean_sample(v: f32, non_finite: &mut u64) -> f32 {
+    if v.is_finite() {
+        v.clamp(-SAMPLE_LIMIT, SAMPLE_LIMIT)
+    } else {
+        *non_finite += 1;
+        0.0
+    }
+}
+
 /// Decodes packed little-endian samples: 8-bit unsigned, 16/24/32-bit signed, 32-bit float.
 fn decode_packed(bytes: &[u8], bits: u16, float: bool, out: &mut Vec<f32>, non_finite: &mut u64) {
     match (float, bits) {
-        (true, _) => out.extend(bytes.chunks_exact(4).map(|b| {
-            let v = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-            if v.is_finite() {
-                v
-            } else {
-                *non_finite += 1;
-                0.0
-            }
-        })),
+        (true, _) => out.extend(bytes.chunks_exact(4).map(|b| clean_sample(f32::from_le_bytes([b[0], b[1], b[2], b[3]]), non_finite))),
         (false, 8) => out.extend(bytes.iter().map(|&b| (b as f32 - 128.0) / 128.0)),
         (false, 16) => out.extend(bytes.chunks_exact(2).map(|b| i16::from_le_bytes([b[0], b[1]]) as f32 / 32768.0)),
         (false, 24) => out.extend(
@@ -394,11 +403,7 @@ impl<R: Read> MonoStream<R> {
         {
             for sample in reader.samples::<f32>().take(want) {
                 match sample {
-                    Ok(v) if v.is_finite() => self.interleaved.push(v),
-                    Ok(_) => {
-                        self.non_finite += 1;
-                        self.interleaved.push(0.0);
-                    }
+                    Ok(v) => self.interleaved.push(clean_sample(v, &mut self.non_finite)),
                     Err(hound::Error::IoError(e)) if is_end_of_data(&e) => break,
                     Err(e) => return Err(map_hound(e)),
                 }
@@ -677,6 +682,34 @@ mod tests {
         assert!(all.iter().all(|v| v.is_finite()));
         assert_eq!(all[10], 0.0);
         assert_eq!(all[11], x[11]);
+    }
+
+    /// Fuzz finding: float samples near `f32::MAX` overflowed inside the resampler's FFT and
+    /// `rubato` panicked; they are now clipped, and the whole analysis stays finite.
+    #[test]
+    fn huge_float_samples_are_clipped_not_a_panic() {
+        let mut x = signal(48_000, 0.3);
+        for (i, v) in x.iter_mut().enumerate().skip(100).step_by(7) {
+            *v = if i % 2 == 0 { f32::MAX } else { -3.0e38 };
+        }
+        x[5000] = 1.0e30;
+        let bytes = encode(&x, 48_000, 2, 32, true);
+        let mut stream = MonoStream::new(Cursor::new(bytes.clone())).unwrap();
+        let mut all = Vec::new();
+        let mut chunk = Vec::new();
+        while stream.read_chunk(&mut chunk).unwrap() {
+            all.extend_from_slice(&chunk);
+        }
+        assert!(all.iter().all(|v| v.is_finite() && v.abs() <= 2.0 * SAMPLE_LIMIT), "resampled samples stay bounded");
+        let model = crate::lipsync::ModelParams::builtin();
+        let track = crate::lipsync::LipSyncTrack::analyze_wav_reader(&model, Cursor::new(bytes)).unwrap();
+        assert!(track.frames.iter().all(|f| f.jaw.is_finite() && f.shapes.iter().all(|w| w.is_finite())));
+        // samples handed in directly get the same cleaning
+        let raw = [0.1, f32::NAN, f32::MAX, -f32::MAX, f32::INFINITY, 0.2].repeat(2000);
+        let direct = crate::lipsync::LipSyncTrack::analyze_samples(&model, &raw);
+        assert!(direct.frames.iter().all(|f| f.jaw.is_finite() && f.shapes.iter().all(|w| w.is_finite())));
+        assert_eq!(clean_sample(1.0e9, &mut 0), SAMPLE_LIMIT);
+        assert_eq!(clean_sample(-0.5, &mut 0), -0.5);
     }
 
     /// A WAV of `frames` 16-bit mono samples generated on the fly: never held in memory.

@@ -165,7 +165,9 @@ impl FrontEnd {
     /// Feeds samples (mono, [`INTERNAL_RATE`]); calls `emit` for every completed frame.
     pub fn push(&mut self, samples: &[f32], mut emit: impl FnMut(&FrameFeatures)) {
         self.samples_in += samples.len() as u64;
-        self.buffer.extend_from_slice(samples);
+        // Samples handed in directly (not from a file) get the same cleaning as decoded ones.
+        let mut non_finite = 0;
+        self.buffer.extend(samples.iter().map(|&s| super::audio::clean_sample(s, &mut non_finite)));
         self.drain(&mut emit);
     }
 

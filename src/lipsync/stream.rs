@@ -5,8 +5,8 @@
 //!
 //! The live path is the offline path: the same resampler (fixed internal chunking) and the same
 //! [`Analyzer`], so once a frame is emitted it equals the frame an offline analysis of the whole
-//! recording produces, however the input was chunked. Non-finite input samples are replaced by
-//! silence.
+//! recording produces, however the input was chunked. Input samples are cleaned as files are
+//! ([`super::audio::clean_sample`]: non-finite ones become silence, huge ones are clipped).
 
 use super::audio::{AudioError, INTERNAL_RATE, StreamResampler};
 use super::model::{Analyzer, FrameOutput, ModelParams};
@@ -40,7 +40,8 @@ impl LiveLipSync {
     /// Pushes mono samples; appends every frame that became ready to `out`.
     pub fn push(&mut self, samples: &[f32], out: &mut Vec<FrameOutput>) {
         self.clean.clear();
-        self.clean.extend(samples.iter().map(|&s| if s.is_finite() { s } else { 0.0 }));
+        let mut non_finite = 0;
+        self.clean.extend(samples.iter().map(|&s| super::audio::clean_sample(s, &mut non_finite)));
         self.resampled.clear();
         self.resampler.push(&self.clean, &mut self.resampled);
         self.analyzer.push(&self.resampled, |f| out.push(*f));
