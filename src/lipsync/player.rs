@@ -11,6 +11,40 @@
 //! with [`Time`]; when the entity also has a playing `AudioSink` (feature `audio`), the clock is
 //! corrected to the sink's position whenever they drift apart by more than
 //! [`SINK_DRIFT_SECONDS`] (with no audio device there is never a sink, and `Time` alone drives it).
+//!
+//! ```no_run
+//! use std::sync::Arc;
+//!
+//! use bevy::prelude::*;
+//! use bevy_sketch_face::lipsync::ModelParams;
+//! use bevy_sketch_face::prelude::*;
+//!
+//! fn setup(mut commands: Commands, assets: Res<AssetServer>) {
+//!     commands
+//!         .spawn((
+//!             WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset("characters/kiko.glb"))),
+//!             FaceCharacter::default(),
+//!             FacePose::mixed(Expression::Happy, Expression::Happy, Expression::Neutral),
+//!             // analysed on the async compute pool; paused until the audio starts
+//!             LipSyncAnalysis::wav_file("assets/audio/kiko_hello.wav", Arc::new(ModelParams::builtin())).paused(),
+//!         ))
+//!         .observe(start_talking);
+//! }
+//!
+//! fn start_talking(
+//!     ready: On<LipSyncReady>,
+//!     mut commands: Commands,
+//!     assets: Res<AssetServer>,
+//!     mut playbacks: Query<&mut LipSyncPlayback>,
+//! ) {
+//!     if let Ok(mut playback) = playbacks.get_mut(ready.entity) {
+//!         playback.playing = true;
+//!         // with an AudioSink on the same entity, the mouth follows the audio clock
+//!         commands.entity(ready.entity).insert(AudioPlayer::new(assets.load("audio/kiko_hello.wav")));
+//!     }
+//! }
+//! # fn main() { App::new().add_plugins((DefaultPlugins, SketchFacePlugin::default())).add_systems(Startup, setup).run(); }
+//! ```
 
 use std::path::PathBuf;
 use std::sync::Arc;

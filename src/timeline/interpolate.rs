@@ -522,7 +522,7 @@ mod tests {
     }
 }
 
-/// The face's key poses on this crate's vocabulary ([`FacePose`]): which timing region a face
+/// The face's key poses on this crate's vocabulary ([`FacePose`](crate::face::FacePose)): which timing region a face
 /// region uses, interval shapes and pose blending.
 pub mod face_pose {
     use super::IntervalShape;
