@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use bevy_sketch_face::lipsync::{CueTrack, SpeakerCalibration};
+use bevy_sketch_face::lipsync::{CueTrack, MouthCurve, SpeakerCalibration};
 use bevy_sketch_face::rig::FaceRigFile;
 use bevy_sketch_face::sketch::SketchProfile;
 use bevy_sketch_face::sketch::dollar_log::parse_gesture_log;
@@ -27,6 +27,15 @@ fuzz_target!(|data: &[u8]| {
         if let Ok(cues) = parsed {
             let again = CueTrack::from_tsv(&cues.to_tsv());
             assert!(again.is_ok(), "cues that parsed do not parse after writing: {again:?}");
+            // playing them: a typed error past 24 hours, a curve otherwise (only short ones are
+            // built here, to keep the fuzzer fast)
+            if cues.duration < 600.0 {
+                let curve = MouthCurve::from_cues(&cues).expect("short cues play");
+                let w = curve.weights_at(cues.duration * 0.5);
+                assert!(w.shapes.iter().sum::<f32>() <= 1.0 + 1e-4);
+            } else if cues.duration > 86_400.0 {
+                assert!(MouthCurve::from_cues(&cues).is_err());
+            }
         }
     }
     let _ = parse_gesture_log(text, Path::new("fuzz.xml"));

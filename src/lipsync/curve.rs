@@ -2,7 +2,8 @@
 //! nine shape weights and the jaw, quantised to 16 bits (20 bytes a frame, against 140 for a
 //! [`LipSyncTrack`] frame with its group probabilities and decision scores). A player holds a
 //! curve for as long as the line may be spoken, so this is the form a game keeps in memory; it
-//! can be built straight from a WAV stream without ever holding the full track.
+//! can be built straight from a WAV stream without ever holding the full track, or from a cue file
+//! (Rhubarb's TSV / JSON / XML), so teams can play cues made elsewhere.
 
 use std::io::Read;
 use std::path::Path;
@@ -10,6 +11,7 @@ use std::path::Path;
 use crate::face::MouthShape;
 
 use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT};
+use super::cues::{CueError, CueTrack};
 use super::features::{FRAME_SECONDS, HOP};
 use super::model::{Analyzer, FrameOutput, ModelParams};
 use super::track::{LipSyncTrack, MouthWeights};
@@ -18,6 +20,9 @@ use super::track::{LipSyncTrack, MouthWeights};
 const CHANNELS: usize = MouthShape::COUNT + 1;
 /// Full scale of the quantisation (weights and jaw lie in `0..=1`).
 const SCALE: f32 = u16::MAX as f32;
+/// Longest cue track [`MouthCurve::from_cues`] plays (24 hours, 173 MB of frames): a cue file's
+/// last time is only a number, and must not size an allocation unchecked.
+pub const MAX_CUE_SECONDS: f64 = 86_400.0;
 
 /// Shape weights and jaw per 10 ms frame, 16-bit, interpolated like [`LipSyncTrack::weights_at`]
 /// (the two agree within 1e-5).
@@ -83,6 +88,31 @@ impl MouthCurve {
         analyzer.push(samples, |f| curve.push(f));
         analyzer.finish(|f| curve.push(f));
         curve
+    }
+
+    /// A curve showing each cue's shape fully from its start to the next cue (the jaw at the
+    /// shape's openness), in 10 ms frames; reading between frame centres cross-fades over 10 ms.
+    pub fn from_cues(cues: &CueTrack) -> Result<MouthCurve, CueError> {
+        if !(0.0..=MAX_CUE_SECONDS).contains(&cues.duration) {
+            return Err(CueError::TooLong(cues.duration));
+        }
+        let frames = (cues.duration / FRAME_SECONDS).ceil() as usize;
+        let mut curve = MouthCurve::with_duration(cues.duration);
+        curve.frames.reserve(frames);
+        let mut next = 0;
+        let mut shape = cues.cues.first().map_or(MouthShape::X, |c| c.shape);
+        for i in 0..frames {
+            let t = (i as f64 + 0.5) * FRAME_SECONDS;
+            // cues are sorted (validated on reading), so one forward pass finds each frame's cue
+            while next < cues.cues.len() && cues.cues[next].start <= t {
+                shape = cues.cues[next].shape;
+                next += 1;
+            }
+            let mut weights = [0.0; MouthShape::COUNT];
+            weights[shape.index()] = 1.0;
+            curve.frames.push(pack(&weights, super::phones::shape_openness(shape)));
+        }
+        Ok(curve)
     }
 
     /// Length of the audio, seconds.
@@ -176,6 +206,26 @@ mod tests {
         // a NaN time reads as the start instead of panicking
         assert_eq!(curve.weights_at(f64::NAN), curve.weights_at(0.0));
         assert_eq!(MouthCurve::default().weights_at(1.0), MouthWeights::default());
+    }
+
+    #[test]
+    fn cues_play_as_full_shapes_and_long_claims_are_refused() {
+        let cues = CueTrack::from_tsv("0.00\tX\n0.50\tD\n0.80\tA\n1.00\tX\n").unwrap();
+        let curve = MouthCurve::from_cues(&cues).unwrap();
+        assert_eq!(curve.len(), 100);
+        for (t, shape) in [(0.2, MouthShape::X), (0.6, MouthShape::D), (0.9, MouthShape::A)] {
+            let w = curve.weights_at(t);
+            assert_eq!(w.shapes[shape.index()], 1.0, "{shape:?} at {t}");
+            assert_eq!(w.shapes.iter().sum::<f32>(), 1.0);
+            assert!((w.jaw - crate::lipsync::phones::shape_openness(shape)).abs() < 1e-4);
+        }
+        // the same shapes a cue reader sees, at every frame centre
+        for i in 0..100 {
+            let t = (i as f64 + 0.5) * 0.01;
+            assert_eq!(curve.weights_at(t).shapes[cues.shape_at(t).index()], 1.0, "at {t}");
+        }
+        let long = CueTrack::from_tsv("0.00\tX\n1000000000.00\tX\n").unwrap();
+        assert!(matches!(MouthCurve::from_cues(&long), Err(CueError::TooLong(_))));
     }
 
     #[test]

@@ -44,8 +44,8 @@ pub use curve::MouthCurve;
 pub use model::{FrameOutput, ModelParams};
 #[cfg(feature = "bevy")]
 pub use player::{
-    LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
-    LiveVoiceMouth, VoiceEnded, VoiceSamples,
+    LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSourceError,
+    LipSyncSystems, LiveVoiceMouth, VoiceEnded, VoiceSamples,
 };
 pub use stream::LiveLipSync;
 pub use track::{LipSyncTrack, MouthWeights, StreamingCues};

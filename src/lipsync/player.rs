@@ -55,6 +55,7 @@ use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 use crate::face::FacePose;
 
 use super::audio::AudioError;
+use super::cues::{CueError, CueTrack};
 use super::curve::MouthCurve;
 use super::model::{FrameOutput, ModelParams};
 use super::stream::LiveLipSync;
@@ -94,11 +95,22 @@ impl Plugin for LipSyncPlugin {
     }
 }
 
+/// Why a [`LipSyncAnalysis`] produced no curve.
+#[derive(Debug, thiserror::Error)]
+pub enum LipSyncSourceError {
+    /// The WAV could not be read.
+    #[error(transparent)]
+    Audio(#[from] AudioError),
+    /// The cue file could not be read or played.
+    #[error(transparent)]
+    Cues(#[from] CueError),
+}
+
 /// An analysis running on the async compute pool. When it finishes it is replaced by a
 /// [`LipSyncPlayback`] (playing from 0 if `autoplay`) or by a [`LipSyncFailed`].
 #[derive(Component)]
 pub struct LipSyncAnalysis {
-    task: Task<Result<MouthCurve, AudioError>>,
+    task: Task<Result<MouthCurve, LipSyncSourceError>>,
     /// Start playing as soon as the curve is ready.
     pub autoplay: bool,
 }
@@ -107,7 +119,15 @@ impl LipSyncAnalysis {
     /// Analyses a WAV file with `model`, streaming it (memory: the curve's 20 bytes per 10 ms).
     pub fn wav_file(path: impl Into<PathBuf>, model: Arc<ModelParams>) -> LipSyncAnalysis {
         let path = path.into();
-        let task = AsyncComputeTaskPool::get().spawn(async move { MouthCurve::analyze_wav(&model, &path) });
+        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(MouthCurve::analyze_wav(&model, &path)?) });
+        LipSyncAnalysis { task, autoplay: true }
+    }
+
+    /// Plays a cue file made elsewhere (Rhubarb's TSV, JSON or XML, by extension) instead of
+    /// analysing audio: each cue's shape is shown fully until the next cue.
+    pub fn cue_file(path: impl Into<PathBuf>) -> LipSyncAnalysis {
+        let path = path.into();
+        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(MouthCurve::from_cues(&CueTrack::load(&path)?)?) });
         LipSyncAnalysis { task, autoplay: true }
     }
 
@@ -391,6 +411,35 @@ mod tests {
 
     #[derive(Resource, Default)]
     struct FailureMessages(Vec<(Entity, String)>);
+
+    #[test]
+    fn a_rhubarb_cue_file_plays_on_the_face() {
+        let dir = std::env::temp_dir().join(format!("bsf_cues_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("line.tsv");
+        std::fs::write(&path, "0.00\tX\n0.40\tD\n0.70\tF\n1.00\tX\n").unwrap();
+        let mut app = App::new();
+        app.add_plugins((MinimalPlugins, LipSyncPlugin));
+        let face = app.world_mut().spawn((FacePose::default(), LipSyncAnalysis::cue_file(&path).paused())).id();
+        let broken = app.world_mut().spawn((FacePose::default(), LipSyncAnalysis::cue_file(dir.join("missing.json")))).id();
+        let mut ready = false;
+        for _ in 0..400 {
+            app.update();
+            ready = app.world().get::<LipSyncPlayback>(face).is_some() && app.world().get::<LipSyncFailed>(broken).is_some();
+            if ready {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert!(ready, "the cue file never loaded, or the missing one never failed");
+        for (t, shape) in [(0.5, crate::face::MouthShape::D), (0.85, crate::face::MouthShape::F)] {
+            app.world_mut().get_mut::<LipSyncPlayback>(face).unwrap().time = t;
+            app.update();
+            assert_eq!(app.world().get::<FacePose>(face).unwrap().mouth_shapes[shape.index()], 1.0, "{shape:?} at {t}");
+        }
+        assert!(app.world().get::<LipSyncFailed>(broken).unwrap().0.contains("cue file"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn a_bad_file_reports_a_failure() {
