@@ -5,6 +5,7 @@
 //! cargo run --example talk                   # the bundled line (assets/audio/kiko_hello.wav)
 //! cargo run --example talk -- speech.wav     # any WAV: PCM 8-32 bit or float, any rate
 //! cargo run --example talk -- --live [speech.wav]
+//! cargo run --example talk -- speech.wav --cues speech.tsv   # play Rhubarb's cues (TSV/JSON/XML)
 //! ```
 //!
 //! With `--live` nothing is analysed ahead: the samples are streamed to a `LiveVoiceMouth` as the
@@ -27,7 +28,19 @@ const BUNDLED_LINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/audio/ki
 fn main() -> AppExit {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let live = args.iter().any(|a| a == "--live");
-    let path = args.iter().find(|a| *a != "--live").map_or_else(|| PathBuf::from(BUNDLED_LINE), PathBuf::from);
+    let cues = args.iter().position(|a| a == "--cues").map(|i| args.get(i + 1).map(PathBuf::from));
+    let cues = match cues {
+        Some(None) => {
+            eprintln!("error: --cues needs a cue file (.tsv, .json or .xml)");
+            return AppExit::error();
+        }
+        Some(Some(path)) => Some(path),
+        None => None,
+    };
+    let mut positional = args.iter().enumerate().filter(|(i, a)| {
+        *a != "--live" && *a != "--cues" && !(*i > 0 && args[*i - 1] == "--cues")
+    });
+    let path = positional.next().map_or_else(|| PathBuf::from(BUNDLED_LINE), |(_, a)| PathBuf::from(a));
     let bytes = match std::fs::read(&path) {
         Ok(bytes) => bytes,
         Err(err) => {
@@ -57,7 +70,7 @@ fn main() -> AppExit {
             ..default()
         }))
         .add_plugins((EguiPlugin::default(), SketchFacePlugin::default()))
-        .insert_resource(Line { path, bytes: bytes.into(), status: Status::Analysing })
+        .insert_resource(Line { path, cues, bytes: bytes.into(), status: Status::Analysing })
         .add_systems(Startup, setup)
         .add_systems(Update, keyboard)
         .add_systems(EguiPrimaryContextPass, panel)
@@ -81,6 +94,8 @@ struct LiveFeed {
 #[derive(Resource)]
 struct Line {
     path: PathBuf,
+    /// A cue file to show instead of analysing the audio.
+    cues: Option<PathBuf>,
     /// The file's bytes, checked by the analysis before they are played.
     bytes: Arc<[u8]>,
     status: Status,
@@ -115,7 +130,11 @@ fn setup(
         play_audio(&mut commands, kiko, &line, &mut sources);
     } else {
         // paused: the mouth starts with the audio, in `start_speaking`
-        commands.entity(kiko).insert(LipSyncAnalysis::wav_file(line.path.clone(), model).paused());
+        let analysis = match &line.cues {
+            Some(cues) => LipSyncAnalysis::cue_file(cues.clone()),
+            None => LipSyncAnalysis::wav_file(line.path.clone(), model),
+        };
+        commands.entity(kiko).insert(analysis.paused());
     }
     commands.spawn((Camera3d::default(), Transform::from_xyz(0.0, 0.0, 2.0), FrameFace::new(kiko)));
     commands.spawn((
@@ -222,7 +241,11 @@ fn panel(
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("Talk").default_pos([12.0, 12.0]).resizable(false).show(ctx, |ui| {
-        ui.label(format!("line: {}", line.path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())));
+        let name = |p: &PathBuf| p.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        ui.label(format!("line: {}", name(&line.path)));
+        if let Some(cues) = &line.cues {
+            ui.label(format!("cues: {} (not analysed)", name(cues)));
+        }
         ui.label("Space: say it again,  0-6: the eyes' expression");
         ui.separator();
         match &line.status {
