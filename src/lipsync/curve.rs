@@ -10,11 +10,11 @@ use std::path::Path;
 
 use crate::face::MouthShape;
 
-use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT};
+use super::audio::AudioError;
 use super::cues::{CueError, CueTrack};
 use super::features::{FRAME_SECONDS, HOP};
-use super::model::{Analyzer, FrameOutput, ModelParams};
-use super::track::{LipSyncTrack, MouthWeights};
+use super::model::{FrameOutput, ModelParams};
+use super::track::{LipSyncTrack, MouthWeights, WavAnalysis, analyze_samples_with};
 
 /// Values stored per frame: the nine shape weights, then the jaw.
 const CHANNELS: usize = MouthShape::COUNT + 1;
@@ -60,17 +60,10 @@ impl MouthCurve {
     /// Analyses a WAV stream into a curve, decoding chunk by chunk: memory is the curve's 20
     /// bytes a frame plus a few analysis frames.
     pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<MouthCurve, AudioError> {
-        let mut stream = MonoStream::new(reader)?;
-        let duration = stream.info().duration_seconds();
-        let mut analyzer = Analyzer::new(model.clone());
-        let mut curve = MouthCurve::with_duration(duration);
-        // The header's length is not trusted for the reservation (see PREALLOCATE_LIMIT).
-        curve.frames.reserve(((duration / FRAME_SECONDS) as usize + 2).min(PREALLOCATE_LIMIT / HOP));
-        let mut chunk = Vec::new();
-        while stream.read_chunk(&mut chunk)? {
-            analyzer.push(&chunk, |f| curve.push(f));
-        }
-        analyzer.finish(|f| curve.push(f));
+        let analysis = WavAnalysis::new(model, reader)?;
+        let mut curve = MouthCurve::with_duration(analysis.duration());
+        curve.frames.reserve(analysis.frames_to_reserve());
+        analysis.run(|f| curve.push(f))?;
         Ok(curve)
     }
 
@@ -82,11 +75,9 @@ impl MouthCurve {
 
     /// Analyses 16 kHz mono samples into a curve.
     pub fn analyze_samples(model: &ModelParams, samples: &[f32]) -> MouthCurve {
-        let mut analyzer = Analyzer::new(model.clone());
-        let mut curve = MouthCurve::with_duration(samples.len() as f64 / super::audio::INTERNAL_RATE as f64);
+        let mut curve = MouthCurve::with_duration(0.0);
         curve.frames.reserve(samples.len() / HOP + 1);
-        analyzer.push(samples, |f| curve.push(f));
-        analyzer.finish(|f| curve.push(f));
+        curve.duration = analyze_samples_with(model, samples, |f| curve.push(f));
         curve
     }
 

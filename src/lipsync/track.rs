@@ -37,25 +37,17 @@ pub struct LipSyncTrack {
 impl LipSyncTrack {
     /// Analyses 16 kHz mono samples with `model`.
     pub fn analyze_samples(model: &ModelParams, samples: &[f32]) -> LipSyncTrack {
-        let mut analyzer = Analyzer::new(model.clone());
-        let mut frames = Vec::with_capacity(samples.len() / super::features::HOP + 1);
-        analyzer.push(samples, |f| frames.push(*f));
-        analyzer.finish(|f| frames.push(*f));
-        LipSyncTrack { frames, duration: samples.len() as f64 / super::audio::INTERNAL_RATE as f64 }
+        let mut frames = Vec::with_capacity(samples.len() / HOP + 1);
+        let duration = analyze_samples_with(model, samples, |f| frames.push(*f));
+        LipSyncTrack { frames, duration }
     }
 
     /// Analyses a WAV stream, decoding and resampling it chunk by chunk.
     pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<LipSyncTrack, AudioError> {
-        let mut stream = MonoStream::new(reader)?;
-        let duration = stream.info().duration_seconds();
-        let mut analyzer = Analyzer::new(model.clone());
-        // The header's length is not trusted for the reservation (see PREALLOCATE_LIMIT).
-        let mut frames = Vec::with_capacity(((duration / FRAME_SECONDS) as usize + 2).min(PREALLOCATE_LIMIT / HOP));
-        let mut chunk = Vec::new();
-        while stream.read_chunk(&mut chunk)? {
-            analyzer.push(&chunk, |f| frames.push(*f));
-        }
-        analyzer.finish(|f| frames.push(*f));
+        let analysis = WavAnalysis::new(model, reader)?;
+        let duration = analysis.duration();
+        let mut frames = Vec::with_capacity(analysis.frames_to_reserve());
+        analysis.run(|f| frames.push(*f))?;
         Ok(LipSyncTrack { frames, duration })
     }
 
@@ -63,15 +55,10 @@ impl LipSyncTrack {
     /// length (a 2-hour file holds a few frames and the cues, not 720,000 analysed frames). The
     /// cues equal [`LipSyncTrack::to_cues`] of the whole track.
     pub fn cues_from_wav_reader<R: Read>(model: &ModelParams, reader: R, fps: f64) -> Result<CueTrack, AudioError> {
-        let mut stream = MonoStream::new(reader)?;
-        let mut analyzer = Analyzer::new(model.clone());
+        let analysis = WavAnalysis::new(model, reader)?;
+        let duration = analysis.duration();
         let mut cues = StreamingCues::new(fps);
-        let duration = stream.info().duration_seconds();
-        let mut chunk = Vec::new();
-        while stream.read_chunk(&mut chunk)? {
-            analyzer.push(&chunk, |f| cues.push(f));
-        }
-        analyzer.finish(|f| cues.push(f));
+        analysis.run(|f| cues.push(f))?;
         Ok(cues.finish(duration))
     }
 
@@ -162,6 +149,49 @@ impl LipSyncTrack {
         }
         CueTrack { cues, duration: self.duration }
     }
+}
+
+/// A WAV stream under analysis: decoded, resampled and analysed chunk by chunk. The one loop
+/// behind every WAV entry point (whole tracks, streamed cues, playback curves).
+pub(crate) struct WavAnalysis<R: Read> {
+    stream: MonoStream<R>,
+    analyzer: Analyzer,
+}
+
+impl<R: Read> WavAnalysis<R> {
+    /// Reads the header; fails on anything that is not a readable WAV.
+    pub(crate) fn new(model: &ModelParams, reader: R) -> Result<Self, AudioError> {
+        Ok(WavAnalysis { stream: MonoStream::new(reader)?, analyzer: Analyzer::new(model.clone()) })
+    }
+
+    /// Length of the audio from the header, seconds.
+    pub(crate) fn duration(&self) -> f64 {
+        self.stream.info().duration_seconds()
+    }
+
+    /// Frames worth reserving up front: the header's claim, capped because a header may lie
+    /// (see [`PREALLOCATE_LIMIT`]).
+    pub(crate) fn frames_to_reserve(&self) -> usize {
+        ((self.duration() / FRAME_SECONDS) as usize + 2).min(PREALLOCATE_LIMIT / HOP)
+    }
+
+    /// Analyses to the end of the stream, calling `emit` for every 10 ms frame in order.
+    pub(crate) fn run(mut self, mut emit: impl FnMut(&FrameOutput)) -> Result<(), AudioError> {
+        let mut chunk = Vec::new();
+        while self.stream.read_chunk(&mut chunk)? {
+            self.analyzer.push(&chunk, &mut emit);
+        }
+        self.analyzer.finish(&mut emit);
+        Ok(())
+    }
+}
+
+/// Analyses 16 kHz mono samples, calling `emit` for every 10 ms frame; returns their duration.
+pub(crate) fn analyze_samples_with(model: &ModelParams, samples: &[f32], mut emit: impl FnMut(&FrameOutput)) -> f64 {
+    let mut analyzer = Analyzer::new(model.clone());
+    analyzer.push(samples, &mut emit);
+    analyzer.finish(&mut emit);
+    samples.len() as f64 / super::audio::INTERNAL_RATE as f64
 }
 
 /// The 10 ms frames whose centres fall in output frame `k` at `fps`, as unclamped indices
