@@ -177,6 +177,18 @@ impl StreamResampler {
         })
     }
 
+    /// Forgets all input, as if just made (the filter and buffers are kept).
+    pub fn reset(&mut self) {
+        self.pending.clear();
+        self.consumed = 0;
+        self.produced = 0;
+        self.delay_left = 0;
+        if let Some(resampler) = self.inner.as_mut() {
+            resampler.reset();
+            self.delay_left = resampler.output_delay();
+        }
+    }
+
     /// Feeds input samples; appends whatever output is ready to `out`.
     pub fn push(&mut self, input: &[f32], out: &mut Vec<f32>) {
         self.consumed += input.len() as u64;

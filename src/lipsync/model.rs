@@ -504,6 +504,19 @@ impl Analyzer {
         }
     }
 
+    /// Forgets all input, as if just made with the same model (scratch buffers are kept).
+    pub fn reset(&mut self) {
+        self.front = FrontEnd::new();
+        self.normalizer = Normalizer::new(self.model.cepstral_mean, self.model.cepstral_var);
+        self.statics.clear();
+        self.statics_base = 0;
+        self.statics_count = 0;
+        self.next_input = 0;
+        self.posteriors.clear();
+        self.posteriors_base = 0;
+        self.next_output = 0;
+    }
+
     /// The model in use.
     pub fn model(&self) -> &ModelParams {
         &self.model

@@ -232,8 +232,6 @@ pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSy
 #[require(FacePose)]
 pub struct LiveVoiceMouth {
     analyser: LiveLipSync,
-    model: Arc<ModelParams>,
-    rate: u32,
     /// Frames that became ready this update (kept to reuse its allocation).
     ready: Vec<FrameOutput>,
 }
@@ -242,8 +240,7 @@ impl LiveVoiceMouth {
     /// Live analysis of mono audio at `rate` Hz with `model`; fails on a rate the resampler
     /// cannot take (zero, or absurdly high).
     pub fn new(model: Arc<ModelParams>, rate: u32) -> Result<LiveVoiceMouth, AudioError> {
-        let analyser = LiveLipSync::new((*model).clone(), rate)?;
-        Ok(LiveVoiceMouth { analyser, model, rate, ready: Vec::with_capacity(64) })
+        Ok(LiveVoiceMouth { analyser: LiveLipSync::new((*model).clone(), rate)?, ready: Vec::with_capacity(64) })
     }
 
     /// Delay between a sound arriving and the mouth showing it, seconds.
@@ -288,10 +285,7 @@ pub fn drive_mouth_from_live_voice(
         let mouth = &mut *mouth;
         mouth.ready.clear();
         mouth.analyser.finish(&mut mouth.ready);
-        // a fresh analyser for the next utterance (the rate was accepted once, so it is again)
-        if let Ok(analyser) = LiveLipSync::new((*mouth.model).clone(), mouth.rate) {
-            mouth.analyser = analyser;
-        }
+        mouth.analyser.restart();
         pose.mouth_shapes = [0.0; crate::face::MouthShape::COUNT];
     }
 }

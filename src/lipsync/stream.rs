@@ -47,6 +47,12 @@ impl LiveLipSync {
         self.analyzer.push(&self.resampled, |f| out.push(*f));
     }
 
+    /// Starts a new stream (the next utterance) at the same rate, as if just made.
+    pub fn restart(&mut self) {
+        self.resampler.reset();
+        self.analyzer.reset();
+    }
+
     /// Ends the stream; appends the remaining frames.
     pub fn finish(&mut self, out: &mut Vec<FrameOutput>) {
         self.resampled.clear();
@@ -71,6 +77,28 @@ mod tests {
         }
         writer.finalize().unwrap();
         bytes.into_inner()
+    }
+
+    #[test]
+    fn a_restarted_stream_equals_a_new_one() {
+        let model = ModelParams::builtin();
+        let first = crate::lipsync::audio::resample(&test_signals::vowel(0.4, 0.1, test_signals::IY), 16_000, 44_100).unwrap();
+        let second = crate::lipsync::audio::resample(&test_signals::vowel(0.5, 0.2, test_signals::AA), 16_000, 44_100).unwrap();
+        let run = |live: &mut LiveLipSync, samples: &[f32]| {
+            let mut out = Vec::new();
+            for chunk in samples.chunks(777) {
+                live.push(chunk, &mut out);
+            }
+            live.finish(&mut out);
+            out
+        };
+        let mut reused = LiveLipSync::new(model.clone(), 44_100).unwrap();
+        let before = run(&mut reused, &first);
+        reused.restart();
+        let after = run(&mut reused, &second);
+        let fresh = run(&mut LiveLipSync::new(model, 44_100).unwrap(), &second);
+        assert!(!before.is_empty());
+        assert_eq!(after, fresh);
     }
 
     #[test]
