@@ -1,4 +1,4 @@
-//! Small file helpers shared by every module that saves user work.
+//! Small file helpers shared by every module that saves user work or loads text assets.
 
 use std::io::Write;
 use std::path::Path;
@@ -52,4 +52,13 @@ mod tests {
         let path = std::env::temp_dir().join("bsf_io_missing_dir/x/y.txt");
         assert!(write_atomic(&path, b"x").is_err());
     }
+}
+
+/// Reads a whole Bevy asset as UTF-8 text (the RON asset loaders' first step); text that is not
+/// UTF-8 is an `InvalidData` I/O error.
+#[cfg(feature = "bevy")]
+pub async fn read_asset_text(reader: &mut dyn bevy::asset::io::Reader) -> std::io::Result<String> {
+    let mut bytes = Vec::new();
+    reader.read_to_end(&mut bytes).await?;
+    String::from_utf8(bytes).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))
 }

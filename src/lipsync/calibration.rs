@@ -199,11 +199,7 @@ impl AssetLoader for SpeakerCalibrationLoader {
         _settings: &(),
         _load_context: &mut LoadContext<'_>,
     ) -> Result<SpeakerCalibration, CalibrationError> {
-        let mut bytes = Vec::new();
-        reader.read_to_end(&mut bytes).await?;
-        let text = std::str::from_utf8(&bytes)
-            .map_err(|e| CalibrationError::Io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
-        SpeakerCalibration::from_ron(text)
+        SpeakerCalibration::from_ron(&crate::io::read_asset_text(reader).await?)
     }
 
     fn extensions(&self) -> &[&str] {

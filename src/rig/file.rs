@@ -211,17 +211,10 @@ impl AssetLoader for FaceRigFileLoader {
         _settings: &(),
         load_context: &mut LoadContext<'_>,
     ) -> Result<FaceRigFile, RigFileError> {
-        let mut bytes = Vec::new();
-        let path = load_context.path().to_string();
-        reader
-            .read_to_end(&mut bytes)
+        let text = crate::io::read_asset_text(reader)
             .await
-            .map_err(|source| RigFileError::Io { path: path.clone(), source })?;
-        let text = std::str::from_utf8(&bytes).map_err(|e| RigFileError::Io {
-            path,
-            source: std::io::Error::new(std::io::ErrorKind::InvalidData, e),
-        })?;
-        FaceRigFile::from_ron(text)
+            .map_err(|source| RigFileError::Io { path: load_context.path().to_string(), source })?;
+        FaceRigFile::from_ron(&text)
     }
 
     fn extensions(&self) -> &[&str] {
