@@ -141,6 +141,19 @@ def sentence(rng):
     return text[0].upper() + text[1:] + rng.choice([".", ".", ".", "?", "!"])
 
 
+def append_segment(rows, start, stop, name, table, unknown):
+    """Appends a synthesizer segment [start, stop) as label rows: its phones from `table`
+    (one segment may be several phones, which share it evenly), or sil when `table` has no entry
+    (counted in `unknown`)."""
+    phones = table.get(name)
+    if phones is None:
+        unknown[name] = unknown.get(name, 0) + 1
+        phones = ["sil"]
+    step = (stop - start) / len(phones)
+    for j, ph in enumerate(phones):
+        rows.append((start + j * step, start + (j + 1) * step, ph))
+
+
 def write_labels(out, ident, rows, voice, text):
     """Writes ident.phones.tsv and ident.txt next to ident.wav; returns the manifest line."""
     with open(os.path.join(out, ident + ".phones.tsv"), "w") as f:
@@ -210,13 +223,7 @@ def main():
             stop = events[k + 1][0] / rate if k + 1 < len(events) else end
             if stop <= start or name in SKIP:
                 continue
-            phones = PHONES.get(name)
-            if phones is None:
-                unknown[name] = unknown.get(name, 0) + 1
-                phones = ["sil"]
-            step = (stop - start) / len(phones)
-            for j, ph in enumerate(phones):
-                rows.append((start + j * step, start + (j + 1) * step, ph))
+            append_segment(rows, start, stop, name, PHONES, unknown)
         if rows and rows[0][0] > 0:
             rows.insert(0, (0.0, rows[0][0], "sil"))
         ident = "u%05d" % u

@@ -34,7 +34,7 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # Shared word list, sentence maker and label writers.
-from gen_espeak_corpus import sentence, write_labels, write_manifest  # noqa: E402
+from gen_espeak_corpus import append_segment, sentence, write_labels, write_manifest  # noqa: E402
 
 # Festival / Flite "radio" phone set (CMU, ARPAbet-like, lower case) -> ARPAbet of viseme_map.tsv.
 # The schwa ax maps to AH as in CMUdict (AH0), which is how the real-speech alignments label it.
@@ -142,13 +142,7 @@ def main():
                 stop = min(stop, end)
                 if stop <= start:
                     continue
-                phones = PHONES.get(name)
-                if phones is None:
-                    unknown[name] = unknown.get(name, 0) + 1
-                    phones = ["sil"]
-                step = (stop - start) / len(phones)
-                for j, ph in enumerate(phones):
-                    rows.append((start + j * step, start + (j + 1) * step, ph))
+                append_segment(rows, start, stop, name, PHONES, unknown)
                 start = stop
             if rows and rows[-1][1] < end:
                 rows.append((rows[-1][1], end, "sil"))
