@@ -14,7 +14,7 @@ use super::audio::AudioError;
 use super::cues::{CueError, CueTrack};
 use super::features::{FRAME_SECONDS, HOP};
 use super::model::{FrameOutput, ModelParams};
-use super::track::{LipSyncTrack, MouthWeights, WavAnalysis, analyze_samples_with};
+use super::track::{LipSyncTrack, MouthWeights, WavAnalysis, analyze_samples_with, weights_between_frames};
 
 /// Values stored per frame: the nine shape weights, then the jaw.
 const CHANNELS: usize = MouthShape::COUNT + 1;
@@ -136,23 +136,7 @@ impl MouthCurve {
 
     /// Weights at `t` seconds, interpolated linearly between frame centres (no allocation).
     pub fn weights_at(&self, t: f64) -> MouthWeights {
-        let Some(first) = self.frames.first() else { return MouthWeights::default() };
-        let position = t / FRAME_SECONDS - 0.5;
-        // a NaN time reads as the start
-        if position.is_nan() || position <= 0.0 {
-            return MouthCurve::unpack(first);
-        }
-        let i = position.floor() as usize;
-        if i + 1 >= self.frames.len() {
-            return MouthCurve::unpack(&self.frames[self.frames.len() - 1]);
-        }
-        let a = (position - i as f64) as f32;
-        let (p, q) = (MouthCurve::unpack(&self.frames[i]), MouthCurve::unpack(&self.frames[i + 1]));
-        let mut shapes = [0.0; MouthShape::COUNT];
-        for (k, s) in shapes.iter_mut().enumerate() {
-            *s = p.shapes[k] * (1.0 - a) + q.shapes[k] * a;
-        }
-        MouthWeights { shapes, jaw: p.jaw * (1.0 - a) + q.jaw * a }
+        weights_between_frames(self.frames.len(), t, |i| MouthCurve::unpack(&self.frames[i]))
     }
 }
 
@@ -196,6 +180,7 @@ mod tests {
         assert!(curve.frame_bytes() * 6 < track_bytes, "{} vs {track_bytes}", curve.frame_bytes());
         // a NaN time reads as the start instead of panicking
         assert_eq!(curve.weights_at(f64::NAN), curve.weights_at(0.0));
+        assert_eq!(track.weights_at(f64::NAN), track.weights_at(0.0));
         assert_eq!(MouthCurve::default().weights_at(1.0), MouthWeights::default());
     }
 

@@ -70,23 +70,7 @@ impl LipSyncTrack {
 
     /// Weights at `t` seconds, interpolated linearly between frame centres.
     pub fn weights_at(&self, t: f64) -> MouthWeights {
-        let Some(first) = self.frames.first() else { return MouthWeights::default() };
-        let position = t / FRAME_SECONDS - 0.5;
-        if position <= 0.0 {
-            return MouthWeights { shapes: first.shapes, jaw: first.jaw };
-        }
-        let i = position.floor() as usize;
-        if i + 1 >= self.frames.len() {
-            let last = self.frames[self.frames.len() - 1];
-            return MouthWeights { shapes: last.shapes, jaw: last.jaw };
-        }
-        let a = (position - i as f64) as f32;
-        let (p, q) = (&self.frames[i], &self.frames[i + 1]);
-        let mut shapes = [0.0; MouthShape::COUNT];
-        for (k, s) in shapes.iter_mut().enumerate() {
-            *s = p.shapes[k] * (1.0 - a) + q.shapes[k] * a;
-        }
-        MouthWeights { shapes, jaw: p.jaw * (1.0 - a) + q.jaw * a }
+        weights_between_frames(self.frames.len(), t, |i| MouthWeights { shapes: self.frames[i].shapes, jaw: self.frames[i].jaw })
     }
 
     /// Number of output frames at `fps` covering the audio.
@@ -149,6 +133,30 @@ impl LipSyncTrack {
         }
         CueTrack { cues, duration: self.duration }
     }
+}
+
+/// Weights at `t` seconds from `len` 10 ms frames read by `frame`, interpolated linearly between
+/// frame centres and held before the first and after the last (a NaN time reads as the start).
+/// Shared by [`LipSyncTrack::weights_at`] and [`super::curve::MouthCurve::weights_at`].
+pub(crate) fn weights_between_frames(len: usize, t: f64, frame: impl Fn(usize) -> MouthWeights) -> MouthWeights {
+    if len == 0 {
+        return MouthWeights::default();
+    }
+    let position = t / FRAME_SECONDS - 0.5;
+    if position.is_nan() || position <= 0.0 {
+        return frame(0);
+    }
+    let i = position.floor() as usize;
+    if i + 1 >= len {
+        return frame(len - 1);
+    }
+    let a = (position - i as f64) as f32;
+    let (p, q) = (frame(i), frame(i + 1));
+    let mut shapes = [0.0; MouthShape::COUNT];
+    for (k, s) in shapes.iter_mut().enumerate() {
+        *s = p.shapes[k] * (1.0 - a) + q.shapes[k] * a;
+    }
+    MouthWeights { shapes, jaw: p.jaw * (1.0 - a) + q.jaw * a }
 }
 
 /// A WAV stream under analysis: decoded, resampled and analysed chunk by chunk. The one loop
