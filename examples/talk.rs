@@ -19,28 +19,28 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_sketch_face::lipsync::ModelParams;
-use bevy_sketch_face::lipsync::audio::{INTERNAL_RATE, read_wav_16k};
+use bevy_sketch_face::lipsync::audio::{INTERNAL_RATE, decode_mono_16k};
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::runtime::FrameFace;
 
 const BUNDLED_LINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/audio/kiko_hello.wav");
 
+/// Kiko says a line, analysed ahead or streamed live.
+#[derive(clap::Parser)]
+struct Args {
+    /// Any WAV (PCM 8-32 bit or float, any rate); the bundled line when absent.
+    wav: Option<PathBuf>,
+    /// Stream the samples to a live mouth as the audio plays instead of analysing ahead.
+    #[arg(long, conflicts_with = "cues")]
+    live: bool,
+    /// Show this cue file (Rhubarb's TSV, JSON or XML) with the audio instead of analysing it.
+    #[arg(long)]
+    cues: Option<PathBuf>,
+}
+
 fn main() -> AppExit {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let live = args.iter().any(|a| a == "--live");
-    let cues = args.iter().position(|a| a == "--cues").map(|i| args.get(i + 1).map(PathBuf::from));
-    let cues = match cues {
-        Some(None) => {
-            eprintln!("error: --cues needs a cue file (.tsv, .json or .xml)");
-            return AppExit::error();
-        }
-        Some(Some(path)) => Some(path),
-        None => None,
-    };
-    let mut positional = args.iter().enumerate().filter(|(i, a)| {
-        *a != "--live" && *a != "--cues" && !(*i > 0 && args[*i - 1] == "--cues")
-    });
-    let path = positional.next().map_or_else(|| PathBuf::from(BUNDLED_LINE), |(_, a)| PathBuf::from(a));
+    let args = <Args as clap::Parser>::parse();
+    let path = args.wav.unwrap_or_else(|| PathBuf::from(BUNDLED_LINE));
     let bytes = match std::fs::read(&path) {
         Ok(bytes) => bytes,
         Err(err) => {
@@ -49,8 +49,8 @@ fn main() -> AppExit {
         }
     };
     // The live mode streams decoded samples; decoding first also checks the file for it.
-    let feed = if live {
-        match read_wav_16k(&path) {
+    let feed = if args.live {
+        match decode_mono_16k(std::io::Cursor::new(&bytes)) {
             Ok(samples) => Some(LiveFeed { samples, sent: 0, started: None }),
             Err(err) => {
                 eprintln!("error: {}: {err}", path.display());
@@ -60,6 +60,7 @@ fn main() -> AppExit {
     } else {
         None
     };
+    let cues = args.cues;
     let mut app = App::new();
     if let Some(feed) = feed {
         app.insert_resource(feed).add_systems(Update, feed_live_voice);
