@@ -6,72 +6,12 @@
 //! runs from the last frame below 10 % of the excursion before the peak to the peak; opening time
 //! from the peak to the first frame below 10 % after it. Blinks touching a tracking loss are skipped.
 
-use serde::{Deserialize, Serialize};
-
 use super::WeightCapture;
 
 /// Longest closure counted as a blink, seconds.
 pub const MAX_BLINK_SECONDS: f64 = 0.6;
 
-/// Probabilities at which the timing distributions are stored (for inverse-CDF sampling).
-pub const QUANTILE_LEVELS: [f32; 9] = [0.02, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9, 0.98];
-
-/// Empirical quantiles of one timing, seconds, at [`QUANTILE_LEVELS`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Quantiles(pub Vec<f32>);
-
-impl Quantiles {
-    /// Quantiles of a sample (empty sample: all zeros).
-    pub fn of(values: &[f32]) -> Quantiles {
-        let mut v = values.to_vec();
-        v.sort_by(|a, b| a.total_cmp(b));
-        Quantiles(
-            QUANTILE_LEVELS
-                .iter()
-                .map(|q| if v.is_empty() { 0.0 } else { v[((v.len() - 1) as f32 * q).round() as usize] })
-                .collect(),
-        )
-    }
-
-    /// The median.
-    pub fn median(&self) -> f32 {
-        self.0.get(4).copied().unwrap_or(0.0)
-    }
-
-    /// Inverse CDF: the value at probability `p` (0..1), linear between stored quantiles.
-    pub fn at(&self, p: f32) -> f32 {
-        let q = &self.0;
-        if q.is_empty() {
-            return 0.0;
-        }
-        let levels = &QUANTILE_LEVELS[..q.len()];
-        if p <= levels[0] {
-            return q[0];
-        }
-        for k in 1..levels.len() {
-            if p <= levels[k] {
-                let s = (p - levels[k - 1]) / (levels[k] - levels[k - 1]);
-                return q[k - 1] + s * (q[k] - q[k - 1]);
-            }
-        }
-        q[q.len() - 1]
-    }
-}
-
-/// Learned blink timing.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct BlinkTiming {
-    /// Number of blinks measured.
-    pub blinks: usize,
-    /// Eye closing time, seconds.
-    pub close_seconds: Quantiles,
-    /// Eye opening time, seconds.
-    pub open_seconds: Quantiles,
-    /// Time between consecutive blink peaks, seconds.
-    pub interval_seconds: Quantiles,
-    /// Peak blink weight above the resting level.
-    pub amplitude: Quantiles,
-}
+pub use crate::timeline::blink::{BlinkTiming, QUANTILE_LEVELS, Quantiles};
 
 /// One measured blink (frame indices into the capture it was found in).
 #[derive(Clone, Copy, Debug, PartialEq)]

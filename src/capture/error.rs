@@ -121,13 +121,8 @@ pub enum CaptureError {
     #[error("invalid input: {0}")]
     Invalid(String),
     /// A RON transition library could not be parsed or written.
-    #[error("{path}: {reason}")]
-    Library {
-        /// The file.
-        path: PathBuf,
-        /// What failed.
-        reason: String,
-    },
+    #[error(transparent)]
+    Library(#[from] crate::timeline::library::LibraryError),
 }
 
 impl CaptureError {

@@ -11,7 +11,7 @@ use super::protocol::{
 };
 use super::virtual_markers::VirtualMarkerRig;
 use super::{CaptureError, WeightCapture};
-use crate::timeline::interpolate::{Interpolation, IntervalShape, PreparedInterval, ProgressModel, smoothstep};
+use crate::timeline::interpolate::{Interpolation, IntervalShape, PreparedInterval, smoothstep};
 
 /// A method of the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -156,7 +156,7 @@ pub fn run_benchmark(
                     .flat_map(|(_, t)| protocol_intervals(&t.capture, region, config))
                     .collect();
                 let refs: Vec<&ObservedInterval> = intervals.iter().collect();
-                ProgressModel::fit(region, "pooled", &refs)
+                crate::capture::progress_fit::fit_progress_model(region, "pooled", &refs)
             });
             let late_frames = {
                 let mut lengths: Vec<usize> = prepared

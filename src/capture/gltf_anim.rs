@@ -145,8 +145,9 @@ pub fn parse_gltf_morph_animations(bytes: &[u8], path: &Path) -> Result<Vec<Morp
 }
 
 /// Parses the document and loads its buffers (not its images: animations need none), from
-/// bytes read once. `base` is the folder of external buffer files, if any.
-fn import(
+/// bytes read once, with every `gltf` panic the fuzz targets found turned into a typed error.
+/// `base` is the folder of external buffer files, if any. Shared with [`crate::export`].
+pub(crate) fn import(
     bytes: &[u8],
     base: Option<&Path>,
     path: &Path,

@@ -1,105 +1,22 @@
-//! The transition library: a RON asset of transition curves cut from capture, their statistics,
-//! the learned progress models and blink timing — everything the data-driven interpolators need.
+//! Building a [`TransitionLibrary`] (the run-time asset, which lives in
+//! [`crate::timeline::library`]) from capture takes.
 //!
 //! [`build_take`] turns one capture into curves (the paper's transition information on virtual
 //! markers, or on the weights directly) and per-region [`ProgressModel`]s; [`TransitionLibrary::assemble`]
-//! merges takes and computes statistics. Saving is atomic (temporary file, then rename).
-
-use std::path::Path;
-
-use serde::{Deserialize, Serialize};
+//! merges takes and computes statistics.
 
 use super::blink::BlinkTiming;
 use super::protocol::{self, ProtocolConfig, RegionTrack, ScoredRegion};
 use super::resample::resample;
+use super::progress_fit::fit_progress_model;
 use super::transition::{
     self, MarkerTrajectories, SegmentConfig, TransitionDirection, TransitionInfo, TransitionRegion,
 };
 use super::virtual_markers::VirtualMarkerRig;
 use super::{CaptureError, WeightCapture};
 use crate::timeline::interpolate::ProgressModel;
-
-/// Version of the RON layout written by this code.
-pub const FORMAT_VERSION: u32 = 1;
-
-/// One transition cut from capture: a flat leading part, then a quick movement; values run from 0
-/// at the start to 1 at the end.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct TransitionCurve {
-    /// Region of the signal it was cut from.
-    pub region: TransitionRegion,
-    /// Whether the signal rose (into an expression) or fell (out of it).
-    pub direction: TransitionDirection,
-    /// Length of the flat leading part, seconds.
-    pub lead: f32,
-    /// Length of the movement itself, seconds.
-    pub duration: f32,
-    /// Change of the signal over the segment (millimetres for markers, weight units in weight space).
-    pub magnitude: f32,
-    /// Samples per second of `samples`.
-    pub sample_rate: f32,
-    /// Normalised values from the start of the lead to the end of the movement.
-    pub samples: Vec<f32>,
-    /// The take it was cut from.
-    pub take: String,
-}
-
-impl TransitionCurve {
-    /// The curve's value `t` seconds after its start (linear between samples, clamped to the ends).
-    pub fn sample(&self, t: f32) -> f32 {
-        let n = self.samples.len();
-        if n == 0 {
-            return 0.0;
-        }
-        let x = (t * self.sample_rate).max(0.0);
-        let i = x.floor() as usize;
-        if i + 1 >= n {
-            return self.samples[n - 1];
-        }
-        let f = x - i as f32;
-        self.samples[i] + f * (self.samples[i + 1] - self.samples[i])
-    }
-}
-
-/// Summary of the curves of one region and direction.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CurveStatistics {
-    /// Region.
-    pub region: TransitionRegion,
-    /// Direction.
-    pub direction: TransitionDirection,
-    /// Number of curves.
-    pub count: usize,
-    /// Movement duration quantiles (10, 25, 50, 75, 90 %), seconds.
-    pub duration_quantiles: [f32; 5],
-    /// Share of movements shorter than one second (the paper: "less than a second").
-    pub share_under_one_second: f32,
-    /// Median flat leading part, seconds.
-    pub median_lead: f32,
-    /// Median magnitude.
-    pub median_magnitude: f32,
-}
-
-/// The transition library asset.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct TransitionLibrary {
-    /// Layout version ([`FORMAT_VERSION`]).
-    pub format_version: u32,
-    /// Where the capture came from and its licence (kept with the derived data).
-    pub source: String,
-    /// How the transition information was computed (virtual markers or weight space).
-    pub marker_source: String,
-    /// Names of the takes the library was built from.
-    pub takes: Vec<String>,
-    /// Transition curves for the paper's interpolation.
-    pub curves: Vec<TransitionCurve>,
-    /// Statistics per region and direction.
-    pub statistics: Vec<CurveStatistics>,
-    /// Expected-progress models, one per performer and region.
-    pub progress_models: Vec<ProgressModel>,
-    /// Blink timing for the procedural blink layer.
-    pub blink: Option<BlinkTiming>,
-}
+use crate::timeline::library::round3;
+pub use crate::timeline::library::{CurveStatistics, FORMAT_VERSION, LibraryError, TransitionCurve, TransitionLibrary};
 
 /// Options of the library builder.
 #[derive(Clone, Copy, Debug)]
@@ -234,7 +151,7 @@ pub fn build_take(
     for region in ScoredRegion::ALL {
         let intervals = protocol_intervals(&uniform, region, &options.protocol);
         let refs: Vec<_> = intervals.iter().collect();
-        progress_models.push(ProgressModel::fit(region, name, &refs));
+        progress_models.push(fit_progress_model(region, name, &refs));
     }
     Ok(TakeContribution { name: name.to_string(), curves, progress_models })
 }
@@ -248,18 +165,6 @@ pub fn protocol_intervals(
     let track = RegionTrack::from_capture(capture, region);
     let keys = protocol::settle_keys(&track, &protocol::movement_episodes(&track, config));
     protocol::observed_intervals(&track, &keys)
-}
-
-/// Three decimals keep the asset small; `+ 0.0` turns -0.0 into 0.0.
-fn round3(x: f32) -> f32 {
-    (x * 1000.0).round() / 1000.0 + 0.0
-}
-
-fn quantile(sorted: &[f32], q: f32) -> f32 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    sorted[((sorted.len() - 1) as f32 * q).round() as usize]
 }
 
 impl TransitionLibrary {
@@ -285,101 +190,12 @@ impl TransitionLibrary {
         library.statistics = library.compute_statistics();
         library
     }
-
-    /// Statistics per region and direction of the current curves.
-    pub fn compute_statistics(&self) -> Vec<CurveStatistics> {
-        let mut out = Vec::new();
-        for region in TransitionRegion::ALL {
-            for direction in [TransitionDirection::Rise, TransitionDirection::Fall] {
-                let set: Vec<&TransitionCurve> =
-                    self.curves.iter().filter(|c| c.region == region && c.direction == direction).collect();
-                if set.is_empty() {
-                    continue;
-                }
-                let sorted = |f: &dyn Fn(&TransitionCurve) -> f32| {
-                    let mut v: Vec<f32> = set.iter().map(|c| f(c)).collect();
-                    v.sort_by(|a, b| a.total_cmp(b));
-                    v
-                };
-                let durations = sorted(&|c| c.duration);
-                out.push(CurveStatistics {
-                    region,
-                    direction,
-                    count: set.len(),
-                    duration_quantiles: [0.1, 0.25, 0.5, 0.75, 0.9].map(|q| round3(quantile(&durations, q))),
-                    share_under_one_second: round3(
-                        durations.iter().filter(|d| **d < 1.0).count() as f32 / durations.len() as f32,
-                    ),
-                    median_lead: round3(quantile(&sorted(&|c| c.lead), 0.5)),
-                    median_magnitude: round3(quantile(&sorted(&|c| c.magnitude), 0.5)),
-                });
-            }
-        }
-        out
-    }
-
-    /// Reads a library from RON text.
-    pub fn from_ron(text: &str, path: &Path) -> Result<TransitionLibrary, CaptureError> {
-        let library: TransitionLibrary = ron::from_str(text).map_err(|e| CaptureError::Library {
-            path: path.to_path_buf(),
-            reason: format!("not a transition library: {e}"),
-        })?;
-        if library.format_version != FORMAT_VERSION {
-            return Err(CaptureError::Library {
-                path: path.to_path_buf(),
-                reason: format!(
-                    "format version {} but this build reads {FORMAT_VERSION} (rebuild it with build_transitions)",
-                    library.format_version
-                ),
-            });
-        }
-        Ok(library)
-    }
-
-    /// The library shipped in `assets/transitions/default.transitions.ron` (built by the
-    /// `build_transitions` example from the MIT Live Link Face takes), compiled into the crate so
-    /// the data-driven interpolators work without any file.
-    pub fn bundled() -> Result<TransitionLibrary, CaptureError> {
-        const BUNDLED: &str = include_str!("../../assets/transitions/default.transitions.ron");
-        TransitionLibrary::from_ron(BUNDLED, Path::new("assets/transitions/default.transitions.ron"))
-    }
-
-    /// Loads a library file.
-    pub fn load(path: &Path) -> Result<TransitionLibrary, CaptureError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CaptureError::io(path, e))?;
-        TransitionLibrary::from_ron(&text, path)
-    }
-
-    /// RON text of the library.
-    pub fn to_ron(&self) -> Result<String, CaptureError> {
-        let config = ron::ser::PrettyConfig::new().depth_limit(3).indentor("  ".to_string());
-        ron::ser::to_string_pretty(self, config)
-            .map_err(|e| CaptureError::Library { path: Default::default(), reason: format!("cannot serialise: {e}") })
-    }
-
-    /// Saves atomically: writes a temporary file next to `path`, then renames it over `path`.
-    pub fn save(&self, path: &Path) -> Result<(), CaptureError> {
-        let text = self.to_ron()?;
-        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(|e| CaptureError::io(dir, e))?;
-        crate::io::write_atomic(path, text.as_bytes()).map_err(|e| CaptureError::io(path, e))
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn bundled_library_curves_run_from_zero_to_one() {
-        let library = TransitionLibrary::bundled().expect("the shipped library must parse");
-        assert!(library.curves.len() > 100, "{} curves", library.curves.len());
-        for c in &library.curves {
-            assert!(c.samples.iter().all(|v| v.is_finite()), "{}", c.take);
-            let (first, last) = (c.samples[0], *c.samples.last().unwrap());
-            assert!(first.abs() < 1e-3 && (last - 1.0).abs() < 1e-3, "{}: {first} .. {last}", c.take);
-        }
-    }
+    use std::path::Path;
 
     fn synthetic_take() -> WeightCapture {
         // Brow and smile channels: hold, step up, hold, step down; 30 fps, 12 s.
@@ -435,11 +251,4 @@ mod tests {
         assert_eq!(library.statistics, library.compute_statistics());
     }
 
-    #[test]
-    fn bad_ron_and_wrong_version_are_errors() {
-        assert!(TransitionLibrary::from_ron("(nonsense", Path::new("x.ron")).is_err());
-        let old = TransitionLibrary { format_version: 0, ..TransitionLibrary::default() };
-        let text = old.to_ron().unwrap();
-        assert!(matches!(TransitionLibrary::from_ron(&text, Path::new("x.ron")), Err(CaptureError::Library { .. })));
-    }
 }

@@ -10,12 +10,15 @@
 //!   ([`virtual_markers`]), so that the paper's marker computation runs on blendshape capture;
 //! - transition information (per-marker distance from neutral, region means, w(t)), neutral frame
 //!   detection, segmentation and normalisation ([`transition`]);
-//! - the [`library::TransitionLibrary`] RON asset and its statistics;
+//! - building the [`TransitionLibrary`](crate::timeline::library::TransitionLibrary) (the run-time
+//!   asset, which lives with the timeline that reads it) from takes ([`library`]), and fitting its
+//!   progress models ([`progress_fit`]);
 //! - the keyframe-interpolation scoring protocol of `scoring.md` section 3 ([`protocol`]) and the
 //!   whole leave-one-take-out benchmark built on it ([`evaluation`]);
 //! - blink timing learned from capture ([`blink`]).
 //!
-//! Nothing here uses ECS types: it is plain data in, plain data out.
+//! Nothing here uses ECS types: it is plain data in, plain data out. Dependencies point one way:
+//! this module builds the timeline's data model ([`crate::timeline`]) and never the reverse.
 
 pub mod blink;
 pub mod error;
@@ -24,6 +27,7 @@ pub mod gltf_anim;
 pub mod library;
 pub mod livelinkface;
 pub mod markers;
+pub mod progress_fit;
 pub mod protocol;
 pub mod resample;
 pub mod transition;

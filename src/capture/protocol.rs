@@ -9,55 +9,7 @@
 
 use super::WeightCapture;
 
-/// The two scored face regions (expression channels only; blinks and speech are separate layers).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
-pub enum ScoredRegion {
-    /// Brows, eye squint/wide, cheek squint.
-    Upper,
-    /// Smile, frown, dimple, stretch, press, upper lip up, cheek puff, nose sneer.
-    Lower,
-}
-
-/// ARKit channel-name prefixes of the upper face.
-pub const UPPER_FACE_PREFIXES: [&str; 4] = ["Brow", "EyeSquint", "EyeWide", "CheekSquint"];
-/// ARKit channel-name prefixes of the lower face.
-pub const LOWER_FACE_PREFIXES: [&str; 8] = [
-    "MouthSmile",
-    "MouthFrown",
-    "MouthDimple",
-    "MouthStretch",
-    "MouthPress",
-    "MouthUpperUp",
-    "CheekPuff",
-    "NoseSneer",
-];
-
-impl ScoredRegion {
-    /// Both regions, upper first.
-    pub const ALL: [ScoredRegion; 2] = [ScoredRegion::Upper, ScoredRegion::Lower];
-
-    /// Lower-case name (`upper`, `lower`).
-    pub fn name(self) -> &'static str {
-        match self {
-            ScoredRegion::Upper => "upper",
-            ScoredRegion::Lower => "lower",
-        }
-    }
-
-    /// Index into per-region arrays (upper 0, lower 1).
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    /// Whether a channel (ARKit PascalCase name, as in Live Link Face) belongs to the region.
-    pub fn includes(self, channel: &str) -> bool {
-        let prefixes: &[&str] = match self {
-            ScoredRegion::Upper => &UPPER_FACE_PREFIXES,
-            ScoredRegion::Lower => &LOWER_FACE_PREFIXES,
-        };
-        prefixes.iter().any(|p| channel.starts_with(p))
-    }
-}
+pub use crate::timeline::regions::{LOWER_FACE_PREFIXES, ScoredRegion, UPPER_FACE_PREFIXES};
 
 /// Every constant of the protocol (the defaults are the values of `scoring.md`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -141,16 +93,7 @@ fn distance(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt()
 }
 
-/// (|b| - |a|) / |b - a|: +1 when the change moves straight away from the rest pose (all weights 0),
-/// -1 straight back to it, 0 when the poses coincide.
-pub fn outwardness(a: &[f32], b: &[f32]) -> f32 {
-    let d = distance(a, b);
-    if d < 1e-6 {
-        return 0.0;
-    }
-    let norm = |p: &[f32]| p.iter().map(|x| x * x).sum::<f32>().sqrt();
-    (norm(b) - norm(a)) / d
-}
+pub use crate::timeline::interpolate::outwardness;
 
 /// Smoothed speed: v(t) = |w(t+1) - w(t-1)| / 2 (0 at both ends), then a centred moving average
 /// over `smoothing_frames` with zero padding.

@@ -9,59 +9,7 @@
 
 use super::{CaptureError, WeightCapture};
 
-/// Which part of the face a transition signal or curve describes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
-pub enum TransitionRegion {
-    /// Above the eyes (brows, lids).
-    Upper,
-    /// Below the eyes (cheeks, mouth).
-    Lower,
-    /// The whole face: the mean of the two region means (the paper's w(t)).
-    Whole,
-}
-
-impl TransitionRegion {
-    /// All three, upper first.
-    pub const ALL: [TransitionRegion; 3] = [TransitionRegion::Upper, TransitionRegion::Lower, TransitionRegion::Whole];
-
-    /// Lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            TransitionRegion::Upper => "upper",
-            TransitionRegion::Lower => "lower",
-            TransitionRegion::Whole => "whole",
-        }
-    }
-}
-
-impl From<super::protocol::ScoredRegion> for TransitionRegion {
-    fn from(region: super::protocol::ScoredRegion) -> Self {
-        match region {
-            super::protocol::ScoredRegion::Upper => TransitionRegion::Upper,
-            super::protocol::ScoredRegion::Lower => TransitionRegion::Lower,
-        }
-    }
-}
-
-/// Whether a transition raises or lowers its signal (for distance-from-neutral signals: a rise
-/// moves away from the neutral face, a fall returns towards it).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
-pub enum TransitionDirection {
-    /// The signal increases (into an expression).
-    Rise,
-    /// The signal decreases (out of an expression).
-    Fall,
-}
-
-impl TransitionDirection {
-    /// Lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            TransitionDirection::Rise => "rise",
-            TransitionDirection::Fall => "fall",
-        }
-    }
-}
+pub use crate::timeline::regions::{TransitionDirection, TransitionRegion};
 
 /// Marker trajectories: `dims`-dimensional points (3 for positions, 1 for weight channels), frame-major.
 #[derive(Clone, Debug, PartialEq)]

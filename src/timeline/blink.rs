@@ -1,9 +1,71 @@
-//! A procedural blink layer: blinks at intervals, closing and opening at speeds drawn from timing
+//! Procedural blinks: blinks at intervals, closing and opening at speeds drawn from timing
 //! learned from capture ([`BlinkTiming`]), reproducible from a seed.
 //!
-//! The layer is independent of the key poses: its weight is added on top of the eye-blink channels.
+//! Blinks are independent of the key poses: their weight drives the rig's blink channels
+//! ([`FacePose::blink`](crate::face::FacePose::blink)), which take the larger of a blink and the
+//! expression's own eye closure.
 
-use crate::capture::blink::BlinkTiming;
+use serde::{Deserialize, Serialize};
+
+/// Probabilities at which the timing distributions are stored (for inverse-CDF sampling).
+pub const QUANTILE_LEVELS: [f32; 9] = [0.02, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9, 0.98];
+
+/// Empirical quantiles of one timing, seconds, at [`QUANTILE_LEVELS`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quantiles(pub Vec<f32>);
+
+impl Quantiles {
+    /// Quantiles of a sample (empty sample: all zeros).
+    pub fn of(values: &[f32]) -> Quantiles {
+        let mut v = values.to_vec();
+        v.sort_by(|a, b| a.total_cmp(b));
+        Quantiles(
+            QUANTILE_LEVELS
+                .iter()
+                .map(|q| if v.is_empty() { 0.0 } else { v[((v.len() - 1) as f32 * q).round() as usize] })
+                .collect(),
+        )
+    }
+
+    /// The median.
+    pub fn median(&self) -> f32 {
+        self.0.get(4).copied().unwrap_or(0.0)
+    }
+
+    /// Inverse CDF: the value at probability `p` (0..1), linear between stored quantiles.
+    pub fn at(&self, p: f32) -> f32 {
+        let q = &self.0;
+        if q.is_empty() {
+            return 0.0;
+        }
+        let levels = &QUANTILE_LEVELS[..q.len()];
+        if p <= levels[0] {
+            return q[0];
+        }
+        for k in 1..levels.len() {
+            if p <= levels[k] {
+                let s = (p - levels[k - 1]) / (levels[k] - levels[k - 1]);
+                return q[k - 1] + s * (q[k] - q[k - 1]);
+            }
+        }
+        q[q.len() - 1]
+    }
+}
+
+/// Learned blink timing.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BlinkTiming {
+    /// Number of blinks measured.
+    pub blinks: usize,
+    /// Eye closing time, seconds.
+    pub close_seconds: Quantiles,
+    /// Eye opening time, seconds.
+    pub open_seconds: Quantiles,
+    /// Time between consecutive blink peaks, seconds.
+    pub interval_seconds: Quantiles,
+    /// Peak blink weight above the resting level.
+    pub amplitude: Quantiles,
+}
 
 /// One scheduled blink.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,15 +103,15 @@ impl ScheduledBlink {
 
 /// Schedules blinks over a duration.
 #[derive(Clone, Debug)]
-pub struct BlinkLayer {
+pub struct BlinkGenerator {
     timing: BlinkTiming,
     seed: u64,
 }
 
-impl BlinkLayer {
+impl BlinkGenerator {
     /// A layer with learned timing and a seed (the same seed gives the same blinks).
-    pub fn new(timing: BlinkTiming, seed: u64) -> BlinkLayer {
-        BlinkLayer { timing, seed }
+    pub fn new(timing: BlinkTiming, seed: u64) -> BlinkGenerator {
+        BlinkGenerator { timing, seed }
     }
 
     /// The learned timing.
@@ -62,7 +124,7 @@ impl BlinkLayer {
     pub fn schedule(&self, duration: f32) -> Vec<ScheduledBlink> {
         let mut rng = SplitMix64(self.seed);
         let mut blinks = Vec::new();
-        let draw = |q: &crate::capture::blink::Quantiles, rng: &mut SplitMix64, floor: f32| q.at(rng.unit()).max(floor);
+        let draw = |q: &Quantiles, rng: &mut SplitMix64, floor: f32| q.at(rng.unit()).max(floor);
         // Start at a random phase of the first interval so layers with different seeds differ.
         let mut t = draw(&self.timing.interval_seconds, &mut rng, 0.5) * rng.unit();
         while t < duration {
@@ -106,7 +168,7 @@ impl SplitMix64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::capture::blink::Quantiles;
+    use Quantiles;
 
     fn timing() -> BlinkTiming {
         BlinkTiming {
@@ -120,10 +182,10 @@ mod tests {
 
     #[test]
     fn schedule_follows_the_learned_timing_and_is_reproducible() {
-        let layer = BlinkLayer::new(timing(), 7);
+        let layer = BlinkGenerator::new(timing(), 7);
         let blinks = layer.schedule(120.0);
         assert_eq!(blinks, layer.schedule(120.0));
-        assert_ne!(blinks, BlinkLayer::new(timing(), 8).schedule(120.0));
+        assert_ne!(blinks, BlinkGenerator::new(timing(), 8).schedule(120.0));
         // about 120 s / 3.5 s
         assert!((25..=50).contains(&blinks.len()), "{}", blinks.len());
         for b in &blinks {
@@ -141,7 +203,7 @@ mod tests {
         assert!((b.weight_at(1.1) - 1.0).abs() < 1e-6);
         assert!(b.weight_at(1.05) > 0.3 && b.weight_at(1.05) < 0.7);
         assert_eq!(b.weight_at(1.3), 0.0);
-        assert!((BlinkLayer::weight_at(&[b], 1.1) - 1.0).abs() < 1e-6);
-        assert_eq!(BlinkLayer::weight_at(&[b], 5.0), 0.0);
+        assert!((BlinkGenerator::weight_at(&[b], 1.1) - 1.0).abs() < 1e-6);
+        assert_eq!(BlinkGenerator::weight_at(&[b], 5.0), 0.0);
     }
 }

@@ -17,9 +17,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::capture::library::{TransitionCurve, TransitionLibrary};
-use crate::capture::protocol::{ObservedInterval, ScoredRegion};
-use crate::capture::transition::{TransitionDirection, TransitionRegion};
+use super::library::{TransitionCurve, TransitionLibrary};
+use super::regions::{ScoredRegion, TransitionDirection};
 
 /// How to interpolate from a key to the next one (selectable per key).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -96,24 +95,137 @@ impl IntervalShape {
             region,
             seconds,
             magnitude: pose_a.iter().zip(pose_b).map(|(a, b)| (b - a) * (b - a)).sum::<f32>().sqrt(),
-            outwardness: crate::capture::protocol::outwardness(pose_a, pose_b),
+            outwardness: outwardness(pose_a, pose_b),
         }
     }
 }
 
-/// An interval ready to be evaluated: choose the method's data once, evaluate often.
-#[derive(Clone, Debug)]
-pub struct PreparedInterval<'l> {
-    seconds: f32,
-    kind: Prepared<'l>,
+/// (|b| - |a|) / |b - a|: +1 when the change moves straight away from the rest pose (all weights 0),
+/// -1 straight back to it, 0 when the poses coincide.
+pub fn outwardness(a: &[f32], b: &[f32]) -> f32 {
+    let d = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
+    if d < 1e-6 {
+        return 0.0;
+    }
+    let norm = |p: &[f32]| p.iter().map(|x| x * x).sum::<f32>().sqrt();
+    (norm(b) - norm(a)) / d
 }
 
-#[derive(Clone, Debug)]
-enum Prepared<'l> {
+/// An interval's method with everything it needs chosen once, owning its data (no borrow of
+/// the library): what a cutscene keeps per pair of keys. Evaluate it against the library it was
+/// planned with ([`IntervalPlan::progress`]); [`PreparedInterval`] pairs the two.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntervalPlan {
+    seconds: f32,
+    kind: PlanKind,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum PlanKind {
     Linear,
     Smoothstep,
-    Paper(FittedCurve<'l>),
-    Learned { models: Vec<&'l ProgressModel>, shape: IntervalShape },
+    /// A library curve (by index) fitted to the interval.
+    Paper { curve: usize, lead: f32, transition_scale: f32 },
+    /// One expected ramp per progress model of the region, averaged.
+    Learned { length: f32, ramps: Vec<LearnedRamp> },
+}
+
+/// One progress model's expected ramp for one interval: its eight movement durations and its
+/// linear share, computed once (the per-sample cost is eight smoothsteps, no `exp`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LearnedRamp {
+    durations: [f32; DURATION_QUANTILES.len()],
+    linear: f32,
+}
+
+impl IntervalPlan {
+    /// Plans `method` for an interval of the given shape.
+    pub fn new(
+        method: Interpolation,
+        shape: &IntervalShape,
+        library: Option<&TransitionLibrary>,
+    ) -> Result<IntervalPlan, InterpolateError> {
+        if !(shape.seconds.is_finite() && shape.seconds > 0.0) {
+            return Err(InterpolateError::BadLength(shape.seconds));
+        }
+        let library = || library.ok_or(InterpolateError::NoLibrary(method.name()));
+        let kind = match method {
+            Interpolation::Linear => PlanKind::Linear,
+            Interpolation::Smoothstep => PlanKind::Smoothstep,
+            Interpolation::Paper => {
+                let library = library()?;
+                let index = library.select_curve_index(shape).ok_or(InterpolateError::NothingForRegion {
+                    what: "transition curves",
+                    region: shape.region.name(),
+                })?;
+                let fitted = fit_curve(&library.curves[index], shape.seconds);
+                PlanKind::Paper { curve: index, lead: fitted.lead, transition_scale: fitted.transition_scale }
+            }
+            Interpolation::Learned => {
+                let length = shape.seconds.max(MIN_DURATION);
+                let ramps: Vec<LearnedRamp> = library()?
+                    .progress_models
+                    .iter()
+                    .filter(|m| m.region == shape.region)
+                    .map(|m| m.ramp(shape))
+                    .collect();
+                if ramps.is_empty() {
+                    return Err(InterpolateError::NothingForRegion { what: "progress models", region: shape.region.name() });
+                }
+                PlanKind::Learned { length, ramps }
+            }
+        };
+        Ok(IntervalPlan { seconds: shape.seconds, kind })
+    }
+
+    /// The interval's length, seconds.
+    pub fn seconds(&self) -> f32 {
+        self.seconds
+    }
+
+    /// Progress at `fraction` of the interval (0..1, clamped; NaN reads as 0): exactly 0 at 0 and
+    /// exactly 1 at 1. `library` must be the one the plan was made with (a paper curve that it
+    /// lacks falls back to linear rather than panicking).
+    pub fn progress(&self, fraction: f32, library: Option<&TransitionLibrary>) -> f32 {
+        let s = if fraction.is_nan() { 0.0 } else { fraction.clamp(0.0, 1.0) };
+        if s == 0.0 {
+            return 0.0;
+        }
+        if s == 1.0 {
+            return 1.0;
+        }
+        match &self.kind {
+            PlanKind::Linear => s,
+            PlanKind::Smoothstep => smoothstep(s),
+            PlanKind::Paper { curve, lead, transition_scale } => {
+                match library.and_then(|l| l.curves.get(*curve)) {
+                    Some(curve) => FittedCurve { curve, seconds: self.seconds, lead: *lead, transition_scale: *transition_scale }
+                        .value_at(s * self.seconds),
+                    None => s,
+                }
+            }
+            PlanKind::Learned { length, ramps } => {
+                let t = s * length;
+                let mut sum = 0.0;
+                for ramp in ramps {
+                    let mut r = 0.0;
+                    for d in ramp.durations {
+                        r += smoothstep((t - (length - d)) / d);
+                    }
+                    r /= DURATION_QUANTILES.len() as f32;
+                    sum += (1.0 - ramp.linear) * r + ramp.linear * s;
+                }
+                sum / ramps.len() as f32
+            }
+        }
+    }
+}
+
+/// An interval ready to be evaluated: a plan and the library it reads.
+#[derive(Clone, Debug)]
+pub struct PreparedInterval<'l> {
+    plan: IntervalPlan,
+    library: Option<&'l TransitionLibrary>,
 }
 
 impl<'l> PreparedInterval<'l> {
@@ -123,49 +235,12 @@ impl<'l> PreparedInterval<'l> {
         shape: &IntervalShape,
         library: Option<&'l TransitionLibrary>,
     ) -> Result<PreparedInterval<'l>, InterpolateError> {
-        if !(shape.seconds.is_finite() && shape.seconds > 0.0) {
-            return Err(InterpolateError::BadLength(shape.seconds));
-        }
-        let library = || library.ok_or(InterpolateError::NoLibrary(method.name()));
-        let kind = match method {
-            Interpolation::Linear => Prepared::Linear,
-            Interpolation::Smoothstep => Prepared::Smoothstep,
-            Interpolation::Paper => {
-                let curve = library()?.select_curve(shape).ok_or(InterpolateError::NothingForRegion {
-                    what: "transition curves",
-                    region: shape.region.name(),
-                })?;
-                Prepared::Paper(fit_curve(curve, shape.seconds))
-            }
-            Interpolation::Learned => {
-                let models: Vec<&ProgressModel> =
-                    library()?.progress_models.iter().filter(|m| m.region == shape.region).collect();
-                if models.is_empty() {
-                    return Err(InterpolateError::NothingForRegion { what: "progress models", region: shape.region.name() });
-                }
-                Prepared::Learned { models, shape: *shape }
-            }
-        };
-        Ok(PreparedInterval { seconds: shape.seconds, kind })
+        Ok(PreparedInterval { plan: IntervalPlan::new(method, shape, library)?, library })
     }
 
     /// Progress at `fraction` of the interval (0..1, clamped): exactly 0 at 0 and exactly 1 at 1.
     pub fn progress(&self, fraction: f32) -> f32 {
-        let s = fraction.clamp(0.0, 1.0);
-        if s == 0.0 {
-            return 0.0;
-        }
-        if s == 1.0 {
-            return 1.0;
-        }
-        match &self.kind {
-            Prepared::Linear => s,
-            Prepared::Smoothstep => smoothstep(s),
-            Prepared::Paper(fitted) => fitted.value_at(s * self.seconds),
-            Prepared::Learned { models, shape } => {
-                models.iter().map(|m| m.progress(shape, s)).sum::<f32>() / models.len() as f32
-            }
-        }
+        self.plan.progress(fraction, self.library)
     }
 
     /// Fills `out[i]` with the progress at fraction `i / (out.len() - 1)` (one value per frame).
@@ -266,12 +341,25 @@ impl ProgressModel {
         self.progress_with(&self.parameters(), shape, fraction)
     }
 
-    fn parameters(&self) -> [f32; 7] {
+    /// This model's expected ramp for one interval, with its durations computed once (the same
+    /// arithmetic as [`ProgressModel::progress_with`], so the two agree exactly).
+    fn ramp(&self, shape: &IntervalShape) -> LearnedRamp {
+        let p = self.parameters();
+        let length = shape.seconds.max(MIN_DURATION);
+        let mu = p[0] + p[1] * shape.magnitude.max(1e-3).ln() + p[2] * length.ln() + p[3] * shape.outwardness;
+        let linear = (p[4] + p[5] * shape.outwardness).clamp(0.0, 1.0);
+        let spread = p[6].abs();
+        LearnedRamp { durations: DURATION_QUANTILES.map(|z| (mu + spread * z).exp().clamp(MIN_DURATION, length)), linear }
+    }
+
+    /// The seven parameters in the order [`ProgressModel::progress_with`] takes them.
+    pub fn parameters(&self) -> [f32; 7] {
         let d = self.log_duration;
         [d[0], d[1], d[2], d[3], self.linear_share[0], self.linear_share[1], self.duration_spread]
     }
 
-    fn progress_with(&self, p: &[f32; 7], shape: &IntervalShape, fraction: f32) -> f32 {
+    /// Progress with explicit parameters (the fitter tries candidates this way).
+    pub fn progress_with(&self, p: &[f32; 7], shape: &IntervalShape, fraction: f32) -> f32 {
         let length = shape.seconds.max(MIN_DURATION);
         let mu = p[0] + p[1] * shape.magnitude.max(1e-3).ln() + p[2] * length.ln() + p[3] * shape.outwardness;
         let linear = (p[4] + p[5] * shape.outwardness).clamp(0.0, 1.0);
@@ -285,85 +373,6 @@ impl ProgressModel {
         ramp /= DURATION_QUANTILES.len() as f32;
         (1.0 - linear) * ramp + linear * fraction
     }
-
-    /// Fits a model to observed intervals (one performer's takes): coordinate descent on the
-    /// |Δ|²-weighted squared progress error over their valid inner frames, which is exactly the part
-    /// of the pose error that the timing controls. Deterministic.
-    pub fn fit(region: ScoredRegion, performer: &str, intervals: &[&ObservedInterval]) -> ProgressModel {
-        let usable: Vec<&ObservedInterval> =
-            intervals.iter().copied().filter(|iv| iv.region == region && iv.magnitude > 1e-3 && iv.frames() >= 2).collect();
-        let mut model = ProgressModel {
-            region,
-            performer: performer.to_string(),
-            log_duration: [-1.4, 0.0, 0.0, 0.0],
-            duration_spread: 0.3,
-            linear_share: [0.2, 0.0],
-            intervals: usable.len(),
-        };
-        if usable.is_empty() {
-            return model;
-        }
-        let loss = |p: &[f32; 7]| -> f64 {
-            let mut sum = 0.0f64;
-            for iv in &usable {
-                let shape = IntervalShape {
-                    region,
-                    seconds: (iv.frames() as f64 / iv.frame_rate) as f32,
-                    magnitude: iv.magnitude,
-                    outwardness: iv.outwardness,
-                };
-                let weight = (iv.magnitude as f64).powi(2);
-                let n = iv.frames();
-                for t in 1..n {
-                    if iv.valid[t] {
-                        let e = (model.progress_with(p, &shape, t as f32 / n as f32) - iv.progress[t]) as f64;
-                        sum += weight * e * e;
-                    }
-                }
-            }
-            sum
-        };
-        let mut best = (f64::INFINITY, [0.0f32; 7]);
-        for b0 in [-2.4f32, -1.4, -0.4] {
-            for b1 in [0.0f32, 0.5] {
-                for b2 in [0.0f32, 0.5] {
-                    let mut p = [b0, b1, b2, 0.0, 0.2, 0.0, 0.3];
-                    let mut current = loss(&p);
-                    let mut step = [0.5f32, 0.25, 0.25, 0.25, 0.1, 0.1, 0.2];
-                    for _ in 0..40 {
-                        let mut improved = false;
-                        for k in 0..7 {
-                            for sign in [-1.0f32, 1.0] {
-                                let mut q = p;
-                                q[k] += sign * step[k];
-                                q[6] = q[6].abs();
-                                let l = loss(&q);
-                                if l < current {
-                                    current = l;
-                                    p = q;
-                                    improved = true;
-                                }
-                            }
-                        }
-                        if !improved {
-                            step.iter_mut().for_each(|s| *s *= 0.5);
-                            if step[0] < 0.02 {
-                                break;
-                            }
-                        }
-                    }
-                    if current < best.0 {
-                        best = (current, p);
-                    }
-                }
-            }
-        }
-        let p = best.1;
-        model.log_duration = [p[0], p[1], p[2], p[3]];
-        model.linear_share = [p[4], p[5]];
-        model.duration_spread = p[6].abs();
-        model
-    }
 }
 
 /// The direction of a transition of the region signal implied by a key change: away from rest
@@ -372,33 +381,10 @@ pub fn direction_of(shape: &IntervalShape) -> TransitionDirection {
     if shape.outwardness >= 0.0 { TransitionDirection::Rise } else { TransitionDirection::Fall }
 }
 
-impl TransitionLibrary {
-    /// The paper method's curve for an interval: among the curves of the interval's region (the
-    /// region itself, else whole-face curves) and direction (else any direction), the one whose
-    /// own length (lead + duration) is closest to the interval's, so that it needs the least
-    /// stretching.
-    pub fn select_curve(&self, shape: &IntervalShape) -> Option<&TransitionCurve> {
-        let region = TransitionRegion::from(shape.region);
-        let direction = direction_of(shape);
-        let closest = |filter: &dyn Fn(&TransitionCurve) -> bool| {
-            self.curves
-                .iter()
-                .filter(|c| filter(c))
-                .min_by(|a, b| {
-                    let da = (a.lead + a.duration - shape.seconds).abs();
-                    let db = (b.lead + b.duration - shape.seconds).abs();
-                    da.total_cmp(&db)
-                })
-        };
-        closest(&|c| c.region == region && c.direction == direction)
-            .or_else(|| closest(&|c| c.region == region))
-            .or_else(|| closest(&|c| c.region == TransitionRegion::Whole))
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::timeline::regions::TransitionRegion;
 
     fn curve() -> TransitionCurve {
         // 0.5 s flat (at 0), then a 0.2 s linear rise, sampled at 10 Hz: 8 samples over 0.7 s.
@@ -485,6 +471,25 @@ mod tests {
     }
 
     #[test]
+    fn plans_agree_exactly_with_the_models_and_the_fitted_curves() {
+        let lib = library();
+        for seconds in [0.02f32, 0.3, 1.7, 6.0] {
+            let shape = shape(seconds);
+            let learned = IntervalPlan::new(Interpolation::Learned, &shape, Some(&lib)).unwrap();
+            let paper = IntervalPlan::new(Interpolation::Paper, &shape, Some(&lib)).unwrap();
+            let fitted = fit_curve(&lib.curves[0], seconds);
+            for k in 1..40 {
+                let f = k as f32 / 40.0;
+                assert_eq!(learned.progress(f, Some(&lib)), lib.progress_models[0].progress(&shape, f));
+                assert_eq!(paper.progress(f, Some(&lib)), fitted.value_at(f * seconds));
+            }
+            // a library without the planned curve reads linear instead of panicking
+            assert_eq!(paper.progress(0.5, None), 0.5);
+            assert_eq!(learned.progress(f32::NAN, Some(&lib)), 0.0);
+        }
+    }
+
+    #[test]
     fn learned_progress_is_monotone_and_late_for_long_intervals() {
         let lib = library();
         let p = PreparedInterval::new(Interpolation::Learned, &shape(3.0), Some(&lib)).unwrap();
@@ -493,40 +498,13 @@ mod tests {
         assert!(u.windows(2).all(|w| w[1] >= w[0] - 1e-6));
         assert!(u[15] < 0.5, "a long interval's movement is concentrated at its end: {}", u[15]);
     }
-
-    #[test]
-    fn fit_recovers_a_late_ramp() {
-        // Synthetic capture: every interval holds, then ramps over its last 0.3 s.
-        let mut intervals = Vec::new();
-        for (k, frames) in [20usize, 30, 45, 60, 90].iter().enumerate() {
-            let ramp = 9.0;
-            let progress: Vec<f32> =
-                (0..=*frames).map(|t| smoothstep((t as f32 - (*frames as f32 - ramp)) / ramp)).collect();
-            intervals.push(ObservedInterval {
-                region: ScoredRegion::Lower,
-                a: k * 100,
-                b: k * 100 + frames,
-                frame_rate: 30.0,
-                magnitude: 0.5,
-                outwardness: 0.0,
-                valid: vec![true; frames + 1],
-                progress,
-            });
-        }
-        let refs: Vec<&ObservedInterval> = intervals.iter().collect();
-        let model = ProgressModel::fit(ScoredRegion::Lower, "synthetic", &refs);
-        let shape = IntervalShape { region: ScoredRegion::Lower, seconds: 2.0, magnitude: 0.5, outwardness: 0.0 };
-        // 2 s interval: ramp over the last 0.3 s, so at 80 % (0.4 s before the end) it has not begun
-        assert!(model.progress(&shape, 0.8) < 0.08, "{model:?}");
-        assert!(model.progress(&shape, 0.95) > 0.3, "{model:?}");
-    }
 }
 
 /// The face's key poses on this crate's vocabulary ([`FacePose`](crate::face::FacePose)): which timing region a face
 /// region uses, interval shapes and pose blending.
 pub mod face_pose {
     use super::IntervalShape;
-    use crate::capture::protocol::ScoredRegion;
+    use crate::timeline::regions::ScoredRegion;
     use crate::face::{FacePose, FaceRegion};
 
     /// The capture region whose timing a face region's keys follow: eyes and brows move like the

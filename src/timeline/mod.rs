@@ -1,10 +1,14 @@
-//! Timeline: what happens between keys.
+//! Timeline: what happens between keys, and the run-time data it reads.
 //!
 //! This module owns the pure (ECS-free) parts of animating a face between key poses:
 //! [`interpolate`] computes the progress from one key pose to the next with a method chosen per key
-//! (linear, smoothstep, the paper's data-driven curve, or the learned expected progress), and
-//! [`blink`] is a procedural blink layer whose timing is learned from capture. Keys, tracks and
-//! playback systems build on these.
+//! (linear, smoothstep, the paper's data-driven curve, or the learned expected progress),
+//! [`blink`] is a procedural blink layer whose timing is learned from capture, [`library`] is the
+//! transition library asset they read (curves, progress models, blink timing) and [`regions`] the
+//! face regions whose timing is learned. [`crate::capture`] builds the library from capture and
+//! depends on this module, never the reverse; [`crate::cutscene`] builds keyed animations on it.
 
 pub mod blink;
 pub mod interpolate;
+pub mod library;
+pub mod regions;
