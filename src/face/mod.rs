@@ -3,7 +3,12 @@
 //! per-region mix that the rig turns into morph weights.
 //!
 //! Nothing here knows about a particular character; [`crate::rig`] maps these names onto a
-//! character's own morph targets.
+//! character's own morph targets. [`layers`] composes the poses several sources want for one
+//! face into the one it shows.
+
+pub mod layers;
+
+pub use layers::{LayerPose, LayerSource, LayerWeights, compose};
 
 #[cfg(feature = "bevy")]
 use bevy::prelude::*;
@@ -161,11 +166,13 @@ impl MouthShape {
 }
 
 /// What a face should show this frame, in the face vocabulary: per-region expression weights
-/// (the paper's `a_i`), mouth-shape weights on top of the mouth region, and direct per-target
-/// overrides. Systems write it; the rig's apply system turns it into `MorphWeights`.
+/// (the paper's `a_i`), the speech channels of the mouth (shape weights, a continuous jaw and how
+/// far speech takes over the mouth), a blink per eye, and direct per-target overrides. The rig's
+/// apply system turns it into `MorphWeights`; how the channels combine is written in
+/// [`crate::rig`]'s module docs.
 ///
-/// Weights are not required to sum to one: each one scales its pose's offset from neutral
-/// (`B_new = N + sum_i a_i (B_i - N)`), and the result is clamped per target.
+/// Expression weights are not required to sum to one: each one scales its pose's offset from
+/// neutral (`B_new = N + sum_i a_i (B_i - N)`), and the result is clamped per target.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "bevy", derive(Component, Reflect), reflect(Component, Default, Clone, Debug))]
 pub struct FacePose {
@@ -174,8 +181,21 @@ pub struct FacePose {
     pub expressions: [[f32; Expression::COUNT]; FaceRegion::COUNT],
     /// Weights of the speech shapes, indexed by [`MouthShape::index`]; added to the mouth region.
     pub mouth_shapes: [f32; MouthShape::COUNT],
-    /// Weights forced onto named targets after the blend (e.g. a gaze or a blink layer). An
-    /// override replaces whatever the blend computed for that target.
+    /// Jaw openness from speech, `0..1` (lip-sync's continuous jaw channel): drives the rig's jaw
+    /// pose; a target that a speech shape also opens takes the larger of the two.
+    #[serde(default)]
+    pub jaw: f32,
+    /// Speech strength, `0..1`: how far speech takes over the mouth. The expression keeps the lip
+    /// corners, cheeks and brows, and yields its share of the targets speech moves (jaw, lip
+    /// closure and rounding) by this much; at 0 speech adds on top of the expression.
+    #[serde(default)]
+    pub speech: f32,
+    /// Blink of each eye, `blink[0]` the left eye, `blink[1]` the right (`0..1`, 1 = closed): each
+    /// eye's blink targets take the larger of the expression's own closure and the blink.
+    #[serde(default)]
+    pub blink: [f32; 2],
+    /// Weights forced onto named targets after the blend (e.g. a gaze layer). An override
+    /// replaces whatever the blend computed for that target.
     pub overrides: Vec<(String, f32)>,
 }
 
@@ -190,6 +210,9 @@ impl FacePose {
     pub const NEUTRAL: FacePose = FacePose {
         expressions: [[0.0; Expression::COUNT]; FaceRegion::COUNT],
         mouth_shapes: [0.0; MouthShape::COUNT],
+        jaw: 0.0,
+        speech: 0.0,
+        blink: [0.0; 2],
         overrides: Vec::new(),
     };
 
@@ -235,6 +258,35 @@ impl FacePose {
             }
         }
         best
+    }
+
+    /// Sets (or replaces) the override of one named target.
+    pub fn set_override(&mut self, target: &str, weight: f32) {
+        match self.overrides.iter_mut().find(|(name, _)| name == target) {
+            Some(slot) => slot.1 = weight,
+            None => self.overrides.push((target.to_string(), weight)),
+        }
+    }
+
+    /// Copies `other` into `self`, reusing `self`'s override storage (no allocation when the
+    /// overrides fit), so per-frame systems can keep one pose and refill it.
+    pub fn copy_from(&mut self, other: &FacePose) {
+        self.expressions = other.expressions;
+        self.mouth_shapes = other.mouth_shapes;
+        self.jaw = other.jaw;
+        self.speech = other.speech;
+        self.blink = other.blink;
+        self.overrides.clone_from(&other.overrides);
+    }
+
+    /// Shows one instant of speech: the shape weights and the jaw, and the speech strength
+    /// `strength` scaled by how far the mouth is from rest (the weight of the speaking shapes,
+    /// every shape but `X`), so the pauses of a line give the mouth back to the expression.
+    pub fn set_speech(&mut self, shapes: &[f32; MouthShape::COUNT], jaw: f32, strength: f32) {
+        self.mouth_shapes = *shapes;
+        self.jaw = jaw;
+        let speaking: f32 = shapes[..MouthShape::X.index()].iter().filter(|w| w.is_finite()).sum();
+        self.speech = (strength * speaking.clamp(0.0, 1.0)).clamp(0.0, 1.0);
     }
 
     /// Shows exactly one speech shape at full weight (X clears the mouth shapes).

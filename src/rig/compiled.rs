@@ -1,5 +1,6 @@
 //! The per-frame form of a [`FaceRig`]: dense target indices, sparse pose deltas, and an
-//! allocation-free evaluation of a [`FacePose`].
+//! allocation-free evaluation of a [`FacePose`] (the combination rules are in the module docs of
+//! [`crate::rig`]).
 
 use std::collections::HashMap;
 use std::ops::Range;
@@ -19,6 +20,12 @@ struct RegionBlend {
     expressions: [Range<usize>; Expression::COUNT],
     /// Slice of `deltas` for each speech shape (mouth only).
     shapes: [Range<usize>; MouthShape::COUNT],
+    /// `(target, J - N)` of the jaw pose (mouth only).
+    jaw: Vec<(u32, f32)>,
+    /// `(target, N, B_blink - N)` of the eye's blink pose (eyes only).
+    blink: Vec<(u32, f32, f32)>,
+    /// Per entry of `neutral`: 1 when speech moves the target (it yields to speech), else 0.
+    yields: Vec<f32>,
 }
 
 /// A [`FaceRig`] compiled against a character's target list.
@@ -34,10 +41,14 @@ pub struct CompiledRig {
     used: Vec<(u32, u8)>,
 }
 
-/// Reusable buffers for [`CompiledRig::evaluate`]: make one per character, keep it.
+/// Reusable buffers for [`CompiledRig::evaluate`]: make one per character, keep it. It also
+/// caches which target each override name resolves to, so names are looked up once, not each
+/// frame.
 #[derive(Clone, Debug, Default)]
 pub struct EvalScratch {
     region_values: Vec<f32>,
+    speech_values: Vec<f32>,
+    overrides: Vec<(String, Option<u32>)>,
 }
 
 impl CompiledRig {
@@ -58,9 +69,19 @@ impl CompiledRig {
             let poses = &rig.regions[r];
             let neutral_pose = &poses[Expression::Neutral.index()];
             // The region touches every target any of its poses names.
+            let speech_poses: Vec<&TargetPose> = match region {
+                FaceRegion::Mouth => rig.mouth_shapes.iter().chain(std::iter::once(&rig.jaw)).collect(),
+                _ => Vec::new(),
+            };
+            let blink_pose = match region {
+                FaceRegion::LeftEye => Some(&rig.blink[0]),
+                FaceRegion::RightEye => Some(&rig.blink[1]),
+                FaceRegion::Mouth => None,
+            };
             let mut touched: Vec<u32> = poses
                 .iter()
-                .chain(if region == FaceRegion::Mouth { rig.mouth_shapes.iter() } else { [].iter() })
+                .chain(speech_poses.iter().copied())
+                .chain(blink_pose)
                 .flat_map(|p| p.keys())
                 .filter_map(|n| compiled.index.get(n).copied())
                 .collect();
@@ -69,6 +90,8 @@ impl CompiledRig {
             let neutral_of = |t: u32| neutral_pose.get(&compiled.names[t as usize]).copied().unwrap_or(0.0);
             let blend = &mut compiled.regions[r];
             blend.neutral = touched.iter().map(|&t| (t, neutral_of(t))).collect();
+            let moved_by_speech = |t: u32| speech_poses.iter().any(|p| p.contains_key(&compiled.names[t as usize]));
+            blend.yields = touched.iter().map(|&t| if moved_by_speech(t) { 1.0 } else { 0.0 }).collect();
             for &t in &touched {
                 masks[t as usize] |= 1 << r;
             }
@@ -93,6 +116,13 @@ impl CompiledRig {
                     let range = push(blend, &rig.mouth_shapes[s.index()], &compiled.index);
                     blend.shapes[s.index()] = range;
                 }
+                let range = push(blend, &rig.jaw, &compiled.index);
+                blend.jaw = blend.deltas.drain(range).collect();
+            }
+            if let Some(pose) = blink_pose {
+                let range = push(blend, pose, &compiled.index);
+                let deltas: Vec<(u32, f32)> = blend.deltas.drain(range).collect();
+                blend.blink = deltas.into_iter().map(|(t, d)| (t, neutral_of(t), d)).collect();
             }
         }
         compiled.used = masks
@@ -120,14 +150,16 @@ impl CompiledRig {
     }
 
     /// Evaluates `pose` into `out` (resized to [`CompiledRig::target_count`] on first use):
-    /// the blend of the module docs, clamped to `[0, 1]`, overrides applied. Targets no region
-    /// uses and no override names are exactly `0.0`. Non-finite pose weights count as `0`.
-    /// Allocates only when `scratch` or `out` are new or too small.
+    /// the combination of the module docs of [`crate::rig`], clamped to `[0, 1]`, overrides
+    /// applied. Targets no region uses and no override names are exactly `0.0`. Non-finite pose
+    /// weights count as `0`. Allocates only when `scratch` or `out` are new or too small, or when
+    /// an override name is seen for the first time.
     pub fn evaluate(&self, pose: &FacePose, scratch: &mut EvalScratch, out: &mut Vec<f32>) {
         let count = self.names.len();
         out.clear();
         out.resize(count, 0.0);
         scratch.region_values.resize(count * FaceRegion::COUNT, 0.0);
+        scratch.speech_values.resize(count, 0.0);
 
         for region in FaceRegion::ALL {
             let r = region.index();
@@ -140,9 +172,36 @@ impl CompiledRig {
             for e in 1..Expression::COUNT {
                 accumulate(values, &blend.deltas[blend.expressions[e].clone()], weights[e]);
             }
-            if region == FaceRegion::Mouth {
-                for s in 0..MouthShape::COUNT {
-                    accumulate(values, &blend.deltas[blend.shapes[s].clone()], pose.mouth_shapes[s]);
+            match region {
+                FaceRegion::Mouth => {
+                    let speech = &mut scratch.speech_values;
+                    for &(t, _) in &blend.neutral {
+                        speech[t as usize] = 0.0;
+                    }
+                    for s in 0..MouthShape::COUNT {
+                        accumulate(speech, &blend.deltas[blend.shapes[s].clone()], pose.mouth_shapes[s]);
+                    }
+                    let jaw = sanitize(pose.jaw);
+                    if jaw > 0.0 {
+                        for &(t, d) in &blend.jaw {
+                            let slot = &mut speech[t as usize];
+                            *slot = slot.max(jaw * d);
+                        }
+                    }
+                    let strength = sanitize(pose.speech);
+                    for (&(t, n), &y) in blend.neutral.iter().zip(&blend.yields) {
+                        let t = t as usize;
+                        values[t] = n + (1.0 - strength * y) * (values[t] - n) + speech[t];
+                    }
+                }
+                FaceRegion::LeftEye | FaceRegion::RightEye => {
+                    let blink = sanitize(pose.blink[r]);
+                    if blink > 0.0 {
+                        for &(t, n, d) in &blend.blink {
+                            let slot = &mut values[t as usize];
+                            *slot = slot.max(n + blink * d);
+                        }
+                    }
                 }
             }
         }
@@ -158,8 +217,19 @@ impl CompiledRig {
             out[t] = clamp_weight(value);
         }
 
-        for (name, weight) in &pose.overrides {
-            if let Some(&t) = self.index.get(name.as_str()) {
+        if scratch.overrides.len() > pose.overrides.len() {
+            scratch.overrides.truncate(pose.overrides.len());
+        }
+        for (i, (name, weight)) in pose.overrides.iter().enumerate() {
+            if i == scratch.overrides.len() {
+                scratch.overrides.push((String::new(), None));
+            }
+            let cached = &mut scratch.overrides[i];
+            if cached.0 != *name {
+                cached.0.clone_from(name);
+                cached.1 = self.index.get(name.as_str()).copied();
+            }
+            if let Some(t) = cached.1 {
                 out[t as usize] = clamp_weight(*weight);
             }
         }

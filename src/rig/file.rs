@@ -11,11 +11,15 @@
 //!     right_eye: { Happy: { "Key 2": 1.0 } },
 //!     mouth: { Surprised: { "Key 3": 0.8 } },
 //!     mouth_shapes: { D: { "Key 4": 1.0 } },
+//!     // The continuous channels (optional): the jaw at full openness, and each eye closed.
+//!     jaw: Some({ "Key 4": 0.8 }),
+//!     blink_left: Some({ "Key 5": 1.0 }),
+//!     blink_right: Some({ "Key 6": 1.0 }),
 //! )
 //! ```
 //!
-//! Each entry replaces the base's pose for that region and expression (or speech shape)
-//! entirely. A pose lists target weights; a target the pose does not name stays at the
+//! Each entry replaces the base's pose for that region and expression (or speech shape, or
+//! channel) entirely. A pose lists target weights; a target the pose does not name stays at the
 //! region's neutral value.
 
 use std::collections::BTreeMap;
@@ -77,6 +81,15 @@ pub struct FaceRigFile {
     /// Speech shapes.
     #[serde(default)]
     pub mouth_shapes: BTreeMap<MouthShape, TargetPose>,
+    /// What the continuous jaw channel drives at full openness (mouth region).
+    #[serde(default)]
+    pub jaw: Option<TargetPose>,
+    /// The character's left eye closed, driven by its blink channel.
+    #[serde(default)]
+    pub blink_left: Option<TargetPose>,
+    /// The character's right eye closed.
+    #[serde(default)]
+    pub blink_right: Option<TargetPose>,
 }
 
 /// What can go wrong with a rig file.
@@ -170,6 +183,11 @@ impl FaceRigFile {
         for (s, pose) in &self.mouth_shapes {
             check(format!("mouth_shapes.{}", s.letter()), pose)?;
         }
+        for (name, pose) in [("jaw", &self.jaw), ("blink_left", &self.blink_left), ("blink_right", &self.blink_right)] {
+            if let Some(pose) = pose {
+                check(name.to_string(), pose)?;
+            }
+        }
         Ok(())
     }
 
@@ -190,6 +208,14 @@ impl FaceRigFile {
         }
         for (s, pose) in &self.mouth_shapes {
             rig.mouth_shapes[s.index()] = pose.clone();
+        }
+        if let Some(pose) = &self.jaw {
+            rig.jaw = pose.clone();
+        }
+        for (slot, pose) in [&self.blink_left, &self.blink_right].into_iter().enumerate() {
+            if let Some(pose) = pose {
+                rig.blink[slot] = pose.clone();
+            }
         }
     }
 }

@@ -10,9 +10,24 @@
 //!
 //! # How contributions to one target combine
 //!
-//! Within one region the paper's blend applies: `B = N + sum_i a_i (B_i - N)`, where `N` is the
-//! region's neutral pose, `B_i` its expression poses (and, for the mouth, its speech shapes) and
-//! `a_i` the weights of the [`FacePose`](crate::face::FacePose), each clamped to `[0, 1]`.
+//! Within one region the paper's blend applies: `E = N + sum_i a_i (B_i - N)`, where `N` is the
+//! region's neutral pose, `B_i` its expression poses and `a_i` the expression weights of the
+//! [`FacePose`](crate::face::FacePose), each clamped to `[0, 1]`.
+//!
+//! The mouth adds speech. Its speech offset `S` is `sum_k m_k (S_k - N)` over the speech shapes
+//! (weights `m_k`), except on the targets of the rig's jaw pose `J`, where it is the larger of
+//! that sum and `jaw * (J - N)`: the continuous jaw channel and the shapes both open the jaw, and
+//! the jaw opens as far as the wider asks (never twice). With speech strength `s`, each mouth
+//! target is `N + (1 - s * y) (E - N) + S`, where `y` is 1 on the targets speech moves (every
+//! target of a speech shape or the jaw pose: jaw, lip closure, rounding, stretch) and 0 elsewhere.
+//! So the expression keeps the lip corners, cheeks and brows whatever `s`, and yields the jaw and
+//! lip closure to speech by `s`: at `s = 0` speech adds on top of the expression, at `s = 1` a
+//! surprised mouth's open jaw gives way to the line being spoken.
+//!
+//! Each eye's blink targets (the rig's blink pose of that eye) take the larger of the eye's own
+//! value and `N + blink * (B_blink - N)`: an expression that already narrows the eye is not
+//! opened by a blink, and a blink closes the eye fully whatever the expression.
+//!
 //! A target used by several regions (ARKit's `browInnerUp` serves both eyes) takes the
 //! **largest** of those regions' values, so a face showing one expression everywhere equals that
 //! expression's full pose, and one raised eye raises the shared brow as far as that eye asks.
@@ -48,6 +63,12 @@ pub struct FaceRig {
     pub regions: [[TargetPose; Expression::COUNT]; FaceRegion::COUNT],
     /// Speech shapes of the mouth region, by [`MouthShape::index`]; `X` is usually empty.
     pub mouth_shapes: [TargetPose; MouthShape::COUNT],
+    /// What the continuous jaw channel drives at full openness (mouth region).
+    #[serde(default)]
+    pub jaw: TargetPose,
+    /// Each eye closed (`blink[0]` left eye, `blink[1]` right eye), driven by the blink channels.
+    #[serde(default)]
+    pub blink: [TargetPose; 2],
 }
 
 /// Which families of names were recognised.
@@ -108,6 +129,10 @@ pub struct RigReport {
     pub expressions: [[Realizable; Expression::COUNT]; FaceRegion::COUNT],
     /// By [`MouthShape::index`].
     pub mouth_shapes: [Realizable; MouthShape::COUNT],
+    /// The jaw channel's pose (an empty pose is [`Realizable::Not`] here: nothing to drive).
+    pub jaw: Realizable,
+    /// Each eye's blink pose, left then right (empty: [`Realizable::Not`]).
+    pub blink: [Realizable; 2],
     /// Targets the poses want that the character lacks, sorted.
     pub missing_targets: Vec<String>,
     /// Character targets no pose uses (they can still be driven by overrides), sorted.
@@ -173,6 +198,14 @@ impl fmt::Display for RigReport {
             write!(f, " {}={}", s.letter(), cell(&self.mouth_shapes[s.index()]))?;
         }
         writeln!(f)?;
+        writeln!(
+            f,
+            "  {:<10} jaw={} blink_left={} blink_right={}",
+            "channels",
+            cell(&self.jaw),
+            cell(&self.blink[0]),
+            cell(&self.blink[1])
+        )?;
         if !self.missing_targets.is_empty() {
             writeln!(f, "  missing targets: {}", self.missing_targets.join(", "))?;
         }
@@ -213,6 +246,15 @@ impl FaceRig {
                 let pose = source.shape_pose(s);
                 rig.mouth_shapes[s.index()] = resolve_pose(source, FaceRegion::Mouth, &pose, &has);
             }
+            rig.jaw = resolve_pose(source, FaceRegion::Mouth, &source.jaw_pose(), &has);
+        }
+        // Eyelids come with the expression family (visemes have none).
+        if let Some(source) = detection.expressions {
+            for (slot, eye) in [FaceRegion::LeftEye, FaceRegion::RightEye].into_iter().enumerate() {
+                if let Some(pose) = source.blink_pose(eye, &has) {
+                    rig.blink[slot] = resolve_pose(source, eye, &pose, &has);
+                }
+            }
         }
         if let Some(file) = rig_file {
             file.apply_to(&mut rig);
@@ -227,7 +269,11 @@ impl FaceRig {
         let regions = FaceRegion::ALL
             .into_iter()
             .flat_map(move |r| self.regions[r.index()].iter().map(move |p| (r, p)));
-        regions.chain(self.mouth_shapes.iter().map(|p| (FaceRegion::Mouth, p)))
+        regions
+            .chain(self.mouth_shapes.iter().map(|p| (FaceRegion::Mouth, p)))
+            .chain(std::iter::once((FaceRegion::Mouth, &self.jaw)))
+            .chain(std::iter::once((FaceRegion::LeftEye, &self.blink[0])))
+            .chain(std::iter::once((FaceRegion::RightEye, &self.blink[1])))
     }
 
     fn report<S: AsRef<str>>(&self, names: &[S], detection: Detection, from_rig_file: bool) -> RigReport {
@@ -260,6 +306,8 @@ impl FaceRig {
             from_rig_file,
             expressions: std::array::from_fn(|r| std::array::from_fn(|e| realizable(&self.regions[r][e]))),
             mouth_shapes: std::array::from_fn(|s| realizable(&self.mouth_shapes[s])),
+            jaw: if self.jaw.is_empty() { Realizable::Not } else { realizable(&self.jaw) },
+            blink: std::array::from_fn(|e| if self.blink[e].is_empty() { Realizable::Not } else { realizable(&self.blink[e]) }),
             missing_targets: missing.into_iter().collect(),
             unused_targets: set.iter().filter(|n| !used.contains(*n)).map(|n| n.to_string()).collect(),
         }

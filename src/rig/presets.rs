@@ -206,6 +206,36 @@ impl PresetSource {
     }
 }
 
+impl PresetSource {
+    /// The pose the continuous jaw channel drives at full openness, in this family's canonical
+    /// names: about the jaw of the widest speech shape (`D`), so the channel and the shapes agree.
+    pub fn jaw_pose(self) -> Vec<(String, f32)> {
+        owned(match self {
+            PresetSource::Arkit(_) => &[("jawOpen", 0.7)],
+            PresetSource::OculusVisemes => &[("viseme_aa", 0.8)],
+            PresetSource::VroidFcl => &[("Fcl_MTH_A", 0.8)],
+            PresetSource::VrmBare => &[("A", 0.8)],
+        })
+    }
+
+    /// The pose of one closed eye (`eye` is [`FaceRegion::LeftEye`] or [`FaceRegion::RightEye`]),
+    /// or `None` when the family has no eyelids (visemes). `has` tells which names the character
+    /// has: bare VRM rigs may carry one `Blink` for both eyes instead of `Blink_L` / `Blink_R`.
+    pub fn blink_pose(self, eye: FaceRegion, has: &dyn Fn(&str) -> bool) -> Option<Vec<(String, f32)>> {
+        let left = eye == FaceRegion::LeftEye;
+        let name = match self {
+            PresetSource::Arkit(_) => if left { "eyeBlinkLeft" } else { "eyeBlinkRight" },
+            PresetSource::VroidFcl => if left { "Fcl_EYE_Close_L" } else { "Fcl_EYE_Close_R" },
+            PresetSource::VrmBare => {
+                let sided = if left { "Blink_L" } else { "Blink_R" };
+                if has(sided) || !has("Blink") { sided } else { "Blink" }
+            }
+            PresetSource::OculusVisemes => return None,
+        };
+        Some(vec![(name.to_string(), 1.0)])
+    }
+}
+
 fn owned(pose: &[(&str, f32)]) -> Vec<(String, f32)> {
     pose.iter().map(|&(n, w)| (n.to_string(), w)).collect()
 }
@@ -470,6 +500,15 @@ mod tests {
                     assert!((0.0..=1.0).contains(&w));
                 }
             }
+        }
+        let any = |_: &str| true;
+        for (name, _) in PresetSource::Arkit(ArkitSpelling::Apple)
+            .jaw_pose()
+            .into_iter()
+            .chain(PresetSource::Arkit(ArkitSpelling::Apple).blink_pose(FaceRegion::LeftEye, &any).unwrap())
+            .chain(PresetSource::Arkit(ArkitSpelling::Apple).blink_pose(FaceRegion::RightEye, &any).unwrap())
+        {
+            assert!(ARKIT_52.contains(&name.as_str()), "{name}");
         }
         for s in MouthShape::ALL {
             for (name, _) in arkit_shape(s) {

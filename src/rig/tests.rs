@@ -260,3 +260,144 @@ fn corrupt_and_foreign_rig_files_get_clear_errors() {
     let missing = std::env::temp_dir().join("bsf_no_such_dir/none.facerig.ron");
     assert!(matches!(FaceRigFile::load(missing), Err(RigFileError::Io { .. })));
 }
+
+#[test]
+fn jaw_channel_opens_the_jaw_once_with_the_shapes() {
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, report) = FaceRig::build(&names, None);
+    assert_eq!(report.jaw, Realizable::Fully);
+    assert_eq!(report.blink, [Realizable::Fully, Realizable::Fully]);
+    let mut pose = FacePose::NEUTRAL;
+    pose.jaw = 1.0;
+    let w = weights(&rig, &names, &pose);
+    assert!((weight_of(&w, "jawOpen") - 0.7).abs() < 1e-6);
+    // Shape D opens jawOpen to 0.7 itself: a half-open jaw channel adds nothing (the larger wins).
+    pose.jaw = 0.5;
+    pose.set_mouth_shape(MouthShape::D);
+    let w = weights(&rig, &names, &pose);
+    assert!((weight_of(&w, "jawOpen") - 0.7).abs() < 1e-6);
+    // A closed shape (A) with an open jaw channel: the channel opens the jaw, the lips still press.
+    pose.set_mouth_shape(MouthShape::A);
+    pose.jaw = 0.4;
+    let w = weights(&rig, &names, &pose);
+    assert!((weight_of(&w, "jawOpen") - 0.28).abs() < 1e-6);
+    assert!((weight_of(&w, "mouthPressLeft") - 0.35).abs() < 1e-6);
+}
+
+#[test]
+fn speech_strength_takes_the_jaw_and_lips_and_leaves_the_corners() {
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, _) = FaceRig::build(&names, None);
+    // A surprised (jawOpen 0.5, funnel 0.15) and happy (smile 0.85) mouth, nothing spoken.
+    let mut pose = FacePose::NEUTRAL;
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Surprised.index()] = 1.0;
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 1.0;
+    pose.expressions[FaceRegion::LeftEye.index()][Expression::Surprised.index()] = 1.0;
+    for (strength, jaw_open, funnel) in [(0.0, 0.5, 0.15), (0.5, 0.25, 0.075), (1.0, 0.0, 0.0)] {
+        pose.speech = strength;
+        let w = weights(&rig, &names, &pose);
+        assert!((weight_of(&w, "jawOpen") - jaw_open).abs() < 1e-6, "s = {strength}");
+        assert!((weight_of(&w, "mouthFunnel") - funnel).abs() < 1e-6, "s = {strength}");
+        // lip corners and brows stay whatever the strength
+        assert!((weight_of(&w, "mouthSmileLeft") - 0.85).abs() < 1e-6, "s = {strength}");
+        assert!((weight_of(&w, "browOuterUpLeft") - 0.85).abs() < 1e-6, "s = {strength}");
+    }
+    // Fully spoken, shape F (pucker 0.9, funnel 0.3, jaw 0.1): speech alone on the lips and jaw.
+    pose.speech = 1.0;
+    pose.set_mouth_shape(MouthShape::F);
+    let w = weights(&rig, &names, &pose);
+    assert!((weight_of(&w, "jawOpen") - 0.1).abs() < 1e-6);
+    assert!((weight_of(&w, "mouthFunnel") - 0.3).abs() < 1e-6);
+    assert!((weight_of(&w, "mouthPucker") - 0.9).abs() < 1e-6);
+    assert!((weight_of(&w, "mouthSmileLeft") - 0.85).abs() < 1e-6);
+}
+
+#[test]
+fn a_blink_closes_each_eye_unless_the_expression_already_does() {
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, _) = FaceRig::build(&names, None);
+    let mut pose = FacePose::mixed(Expression::Happy, Expression::Happy, Expression::Neutral);
+    pose.blink = [1.0, 0.25];
+    let w = weights(&rig, &names, &pose);
+    assert_eq!(weight_of(&w, "eyeBlinkLeft"), 1.0);
+    assert_eq!(weight_of(&w, "eyeBlinkRight"), 0.25);
+    // the expression's own narrowing is untouched by the blink
+    assert!((weight_of(&w, "eyeSquintLeft") - 0.35).abs() < 1e-6);
+    // A rig whose happy eye half closes the lid: the larger of the two wins.
+    let file = FaceRigFile {
+        version: RIG_FILE_VERSION,
+        left_eye: [(Expression::Happy, TargetPose::from([("eyeBlinkLeft".to_string(), 0.6)]))].into(),
+        ..Default::default()
+    };
+    let (rig, _) = FaceRig::build(&names, Some(&file));
+    for (blink, expected) in [(0.0, 0.6), (0.3, 0.6), (0.9, 0.9)] {
+        pose.blink = [blink, 0.0];
+        let w = weights(&rig, &names, &pose);
+        assert!((weight_of(&w, "eyeBlinkLeft") - expected).abs() < 1e-6, "blink {blink}");
+    }
+}
+
+#[test]
+fn channels_resolve_for_every_preset_and_rig_files() {
+    // ICT-style spelling
+    let names = arkit_names(ArkitSpelling::UnderscoreLR);
+    let (rig, _) = FaceRig::build(&names, None);
+    assert!(rig.jaw.contains_key("jawOpen"));
+    assert!(rig.blink[0].contains_key("eyeBlink_L") && rig.blink[1].contains_key("eyeBlink_R"));
+    // Visemes drive the jaw; ARKit still gives the eyelids.
+    let mut both = arkit_names(ArkitSpelling::Apple);
+    both.extend(presets::OCULUS_VISEMES.iter().map(|s| s.to_string()));
+    let (rig, _) = FaceRig::build(&both, None);
+    assert!(rig.jaw.contains_key("viseme_aa"));
+    assert!(rig.blink[0].contains_key("eyeBlinkLeft"));
+    // Bare VRM: sided blinks when present, else the one `Blink`.
+    let vrm: Vec<String> = ["A", "I", "U", "E", "O", "Joy", "Blink"].map(String::from).to_vec();
+    let (rig, report) = FaceRig::build(&vrm, None);
+    assert!(rig.blink[0].contains_key("Blink") && rig.blink[1].contains_key("Blink"));
+    assert_eq!(report.blink, [Realizable::Fully, Realizable::Fully]);
+    let mut pose = FacePose::NEUTRAL;
+    pose.blink = [0.0, 0.7];
+    assert!((weight_of(&weights(&rig, &vrm, &pose), "Blink") - 0.7).abs() < 1e-6);
+    // Visemes alone: a jaw, no eyelids.
+    let visemes: Vec<String> = presets::OCULUS_VISEMES.iter().map(|s| s.to_string()).collect();
+    let (_, report) = FaceRig::build(&visemes, None);
+    assert_eq!(report.jaw, Realizable::Fully);
+    assert_eq!(report.blink, [Realizable::Not, Realizable::Not]);
+    // A rig file names them for generic targets, and the report shows them.
+    let text = r#"(version: 1, base: Empty, mouth_shapes: { D: { "Open": 1.0 } }, jaw: Some({ "Open": 0.9 }),
+        blink_left: Some({ "LidL": 1.0 }), blink_right: Some({ "LidR": 1.0 }))"#;
+    let file = FaceRigFile::from_ron(text).unwrap();
+    let generic: Vec<String> = ["Open", "LidL", "LidR"].map(String::from).to_vec();
+    let (rig, report) = FaceRig::build(&generic, Some(&file));
+    assert_eq!(report.jaw, Realizable::Fully);
+    assert!(report.to_string().contains("jaw=full blink_left=full blink_right=full"), "{report}");
+    let mut pose = FacePose::NEUTRAL;
+    pose.jaw = 1.0;
+    pose.blink = [1.0, 0.0];
+    let w = weights(&rig, &generic, &pose);
+    assert_eq!(w.iter().map(|(_, v)| *v).collect::<Vec<_>>(), vec![0.9, 1.0, 0.0]);
+    assert!(FaceRigFile::from_ron(r#"(version: 1, jaw: Some({ "x": 3.0 }))"#).is_err());
+}
+
+#[test]
+fn override_names_are_resolved_once_and_follow_changes() {
+    let names = arkit_names(ArkitSpelling::Apple);
+    let (rig, _) = FaceRig::build(&names, None);
+    let compiled = CompiledRig::compile(&rig, &names);
+    let mut scratch = EvalScratch::default();
+    let mut out = Vec::new();
+    let index = |n: &str| compiled.target_index(n).unwrap();
+    let mut pose = FacePose::NEUTRAL;
+    pose.set_override("jawLeft", 0.5);
+    pose.set_override("tongueOut", 0.25);
+    compiled.evaluate(&pose, &mut scratch, &mut out);
+    assert_eq!((out[index("jawLeft")], out[index("tongueOut")]), (0.5, 0.25));
+    // A changed name in the same slot resolves anew; a dropped override stops applying.
+    pose.overrides[0].0 = "jawRight".into();
+    pose.overrides.truncate(1);
+    compiled.evaluate(&pose, &mut scratch, &mut out);
+    assert_eq!((out[index("jawLeft")], out[index("jawRight")], out[index("tongueOut")]), (0.0, 0.5, 0.0));
+    pose.set_override("jawRight", 0.75);
+    compiled.evaluate(&pose, &mut scratch, &mut out);
+    assert_eq!(out[index("jawRight")], 0.75);
+}
