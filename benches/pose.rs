@@ -1,5 +1,6 @@
 //! Per-frame cost of posing faces: evaluating `FacePose`s on a 53-target ARKit rig (the
-//! ICT-FaceKit layout) and writing them into `MorphWeights`, for 1,000 characters.
+//! ICT-FaceKit layout), and composing the layers and writing `MorphWeights`, for 1,000
+//! characters.
 //!
 //! `cargo bench --bench pose`
 
@@ -11,7 +12,7 @@ use bevy::mesh::morph::MorphWeights;
 use bevy::prelude::*;
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::rig::{ArkitSpelling, CompiledRig, EvalScratch, FaceRig, presets::ARKIT_52};
-use bevy_sketch_face::runtime::{BoundMorphNode, apply_face_poses};
+use bevy_sketch_face::runtime::{BoundMorphNode, apply_face_poses, compose_face_layers};
 use criterion::{Criterion, criterion_group, criterion_main};
 
 const CHARACTERS: usize = 1000;
@@ -55,8 +56,9 @@ fn bench(c: &mut Criterion) {
         })
     });
 
-    // The Bevy system: every pose changed every frame, written into each character's
-    // `MorphWeights` (one node of 53 weights, in a node order unlike the rig's).
+    // The Bevy systems: every base pose changed every frame, composed (no layers) and written
+    // into each character's `MorphWeights` (one node of 53 weights, in a node order unlike the
+    // rig's).
     let compiled = Arc::new(compiled);
     let (_, report) = FaceRig::build(&names, None);
     let report = Arc::new(report);
@@ -66,13 +68,13 @@ fn bench(c: &mut Criterion) {
         let node = world.spawn(MorphWeights::new(vec![0.0; 53], None).unwrap()).id();
         let map = (0..53u16).map(|local| (local, (52 - local) as u32)).collect();
         let binding = FaceBinding::new(compiled.clone(), report.clone(), vec![BoundMorphNode { entity: node, map }]);
-        characters.push(world.spawn((pose_for(i, 0), binding)).id());
+        characters.push(world.spawn((pose_for(i, 0), ComposedFacePose::default(), binding)).id());
     }
     let mut schedule = Schedule::default();
-    schedule.add_systems(apply_face_poses);
+    schedule.add_systems((compose_face_layers, apply_face_poses).chain());
     schedule.run(&mut world);
     let mut frame = 0;
-    c.bench_function("apply_face_poses, 1000 characters, all changed", |b| {
+    c.bench_function("compose + apply, 1000 characters, all changed", |b| {
         b.iter(|| {
             frame += 1;
             for (i, &entity) in characters.iter().enumerate() {
@@ -81,7 +83,7 @@ fn bench(c: &mut Criterion) {
             schedule.run(&mut world);
         })
     });
-    c.bench_function("apply_face_poses, 1000 characters, unchanged", |b| {
+    c.bench_function("compose + apply, 1000 characters, unchanged", |b| {
         b.iter(|| schedule.run(&mut world))
     });
 }

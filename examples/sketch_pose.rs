@@ -112,7 +112,7 @@ fn keyboard(
     keys: Res<ButtonInput<KeyCode>>,
     mut active: ResMut<ActiveSketchProfile>,
     mut last: ResMut<LastStrokes>,
-    mut poses: Query<&mut FacePose, With<SketchTarget>>,
+    mut layers: Query<&mut SketchLayer, With<SketchTarget>>,
 ) {
     if keys.just_pressed(KeyCode::KeyP) {
         let mode = match active.recognizer().settings().mode {
@@ -127,8 +127,8 @@ fn keyboard(
     }
     if keys.just_pressed(KeyCode::Backspace) {
         *last = LastStrokes::default();
-        for mut pose in &mut poses {
-            *pose = FacePose::default();
+        for mut layer in &mut layers {
+            *layer = SketchLayer::default();
         }
     }
 }

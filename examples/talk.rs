@@ -238,7 +238,7 @@ fn keyboard(
 fn panel(
     mut contexts: EguiContexts,
     line: Res<Line>,
-    faces: Query<(&FacePose, Option<&LipSyncPlayback>, Option<&LiveVoiceMouth>)>,
+    faces: Query<(&ComposedFacePose, Option<&LipSyncPlayback>, Option<&LiveVoiceMouth>)>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
     egui::Window::new("Talk").default_pos([12.0, 12.0]).resizable(false).show(ctx, |ui| {

@@ -1,6 +1,8 @@
 //! The thin Bevy layer of lip-sync: analyse a WAV (or samples) on the async compute pool, off the
-//! main thread, into a [`MouthCurve`], then drive an entity's [`FacePose::mouth_shapes`] from it in
-//! step with the audio clock.
+//! main thread, into a [`MouthCurve`], then drive the entity's [`LipSyncLayer`] (mouth shapes, jaw
+//! and speech strength) from it in step with the audio clock. The layer composes with the
+//! character's expression (see [`crate::runtime::layers`]): while a line is spoken, speech takes
+//! over the jaw and lips, and in its pauses the expression's mouth comes back.
 //!
 //! For live voice or text-to-speech, give the entity a [`LiveVoiceMouth`] and write
 //! [`VoiceSamples`] messages as audio arrives (then [`VoiceEnded`]); the mouth follows with the
@@ -52,7 +54,7 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 
-use crate::face::FacePose;
+use crate::runtime::LipSyncLayer;
 
 use super::audio::AudioError;
 use super::cues::{CueError, CueTrack};
@@ -166,8 +168,9 @@ pub struct LipSyncAnalysisFailed {
     pub message: String,
 }
 
-/// A curve being played on an entity's [`FacePose`].
+/// A curve being played on an entity's [`LipSyncLayer`].
 #[derive(Component, Debug, Clone, Reflect)]
+#[require(LipSyncLayer)]
 pub struct LipSyncPlayback {
     /// The analysis (shared: many characters may say the same line).
     #[reflect(ignore)]
@@ -176,12 +179,15 @@ pub struct LipSyncPlayback {
     pub time: f64,
     /// Whether the clock advances.
     pub playing: bool,
+    /// How far speech takes over the mouth while the line is spoken (`FacePose::speech`): the
+    /// strength is this times how much the mouth is away from rest at that instant.
+    pub speech_strength: f32,
 }
 
 impl LipSyncPlayback {
-    /// Playback of `curve` from the start.
+    /// Playback of `curve` from the start, with full speech strength.
     pub fn new(curve: Arc<MouthCurve>, playing: bool) -> LipSyncPlayback {
-        LipSyncPlayback { curve, time: 0.0, playing }
+        LipSyncPlayback { curve, time: 0.0, playing, speech_strength: 1.0 }
     }
 
     /// Whether the position has passed the end of the curve.
@@ -211,25 +217,39 @@ pub fn poll_lip_sync_analyses(mut commands: Commands, mut analyses: Query<(Entit
     }
 }
 
-/// Advances each playback with [`Time`] and writes the curve's weights into the mouth shapes
-/// (rest once the curve has ended).
-pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSyncPlayback, &mut FacePose)>) {
-    for (mut playback, mut pose) in &mut players {
-        if playback.playing {
-            playback.time += time.delta_secs_f64();
-        }
-        if playback.finished() {
-            pose.mouth_shapes = [0.0; crate::face::MouthShape::COUNT];
-            playback.playing = false;
-            continue;
-        }
-        pose.mouth_shapes = playback.curve.weights_at(playback.time).shapes;
+/// Writes speech into a layer, marking it changed only when a value changes (a finished or paused
+/// line costs nothing downstream).
+fn set_layer_speech(layer: &mut Mut<LipSyncLayer>, weights: &super::MouthWeights, strength: f32) {
+    let mut next = layer.pose.clone();
+    next.set_speech(&weights.shapes, weights.jaw, strength);
+    if next != layer.pose {
+        layer.pose = next;
     }
 }
 
-/// Live lip-sync on an entity with a [`FacePose`]: fed by [`VoiceSamples`] messages.
+/// Advances each playback with [`Time`] and writes the curve's weights into its [`LipSyncLayer`]
+/// (rest once the curve has ended; nothing is marked changed while the values stay the same).
+pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSyncPlayback, &mut LipSyncLayer)>) {
+    for (mut playback, mut layer) in &mut players {
+        if playback.playing {
+            playback.time += time.delta_secs_f64();
+        }
+        let weights = if playback.finished() {
+            if playback.playing {
+                playback.playing = false;
+            }
+            super::MouthWeights::default()
+        } else {
+            playback.curve.weights_at(playback.time)
+        };
+        set_layer_speech(&mut layer, &weights, playback.speech_strength);
+    }
+}
+
+/// Live lip-sync on an entity, written into its [`LipSyncLayer`]: fed by [`VoiceSamples`]
+/// messages.
 #[derive(Component)]
-#[require(FacePose)]
+#[require(LipSyncLayer)]
 pub struct LiveVoiceMouth {
     analyser: LiveLipSync,
     /// Frames that became ready this update (kept to reuse its allocation).
@@ -269,24 +289,25 @@ pub struct VoiceEnded {
 pub fn drive_mouth_from_live_voice(
     mut samples: MessageReader<VoiceSamples>,
     mut ended: MessageReader<VoiceEnded>,
-    mut mouths: Query<(&mut LiveVoiceMouth, &mut FacePose)>,
+    mut mouths: Query<(&mut LiveVoiceMouth, &mut LipSyncLayer)>,
 ) {
     for message in samples.read() {
-        let Ok((mut mouth, mut pose)) = mouths.get_mut(message.entity) else { continue };
+        let Ok((mut mouth, mut layer)) = mouths.get_mut(message.entity) else { continue };
         let mouth = &mut *mouth;
         mouth.ready.clear();
         mouth.analyser.push(&message.samples, &mut mouth.ready);
         if let Some(frame) = mouth.ready.last() {
-            pose.mouth_shapes = frame.shapes;
+            let weights = super::MouthWeights { shapes: frame.shapes, jaw: frame.jaw };
+            set_layer_speech(&mut layer, &weights, 1.0);
         }
     }
     for message in ended.read() {
-        let Ok((mut mouth, mut pose)) = mouths.get_mut(message.entity) else { continue };
+        let Ok((mut mouth, mut layer)) = mouths.get_mut(message.entity) else { continue };
         let mouth = &mut *mouth;
         mouth.ready.clear();
         mouth.analyser.finish(&mut mouth.ready);
         mouth.analyser.restart();
-        pose.mouth_shapes = [0.0; crate::face::MouthShape::COUNT];
+        set_layer_speech(&mut layer, &super::MouthWeights::default(), 1.0);
     }
 }
 
@@ -306,6 +327,7 @@ pub fn sync_lip_sync_to_audio_sink(mut players: Query<(&mut LipSyncPlayback, &be
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::face::FacePose;
     use crate::lipsync::model::test_signals;
     use bevy::time::TimeUpdateStrategy;
     use std::time::Duration;
@@ -342,25 +364,39 @@ mod tests {
         // restart the clock at 0, then play to the middle of the vowel
         app.world_mut().get_mut::<LipSyncPlayback>(face).unwrap().time = 0.0;
         let mut open_seen = false;
+        let mut jaw_seen = false;
         for _ in 0..20 {
             app.update();
             let playback = app.world().get::<LipSyncPlayback>(face).unwrap().clone();
-            let pose = app.world().get::<FacePose>(face).unwrap();
+            let pose = &app.world().get::<LipSyncLayer>(face).unwrap().pose;
             if (0.7..1.3).contains(&playback.time) {
                 let open: f32 = [crate::face::MouthShape::C, crate::face::MouthShape::D]
                     .iter()
                     .map(|s| pose.mouth_shapes[s.index()])
                     .sum();
                 open_seen |= open > 0.5;
+                // the jaw channel follows, and speech takes over the mouth while it is open
+                jaw_seen |= pose.jaw > 0.3 && pose.speech > 0.5;
             }
         }
         assert!(open_seen, "the mouth never opened during the vowel");
-        // past the end the mouth rests
+        assert!(jaw_seen, "the jaw channel and speech strength never followed the vowel");
+        // past the end the mouth rests, and the layer stops changing
         for _ in 0..30 {
             app.update();
         }
-        let pose = app.world().get::<FacePose>(face).unwrap();
+        let pose = &app.world().get::<LipSyncLayer>(face).unwrap().pose;
         assert!(pose.mouth_shapes.iter().all(|w| *w == 0.0));
+        assert_eq!((pose.jaw, pose.speech), (0.0, 0.0));
+        let tick = app.world().entity(face).get_change_ticks::<LipSyncLayer>().unwrap().changed;
+        for _ in 0..5 {
+            app.update();
+        }
+        assert_eq!(
+            app.world().entity(face).get_change_ticks::<LipSyncLayer>().unwrap().changed,
+            tick,
+            "a finished line must not mark the layer changed every frame"
+        );
     }
 
     #[test]
@@ -371,10 +407,10 @@ mod tests {
         let mouth = LiveVoiceMouth::new(Arc::new(ModelParams::builtin()), rate).unwrap();
         assert!(mouth.latency_seconds() < 0.1, "latency {}", mouth.latency_seconds());
         let face = app.world_mut().spawn(mouth).id();
-        assert!(app.world().get::<FacePose>(face).is_some(), "LiveVoiceMouth requires a FacePose");
+        assert!(app.world().get::<LipSyncLayer>(face).is_some(), "LiveVoiceMouth requires a LipSyncLayer");
         let vowel = crate::lipsync::audio::resample(&test_signals::vowel(1.0, 0.3, test_signals::AA), 16_000, rate).unwrap();
         let open = |app: &App| {
-            let pose = app.world().get::<FacePose>(face).unwrap();
+            let pose = &app.world().get::<LipSyncLayer>(face).unwrap().pose;
             [crate::face::MouthShape::C, crate::face::MouthShape::D].iter().map(|s| pose.mouth_shapes[s.index()]).sum::<f32>()
         };
         // 20 ms chunks, one per update, as a microphone callback would deliver them
@@ -392,7 +428,7 @@ mod tests {
         assert!((15..=15 + 6).contains(&first_open), "opened at chunk {first_open}");
         app.world_mut().write_message(VoiceEnded { entity: face });
         app.update();
-        assert!(app.world().get::<FacePose>(face).unwrap().mouth_shapes.iter().all(|w| *w == 0.0));
+        assert!(&app.world().get::<LipSyncLayer>(face).unwrap().pose.mouth_shapes.iter().all(|w| *w == 0.0));
         // messages for an entity without a live mouth are ignored
         let other = app.world_mut().spawn(FacePose::default()).id();
         app.world_mut().write_message(VoiceSamples { entity: other, samples: vec![0.5; 480] });
@@ -429,7 +465,7 @@ mod tests {
         for (t, shape) in [(0.5, crate::face::MouthShape::D), (0.85, crate::face::MouthShape::F)] {
             app.world_mut().get_mut::<LipSyncPlayback>(face).unwrap().time = t;
             app.update();
-            assert_eq!(app.world().get::<FacePose>(face).unwrap().mouth_shapes[shape.index()], 1.0, "{shape:?} at {t}");
+            assert_eq!(app.world().get::<LipSyncLayer>(face).unwrap().pose.mouth_shapes[shape.index()], 1.0, "{shape:?} at {t}");
         }
         assert!(app.world().get::<LipSyncFailed>(broken).unwrap().0.contains("cue file"));
         std::fs::remove_dir_all(&dir).unwrap();

@@ -5,13 +5,22 @@
 //! scene instance is ready (and again whenever it is respawned) every `MorphWeights` below it is
 //! bound: a character has one per node with a morph mesh, each with its own target names and
 //! order, so each node keeps its own index map into the rig's target list. A [`FaceRigBound`]
-//! event then reports what the rig can do. From then on [`apply_face_poses`] turns the entity's
-//! [`FacePose`] into weights, in [`FaceSystems::Apply`], after Bevy's animation systems so it wins
-//! over a glTF clip that also plays.
+//! event then reports what the rig can do.
+//!
+//! Every frame, in `PostUpdate` after Bevy's animation systems (so a face wins over a glTF clip
+//! that also plays), the sets of [`FaceSystems`] run in order: sources that sample in `PostUpdate`
+//! write their layer ([`FaceSystems::Layers`]; `Update` works as well), characters are bound
+//! ([`FaceSystems::Bind`]), the base [`FacePose`] and every layer are merged into the
+//! [`ComposedFacePose`] ([`FaceSystems::Compose`], see [`layers`]), and [`apply_face_poses`] turns
+//! it into weights ([`FaceSystems::Apply`]).
 
+mod blinks;
 mod framing;
+pub mod layers;
 
+pub use blinks::{AutoBlink, drive_auto_blinks};
 pub use framing::{FrameFace, face_bounds, face_focus, frame_faces, framing_transform};
+pub use layers::{BlinkLayer, ComposedFacePose, CutsceneLayer, LipSyncLayer, SketchLayer, compose_face_layers};
 
 use std::path::Path;
 use std::sync::Arc;
@@ -25,10 +34,11 @@ use bevy::world_serialization::WorldInstanceReady;
 use crate::face::FacePose;
 use crate::rig::{CompiledRig, EvalScratch, FaceRig, FaceRigFile, FaceRigFileLoader, RigReport};
 
-/// Marks a character whose face this crate drives. Requires a [`FacePose`].
+/// Marks a character whose face this crate drives. Requires a [`FacePose`] (its base layer) and
+/// a [`ComposedFacePose`] (what it shows).
 #[derive(Component, Clone, Debug, Default, Reflect)]
 #[reflect(Component, Default, Clone, Debug)]
-#[require(FacePose)]
+#[require(FacePose, ComposedFacePose)]
 pub struct FaceCharacter {
     /// An explicit rig (`*.facerig.ron`) to use on top of (or instead of) detected presets.
     pub rig_file: Option<Handle<FaceRigFile>>,
@@ -94,12 +104,16 @@ struct PendingBinding {
     scene_ready: bool,
 }
 
-/// System sets of the face runtime, in `PostUpdate`, after `AnimationSystems`.
+/// System sets of the face runtime, in `PostUpdate`, after `AnimationSystems`, in this order.
 #[derive(SystemSet, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FaceSystems {
+    /// Sources that sample in `PostUpdate` (the cutscene player) write their layer.
+    Layers,
     /// Binding characters whose scene became ready.
     Bind,
-    /// Writing `FacePose` into `MorphWeights`.
+    /// Merging the base `FacePose` and every layer into `ComposedFacePose`.
+    Compose,
+    /// Writing `ComposedFacePose` into `MorphWeights`.
     Apply,
 }
 
@@ -131,12 +145,22 @@ impl Plugin for FaceRuntimePlugin {
             .register_type::<FacePose>()
             .register_type::<FaceCharacter>()
             .register_type::<FaceRuntimeSettings>()
+            .register_type::<ComposedFacePose>()
+            .register_type::<CutsceneLayer>()
+            .register_type::<LipSyncLayer>()
+            .register_type::<SketchLayer>()
+            .register_type::<BlinkLayer>()
+            .register_type::<AutoBlink>()
             .insert_resource(self.settings.clone())
             .configure_sets(
                 PostUpdate,
-                (FaceSystems::Bind, FaceSystems::Apply).chain().after(AnimationSystems),
+                (FaceSystems::Layers, FaceSystems::Bind, FaceSystems::Compose, FaceSystems::Apply)
+                    .chain()
+                    .after(AnimationSystems),
             )
+            .add_systems(PostUpdate, drive_auto_blinks.in_set(FaceSystems::Layers))
             .add_systems(PostUpdate, bind_faces.in_set(FaceSystems::Bind))
+            .add_systems(PostUpdate, compose_face_layers.in_set(FaceSystems::Compose))
             .add_systems(PostUpdate, apply_face_poses.in_set(FaceSystems::Apply))
             .register_type::<FrameFace>()
             .add_systems(Update, frame_faces)
@@ -242,12 +266,12 @@ fn bind_faces(
     }
 }
 
-/// Writes each bound character's [`FacePose`] into its nodes' `MorphWeights`. Evaluates only
-/// when the pose or binding changed; writes (and so marks changed) only weights that differ,
+/// Writes each bound character's [`ComposedFacePose`] into its nodes' `MorphWeights`. Evaluates
+/// only when the pose or binding changed; writes (and so marks changed) only weights that differ,
 /// which also restores them after a glTF clip overwrote them. Allocation-free after the first
 /// frame of a binding.
 pub fn apply_face_poses(
-    mut characters: Query<(Entity, Ref<FacePose>, &mut FaceBinding)>,
+    mut characters: Query<(Entity, Ref<ComposedFacePose>, &mut FaceBinding)>,
     mut morph_nodes: Query<&mut MorphWeights>,
     mut commands: Commands,
     mut lost: Local<EntityHashSet>,
@@ -256,7 +280,7 @@ pub fn apply_face_poses(
     for (entity, pose, mut binding) in &mut characters {
         let binding = &mut *binding;
         if binding.fresh || pose.is_changed() {
-            binding.rig.evaluate(&pose, &mut binding.scratch, &mut binding.weights);
+            binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
             binding.fresh = false;
         }
         for node in &binding.nodes {

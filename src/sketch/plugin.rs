@@ -1,28 +1,35 @@
 //! The Bevy side of sketching, usable in a game without the studio: pointer input inside
 //! configurable screen areas becomes [`Stroke`]s, each finished stroke is a [`StrokeFinished`]
-//! message, and a system recognizes it against the [`ActiveSketchProfile`] and updates the
-//! [`FacePose`] of every entity marked [`SketchTarget`].
+//! message, and a system recognizes it against the [`ActiveSketchProfile`] and writes the
+//! region's recognized weights into the [`SketchLayer`] of every entity marked [`SketchTarget`]
+//! (the layer composes over the character's base pose and cutscene, see
+//! [`crate::runtime::layers`]).
 //!
-//! Input is Bevy's own: the left mouse button with the primary window's cursor position, and
-//! [`TouchInput`] messages, one stroke per finger, so several fingers can draw at once. A pen
-//! arrives as a touch where the platform reports it so (Windows pointer input, iOS Pencil) and
-//! as the mouse elsewhere (X11 and macOS tablets); both paths draw strokes. The messages are read
-//! directly, so Bevy's `touch` feature (its `Touches` resource) is not needed. Positions are the
-//! window's logical coordinates (origin top-left, y down), which is the [`Stroke`] convention.
+//! Input is Bevy's own, read as the ordered [`WindowEvent`] messages: every cursor move and left
+//! mouse button change, and every [`TouchInput`] phase, one stroke per finger, so several fingers
+//! can draw at once. Reading every event (not the cursor's position once a frame) keeps a quick
+//! stroke whole at any frame rate: a smile drawn in 0.15 s at 10 frames per second is still a
+//! smile. A pen arrives as a touch where the platform reports it so (Windows pointer input, iOS
+//! Pencil) and as the mouse elsewhere (X11 and macOS tablets); both paths draw strokes. Bevy's
+//! `touch` feature (its `Touches` resource) is not needed. Positions are the window's logical
+//! coordinates (origin top-left, y down), which is the [`Stroke`] convention. Platforms give no
+//! time per event, so the events of one frame get times spread evenly over that frame.
 //!
 //! Systems run in `Update`, in [`SketchSystems::Input`] then [`SketchSystems::Recognize`]; the
 //! face runtime applies the pose later, in `PostUpdate`. Strokes grow in a buffer kept between
 //! frames, so the input system does not allocate per frame.
 
+use bevy::input::ButtonState;
 use bevy::input::touch::{TouchInput, TouchPhase};
 use bevy::prelude::*;
-use bevy::window::PrimaryWindow;
+use bevy::window::WindowEvent;
 
 use super::matcher::RecognitionMode;
 use super::profile::{ProfileError, SketchProfile};
 use super::recognize::{Recognition, SketchRecognizer};
 use super::stroke::{Stroke, StrokePoint};
-use crate::face::{FacePose, FaceRegion};
+use crate::face::FaceRegion;
+use crate::runtime::SketchLayer;
 
 /// Where each region's stroke may start, as rectangles in normalised window coordinates
 /// (0..1 both ways, origin top-left, y down), and when a stroke counts.
@@ -82,8 +89,9 @@ pub struct StrokeRecognized {
     pub recognition: Recognition,
 }
 
-/// Marks an entity whose [`FacePose`] follows the sketched strokes.
+/// Marks an entity whose face follows the sketched strokes (through its [`SketchLayer`]).
 #[derive(Component, Clone, Copy, Debug, Default)]
+#[require(SketchLayer)]
 pub struct SketchTarget;
 
 /// The profile in use and its recognizer (templates described once).
@@ -124,7 +132,7 @@ impl Default for ActiveSketchProfile {
 pub enum SketchSystems {
     /// Pointer input to [`StrokeFinished`].
     Input,
-    /// [`StrokeFinished`] to [`FacePose`] and [`StrokeRecognized`].
+    /// [`StrokeFinished`] to [`SketchLayer`] and [`StrokeRecognized`].
     Recognize,
 }
 
@@ -173,6 +181,12 @@ impl StrokeInProgress {
 #[derive(Resource, Debug, Default)]
 pub struct SketchInputState {
     active: Vec<StrokeInProgress>,
+    /// The mouse cursor's last position and window (from the last cursor move).
+    cursor: Option<(Entity, Vec2)>,
+    /// The time of the previous input frame (the events of a frame are spread from it to now).
+    last_time: Option<f32>,
+    /// This frame's pointer events, kept to reuse the allocation.
+    frame_events: Vec<WindowEvent>,
 }
 
 impl SketchInputState {
@@ -235,83 +249,104 @@ impl Plugin for SketchInputPlugin {
             .add_message::<StrokeFinished>()
             .add_message::<StrokeRecognized>()
             // Bevy's winit backend writes `TouchInput` whether or not its `touch` feature
-            // (which only adds the `Touches` resource) is on; registering it here makes sure
-            // the messages are kept. `add_message` is a no-op if it is registered already.
+            // (which only adds the `Touches` resource) is on; registering the messages here makes
+            // sure they are kept. `add_message` is a no-op if it is registered already.
             .add_message::<TouchInput>()
+            .add_message::<WindowEvent>()
             .configure_sets(Update, (SketchSystems::Input, SketchSystems::Recognize).chain())
             .add_systems(Update, collect_strokes.in_set(SketchSystems::Input))
             .add_systems(Update, recognize_strokes.in_set(SketchSystems::Recognize));
     }
 }
 
-/// Turns the left mouse button, touches and pens into strokes inside the configured areas.
+/// Turns the left mouse button, touches and pens into strokes inside the configured areas, from
+/// every [`WindowEvent`] in order (see the module docs).
 pub fn collect_strokes(
     settings: Res<SketchInputSettings>,
     mut state: ResMut<SketchInputState>,
-    mouse: Option<Res<ButtonInput<MouseButton>>>,
-    mut touches: MessageReader<TouchInput>,
-    primary: Query<&Window, With<PrimaryWindow>>,
+    mut events: MessageReader<WindowEvent>,
     windows: Query<&Window>,
     time: Res<Time>,
     mut finished: MessageWriter<StrokeFinished>,
 ) {
-    let t = time.elapsed_secs();
-
-    // Touches and pens: every phase of every finger, in order.
-    for touch in touches.read() {
-        let pointer = Pointer::Touch(touch.id);
-        match touch.phase {
-            TouchPhase::Started => {
-                let size = windows.get(touch.window).map_or(Vec2::ZERO, |w| w.size());
-                if let Some(region) = settings.region_at(touch.position, size) {
-                    state.start(pointer, region, touch.position, t);
+    let state = &mut *state;
+    let now = time.elapsed_secs();
+    let before = state.last_time.replace(now).unwrap_or(now);
+    let mut frame = std::mem::take(&mut state.frame_events);
+    frame.clear();
+    frame.extend(events.read().filter(|e| {
+        matches!(e, WindowEvent::CursorMoved(_) | WindowEvent::TouchInput(_))
+            || matches!(e, WindowEvent::MouseButtonInput(b) if b.button == MouseButton::Left)
+    }).cloned());
+    let count = frame.len().max(1) as f32;
+    let size_of = |window: Entity| windows.get(window).map_or(Vec2::ZERO, |w| w.size());
+    for (i, event) in frame.iter().enumerate() {
+        let t = before + (now - before) * (i + 1) as f32 / count;
+        match event {
+            WindowEvent::TouchInput(touch) => {
+                let pointer = Pointer::Touch(touch.id);
+                match touch.phase {
+                    TouchPhase::Started => {
+                        if let Some(region) = settings.region_at(touch.position, size_of(touch.window)) {
+                            state.start(pointer, region, touch.position, t);
+                        }
+                    }
+                    TouchPhase::Moved => state.extend(pointer, touch.position, t, settings.min_step),
+                    TouchPhase::Ended => {
+                        state.extend(pointer, touch.position, t, settings.min_step);
+                        if let Some(message) = state.finish(pointer, &settings) {
+                            finished.write(message);
+                        }
+                    }
+                    TouchPhase::Canceled => state.cancel(pointer),
                 }
             }
-            TouchPhase::Moved => state.extend(pointer, touch.position, t, settings.min_step),
-            TouchPhase::Ended => {
-                state.extend(pointer, touch.position, t, settings.min_step);
-                if let Some(message) = state.finish(pointer, &settings) {
-                    finished.write(message);
-                }
+            // The mouse (and pens that the platform reports as a mouse, as X11 and macOS do).
+            WindowEvent::CursorMoved(moved) => {
+                state.cursor = Some((moved.window, moved.position));
+                state.extend(Pointer::Mouse, moved.position, t, settings.min_step);
             }
-            TouchPhase::Canceled => state.cancel(pointer),
+            WindowEvent::MouseButtonInput(button) => match button.state {
+                ButtonState::Pressed => {
+                    // Platforms that emulate the mouse from touches would draw each stroke twice.
+                    if state.touching() {
+                        continue;
+                    }
+                    let position = match state.cursor {
+                        Some((window, p)) if window == button.window => Some(p),
+                        _ => windows.get(button.window).ok().and_then(|w| w.cursor_position()),
+                    };
+                    if let Some(position) = position
+                        && let Some(region) = settings.region_at(position, size_of(button.window))
+                    {
+                        state.start(Pointer::Mouse, region, position, t);
+                    }
+                }
+                ButtonState::Released => {
+                    if let Some(message) = state.finish(Pointer::Mouse, &settings) {
+                        finished.write(message);
+                    }
+                }
+            },
+            _ => {}
         }
     }
-
-    // The mouse (and pens that the platform reports as a mouse, as X11 and macOS do).
-    let window = primary.single().ok();
-    let cursor = window.and_then(|w| w.cursor_position());
-    let size = window.map_or(Vec2::ZERO, |w| w.size());
-    let pressed = mouse.as_ref().is_some_and(|m| m.pressed(MouseButton::Left));
-    if state.position_of(Pointer::Mouse).is_some() {
-        if let Some(position) = cursor {
-            state.extend(Pointer::Mouse, position, t, settings.min_step);
-        }
-        if !pressed && let Some(message) = state.finish(Pointer::Mouse, &settings) {
-            finished.write(message);
-        }
-    } else if let (Some(mouse), Some(position)) = (&mouse, cursor)
-        && mouse.just_pressed(MouseButton::Left)
-        // Platforms that emulate the mouse from touches would draw each stroke twice.
-        && !state.touching()
-        && let Some(region) = settings.region_at(position, size)
-    {
-        state.start(Pointer::Mouse, region, position, t);
-    }
+    state.frame_events = frame;
 }
 
-/// Recognizes each finished stroke and writes the region's weights into every target's pose.
+/// Recognizes each finished stroke and writes the region's weights into every target's
+/// [`SketchLayer`], which then claims that region.
 pub fn recognize_strokes(
     mut finished: MessageReader<StrokeFinished>,
     profile: Res<ActiveSketchProfile>,
-    mut targets: Query<&mut FacePose, With<SketchTarget>>,
+    mut targets: Query<&mut SketchLayer, With<SketchTarget>>,
     mut recognized: MessageWriter<StrokeRecognized>,
 ) {
     for message in finished.read() {
         match profile.recognizer.recognize(message.region, &message.stroke) {
             Ok(recognition) => {
-                for mut pose in &mut targets {
-                    SketchRecognizer::apply(&recognition, &mut pose);
+                for mut layer in &mut targets {
+                    layer.set_region(recognition.region, recognition.weights());
                 }
                 recognized.write(StrokeRecognized { recognition });
             }
@@ -324,13 +359,12 @@ pub fn recognize_strokes(
 mod tests {
     use super::*;
     use crate::face::Expression;
-    use bevy::window::WindowResolution;
+    use bevy::input::mouse::MouseButtonInput;
+    use bevy::window::{PrimaryWindow, WindowResolution};
 
     fn app() -> App {
         let mut app = App::new();
-        app.add_plugins(MinimalPlugins)
-            .init_resource::<ButtonInput<MouseButton>>()
-            .add_plugins(SketchInputPlugin::default());
+        app.add_plugins(MinimalPlugins).add_plugins(SketchInputPlugin::default());
         app.world_mut().spawn((
             Window {
                 resolution: WindowResolution::new(800, 600),
@@ -341,39 +375,38 @@ mod tests {
         app
     }
 
-    fn set_cursor(app: &mut App, position: Vec2) {
-        let mut windows = app
-            .world_mut()
-            .query_filtered::<&mut Window, With<PrimaryWindow>>();
-        windows
-            .single_mut(app.world_mut())
-            .unwrap()
-            .set_cursor_position(Some(position));
+    fn window(app: &mut App) -> Entity {
+        app.world_mut().query_filtered::<Entity, With<PrimaryWindow>>().single(app.world()).unwrap()
     }
 
-    fn mouse(app: &mut App, f: impl FnOnce(&mut ButtonInput<MouseButton>)) {
-        let mut input = app.world_mut().resource_mut::<ButtonInput<MouseButton>>();
-        input.clear();
-        f(&mut input);
+    /// The cursor moves, as winit reports it.
+    fn set_cursor(app: &mut App, position: Vec2) {
+        let window = window(app);
+        app.world_mut().write_message(WindowEvent::CursorMoved(bevy::window::CursorMoved { window, position, delta: None }));
+    }
+
+    /// The left button goes down or up.
+    fn button(app: &mut App, state: ButtonState) {
+        let window = window(app);
+        app.world_mut().write_message(WindowEvent::MouseButtonInput(MouseButtonInput { button: MouseButton::Left, state, window }));
     }
 
     #[test]
     fn a_mouse_smile_in_the_mouth_area_makes_the_target_happy() {
         let mut app = app();
-        let target = app.world_mut().spawn((FacePose::default(), SketchTarget)).id();
+        let target = app.world_mut().spawn(SketchTarget).id();
         // A smile (bowed downward on screen) in the lower half: 800 x 600 window.
         let smile = |s: f32| Vec2::new(250.0 + 300.0 * s, 400.0 + 80.0 * (std::f32::consts::PI * s).sin());
         set_cursor(&mut app, smile(0.0));
-        mouse(&mut app, |m| m.press(MouseButton::Left));
+        button(&mut app, ButtonState::Pressed);
         app.update();
         for i in 1..=40 {
             set_cursor(&mut app, smile(i as f32 / 40.0));
-            mouse(&mut app, |_| {});
             app.update();
         }
-        mouse(&mut app, |m| m.release(MouseButton::Left));
+        button(&mut app, ButtonState::Released);
         app.update();
-        let pose = app.world().get::<FacePose>(target).unwrap();
+        let pose = &app.world().get::<SketchLayer>(target).unwrap().pose;
         assert_eq!(
             pose.dominant_expression(FaceRegion::Mouth),
             Expression::Happy,
@@ -388,12 +421,31 @@ mod tests {
     }
 
     fn touch(app: &mut App, id: u64, phase: TouchPhase, position: Vec2) {
-        let window = app
-            .world_mut()
-            .query_filtered::<Entity, With<PrimaryWindow>>()
-            .single(app.world())
-            .unwrap();
-        app.world_mut().write_message(TouchInput { phase, position, window, force: None, id });
+        let window = window(app);
+        app.world_mut().write_message(WindowEvent::TouchInput(TouchInput { phase, position, window, force: None, id }));
+    }
+
+    #[test]
+    fn a_whole_stroke_within_one_frame_keeps_every_event() {
+        // A quick smile at a low frame rate: press, 40 moves and release all arrive in one frame.
+        let mut app = app();
+        let target = app.world_mut().spawn(SketchTarget).id();
+        app.update();
+        let smile = |s: f32| Vec2::new(250.0 + 300.0 * s, 400.0 + 80.0 * (std::f32::consts::PI * s).sin());
+        set_cursor(&mut app, smile(0.0));
+        button(&mut app, ButtonState::Pressed);
+        for i in 1..=40 {
+            set_cursor(&mut app, smile(i as f32 / 40.0));
+        }
+        button(&mut app, ButtonState::Released);
+        app.update();
+        let sent = finished_strokes(&mut app);
+        assert_eq!(sent.len(), 1);
+        assert_eq!(sent[0].stroke.points.len(), 41, "every cursor event is a point");
+        let times: Vec<f32> = sent[0].stroke.points.iter().map(|p| p.t).collect();
+        assert!(times.windows(2).all(|w| w[1] > w[0]), "times spread over the frame: {times:?}");
+        let pose = &app.world().get::<SketchLayer>(target).unwrap().pose;
+        assert_eq!(pose.dominant_expression(FaceRegion::Mouth), Expression::Happy, "{:?}", pose.expressions);
     }
 
     fn finished_strokes(app: &mut App) -> Vec<StrokeFinished> {
@@ -404,7 +456,7 @@ mod tests {
     #[test]
     fn two_fingers_draw_both_eyes_at_once_and_a_canceled_touch_draws_nothing() {
         let mut app = app();
-        let target = app.world_mut().spawn((FacePose::default(), SketchTarget)).id();
+        let target = app.world_mut().spawn(SketchTarget).id();
         // Finger 1 in the viewer's right half (the character's left eye), finger 2 in the
         // left half; both draw a raised arc (a happy eye, y down on screen) in the same frames.
         let arc = |x0: f32, s: f32| Vec2::new(x0 + 160.0 * s, 200.0 - 50.0 * (std::f32::consts::PI * s).sin());
@@ -431,7 +483,7 @@ mod tests {
         assert_eq!(regions, vec![FaceRegion::LeftEye, FaceRegion::RightEye], "the canceled touch sends nothing");
         assert!(sent.iter().all(|m| m.stroke.points.len() == 31), "every touch point is kept");
         assert_eq!(app.world().resource::<SketchInputState>().in_progress().count(), 0);
-        let pose = app.world().get::<FacePose>(target).unwrap();
+        let pose = &app.world().get::<SketchLayer>(target).unwrap().pose;
         assert_eq!(pose.dominant_expression(FaceRegion::LeftEye), Expression::Happy, "{:?}", pose.expressions);
         assert_eq!(pose.dominant_expression(FaceRegion::RightEye), Expression::Happy, "{:?}", pose.expressions);
         assert_eq!(pose.dominant_expression(FaceRegion::Mouth), Expression::Neutral, "the canceled mouth stroke changes nothing");
@@ -442,14 +494,14 @@ mod tests {
         let mut app = app();
         touch(&mut app, 7, TouchPhase::Started, Vec2::new(300.0, 450.0));
         set_cursor(&mut app, Vec2::new(300.0, 450.0));
-        mouse(&mut app, |m| m.press(MouseButton::Left));
+        button(&mut app, ButtonState::Pressed);
         app.update();
         assert_eq!(app.world().resource::<SketchInputState>().in_progress().count(), 1);
         // NaN positions from a broken driver are skipped, not recorded.
         touch(&mut app, 7, TouchPhase::Moved, Vec2::new(f32::NAN, 450.0));
         touch(&mut app, 7, TouchPhase::Moved, Vec2::new(400.0, 450.0));
         touch(&mut app, 7, TouchPhase::Ended, Vec2::new(500.0, 450.0));
-        mouse(&mut app, |m| m.release(MouseButton::Left));
+        button(&mut app, ButtonState::Released);
         app.update();
         let sent = finished_strokes(&mut app);
         assert_eq!(sent.len(), 1);
@@ -463,15 +515,15 @@ mod tests {
         let mut app = app();
         app.world_mut().resource_mut::<SketchInputSettings>().areas[FaceRegion::Mouth.index()] =
             Rect::new(0.0, 0.9, 0.1, 1.0);
-        let target = app.world_mut().spawn((FacePose::default(), SketchTarget)).id();
+        let target = app.world_mut().spawn(SketchTarget).id();
         // Starts in the top-left (right eye area) but is a tap: too short to send.
         set_cursor(&mut app, Vec2::new(100.0, 100.0));
-        mouse(&mut app, |m| m.press(MouseButton::Left));
+        button(&mut app, ButtonState::Pressed);
         app.update();
         set_cursor(&mut app, Vec2::new(102.0, 100.0));
-        mouse(&mut app, |m| m.release(MouseButton::Left));
+        button(&mut app, ButtonState::Released);
         app.update();
-        assert_eq!(*app.world().get::<FacePose>(target).unwrap(), FacePose::default());
+        assert_eq!(*app.world().get::<SketchLayer>(target).unwrap(), SketchLayer::default());
         let settings = SketchInputSettings::default();
         assert_eq!(
             settings.region_at(Vec2::new(700.0, 100.0), Vec2::new(800.0, 600.0)),

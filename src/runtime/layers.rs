@@ -1,0 +1,133 @@
+//! The Bevy side of face layers ([`crate::face::layers`]): one component per source, merged by
+//! one system, so no writer of a face overwrites another by system order.
+//!
+//! | component | written by | claims |
+//! |---|---|---|
+//! | [`FacePose`] | user code (the base) | everything, under all layers |
+//! | [`CutsceneLayer`] | the cutscene player | expressions, speech, blinks |
+//! | [`LipSyncLayer`] | lip-sync playback and live voice | speech |
+//! | [`SketchLayer`] | sketch input (per sketched region) | expressions |
+//! | [`BlinkLayer`] | [`AutoBlink`](crate::runtime::AutoBlink) | blinks |
+//!
+//! Sources write their layer in `Update`, or in `PostUpdate` in [`FaceSystems::Layers`]
+//! (`FaceSystems` is in the runtime module); [`compose_face_layers`] then merges the base and every
+//! layer in [`LAYER_ORDER`](crate::face::layers::LAYER_ORDER) into [`ComposedFacePose`] in
+//! [`FaceSystems::Compose`], and only when one of them changed; [`FaceSystems::Apply`] writes the
+//! composed pose into `MorphWeights`.
+//!
+//! [`FaceSystems::Layers`]: super::FaceSystems::Layers
+//! [`FaceSystems::Compose`]: super::FaceSystems::Compose
+//! [`FaceSystems::Apply`]: super::FaceSystems::Apply
+
+use bevy::prelude::*;
+
+use crate::face::{FacePose, LayerPose, LayerWeights, compose};
+
+macro_rules! layer_component {
+    ($(#[$doc:meta])* $name:ident, $weights:expr) => {
+        $(#[$doc])*
+        #[derive(Component, Clone, Debug, PartialEq, Reflect, Deref, DerefMut)]
+        #[reflect(Component, Default, Clone, Debug)]
+        pub struct $name(pub LayerPose);
+
+        impl Default for $name {
+            fn default() -> Self {
+                $name(LayerPose::claiming($weights))
+            }
+        }
+    };
+}
+
+layer_component!(
+    /// A playing cutscene's contribution (keys, its lip-sync and its blinks), written by the
+    /// cutscene player. Claims every channel by default.
+    CutsceneLayer,
+    LayerWeights::ALL
+);
+layer_component!(
+    /// Lip-sync's contribution (mouth shapes, jaw and speech strength), written by lip-sync
+    /// playback and live voice. Claims the speech channels by default.
+    LipSyncLayer,
+    LayerWeights::SPEECH
+);
+layer_component!(
+    /// Sketch input's contribution: each region claimed once a stroke was recognized for it.
+    /// Claims nothing until then.
+    SketchLayer,
+    LayerWeights::NONE
+);
+layer_component!(
+    /// Procedural blinks' contribution, written by `AutoBlink`. Claims the blinks by default.
+    BlinkLayer,
+    LayerWeights::BLINK
+);
+
+/// What the face shows: the base [`FacePose`] with every layer composed over it. Written by
+/// [`compose_face_layers`] only; read it to see the face as shown (a UI, a test).
+#[derive(Component, Clone, Debug, Default, Reflect)]
+#[reflect(Component, Default, Clone, Debug)]
+pub struct ComposedFacePose {
+    pose: FacePose,
+    /// Which layers were present at the last composition (a removed layer recomposes).
+    layers: u8,
+    /// The next composition, kept to reuse its storage.
+    #[reflect(ignore)]
+    next: FacePose,
+}
+
+impl ComposedFacePose {
+    /// The composed pose.
+    pub fn pose(&self) -> &FacePose {
+        &self.pose
+    }
+}
+
+impl std::ops::Deref for ComposedFacePose {
+    type Target = FacePose;
+    fn deref(&self) -> &FacePose {
+        &self.pose
+    }
+}
+
+/// The layers of one face, as a query item.
+pub type FaceLayersQuery<'a> = (
+    Option<Ref<'a, CutsceneLayer>>,
+    Option<Ref<'a, LipSyncLayer>>,
+    Option<Ref<'a, SketchLayer>>,
+    Option<Ref<'a, BlinkLayer>>,
+);
+
+/// Merges each face's base pose and layers into its [`ComposedFacePose`] when any of them
+/// changed, was added or was removed; marks the composed pose changed only when it differs.
+/// Allocation-free after the first frames.
+pub fn compose_face_layers(mut faces: Query<(Ref<FacePose>, FaceLayersQuery, &mut ComposedFacePose)>) {
+    for (base, (cutscene, lipsync, sketch, blink), mut composed) in &mut faces {
+        let present = [cutscene.is_some(), lipsync.is_some(), sketch.is_some(), blink.is_some()]
+            .iter()
+            .enumerate()
+            .fold(0u8, |mask, (i, p)| mask | ((*p as u8) << i));
+        let changed = base.is_changed()
+            || cutscene.as_ref().is_some_and(|l| l.is_changed())
+            || lipsync.as_ref().is_some_and(|l| l.is_changed())
+            || sketch.as_ref().is_some_and(|l| l.is_changed())
+            || blink.as_ref().is_some_and(|l| l.is_changed())
+            || present != composed.layers
+            || composed.is_added();
+        if !changed {
+            continue;
+        }
+        let state = composed.bypass_change_detection();
+        state.layers = present;
+        let layers = [
+            cutscene.as_deref().map(|l| &l.0),
+            lipsync.as_deref().map(|l| &l.0),
+            sketch.as_deref().map(|l| &l.0),
+            blink.as_deref().map(|l| &l.0),
+        ];
+        compose(&base, layers.into_iter().flatten(), &mut state.next);
+        if state.next != state.pose {
+            std::mem::swap(&mut state.next, &mut state.pose);
+            composed.set_changed();
+        }
+    }
+}
