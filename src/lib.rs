@@ -21,10 +21,13 @@
 //! App::new().add_plugins((DefaultPlugins, SketchFacePlugin::default())).add_systems(Startup, setup).run();
 //! ```
 //!
-//! The algorithmic core ([`face`], [`rig`]) is free of ECS types; the Bevy layer ([`runtime`])
-//! stays thin.
+//! The algorithmic core ([`face`], [`rig`], [`sketch`], [`lipsync`], [`timeline`], [`capture`],
+//! the documents of [`cutscene`]) is free of ECS types; the Bevy layer ([`runtime`] and one
+//! plugin file per concern) stays thin.
 
 pub mod capture;
+pub mod cutscene;
+pub mod export;
 pub mod face;
 pub mod io;
 pub mod lipsync;
@@ -39,7 +42,8 @@ pub mod timeline;
 use bevy::app::{PluginGroup, PluginGroupBuilder};
 
 /// Everything this crate adds to an app, as a plugin group of one plugin per concern: the face
-/// runtime (rig binding and pose application), sketch input, and lip-sync playback. Configure it
+/// runtime (rig binding, layers and pose application), sketch input, lip-sync playback and
+/// cutscenes. Configure it
 /// through its fields, or like `DefaultPlugins` with `set` / `disable`.
 #[cfg(feature = "bevy")]
 #[derive(Default)]
@@ -57,6 +61,7 @@ impl PluginGroup for SketchFacePlugin {
             .add(runtime::FaceRuntimePlugin { settings: self.runtime })
             .add(sketch::SketchInputPlugin { settings: self.sketch_input })
             .add(lipsync::LipSyncPlugin)
+            .add(cutscene::CutscenePlugin)
     }
 }
 
@@ -64,13 +69,20 @@ impl PluginGroup for SketchFacePlugin {
 #[cfg(feature = "bevy")]
 pub mod prelude {
     pub use crate::SketchFacePlugin;
-    pub use crate::face::{Expression, FacePose, FaceRegion, MouthShape};
+    pub use crate::cutscene::{
+        Cutscene, CutsceneAsset, CutsceneFinished, CutsceneKey, CutsceneKeyReached, CutscenePlayer, CutsceneStarted,
+        PreparedCutscene,
+    };
+    pub use crate::face::{Expression, FacePose, FaceRegion, LayerPose, LayerWeights, MouthShape};
     pub use crate::lipsync::{
         LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
         LiveVoiceMouth, MouthCurve, VoiceEnded, VoiceSamples,
     };
     pub use crate::rig::{FaceRig, FaceRigFile, RigReport};
-    pub use crate::runtime::{FaceBinding, FaceCharacter, FaceRigBound, FaceSystems};
+    pub use crate::runtime::{
+        AutoBlink, BlinkLayer, ComposedFacePose, CutsceneLayer, FaceBinding, FaceCharacter, FaceRigBound, FaceSystems,
+        FrameFace, LipSyncLayer, SketchLayer,
+    };
     pub use crate::sketch::{
         ActiveSketchProfile, RecognitionMode, SketchInputPlugin, SketchProfile, SketchRecognizer, SketchTarget,
         Stroke, StrokeFinished,

@@ -140,6 +140,73 @@ impl MouthCurve {
     }
 }
 
+/// Magic bytes of a mouth curve file (a cache of one analysis).
+const FILE_MAGIC: &[u8; 8] = b"BSFMOUTH";
+/// Version of the mouth curve file layout.
+const FILE_VERSION: u32 = 1;
+/// Header bytes: magic, version, source hash, duration, frame count.
+const FILE_HEADER: usize = 8 + 4 + 32 + 8 + 4;
+
+/// Why a mouth curve file cannot be read.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum CurveFileError {
+    /// Not a mouth curve file, or one cut short.
+    #[error("not a mouth curve file ({0}); delete it and it is rebuilt from the audio")]
+    Invalid(&'static str),
+    /// Written by another version.
+    #[error("mouth curve file version {0} is not supported (this build reads 1); delete it and it is rebuilt")]
+    Version(u32),
+}
+
+impl MouthCurve {
+    /// The curve as a file: a small header (with `source_hash`, the content hash of the audio it
+    /// was analysed from, so a cache can tell when the audio changed) and the 16-bit frames.
+    pub fn to_bytes(&self, source_hash: &[u8; 32]) -> Vec<u8> {
+        let mut out = Vec::with_capacity(FILE_HEADER + self.frames.len() * CHANNELS * 2);
+        out.extend_from_slice(FILE_MAGIC);
+        out.extend_from_slice(&FILE_VERSION.to_le_bytes());
+        out.extend_from_slice(source_hash);
+        out.extend_from_slice(&self.duration.to_le_bytes());
+        out.extend_from_slice(&(self.frames.len() as u32).to_le_bytes());
+        for frame in &self.frames {
+            for v in frame {
+                out.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        out
+    }
+
+    /// Reads [`MouthCurve::to_bytes`]'s form back, with the source hash stored in it.
+    pub fn from_bytes(bytes: &[u8]) -> Result<(MouthCurve, [u8; 32]), CurveFileError> {
+        if bytes.len() < FILE_HEADER || &bytes[..8] != FILE_MAGIC {
+            return Err(CurveFileError::Invalid("no BSFMOUTH header"));
+        }
+        let u32_at = |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+        let version = u32_at(8);
+        if version != FILE_VERSION {
+            return Err(CurveFileError::Version(version));
+        }
+        let mut hash = [0u8; 32];
+        hash.copy_from_slice(&bytes[12..44]);
+        let mut d = [0u8; 8];
+        d.copy_from_slice(&bytes[44..52]);
+        let duration = f64::from_le_bytes(d);
+        if !(duration.is_finite() && (0.0..=MAX_CUE_SECONDS).contains(&duration)) {
+            return Err(CurveFileError::Invalid("duration out of range"));
+        }
+        let count = u32_at(52) as usize;
+        let body = &bytes[FILE_HEADER..];
+        if body.len() != count.saturating_mul(CHANNELS * 2) {
+            return Err(CurveFileError::Invalid("frame data does not match its count"));
+        }
+        let frames = body
+            .chunks_exact(CHANNELS * 2)
+            .map(|c| std::array::from_fn(|k| u16::from_le_bytes([c[2 * k], c[2 * k + 1]])))
+            .collect();
+        Ok((MouthCurve { frames, duration }, hash))
+    }
+}
+
 impl From<&LipSyncTrack> for MouthCurve {
     fn from(track: &LipSyncTrack) -> MouthCurve {
         MouthCurve { frames: track.frames.iter().map(|f| pack(&f.shapes, f.jaw)).collect(), duration: track.duration }
@@ -202,6 +269,22 @@ mod tests {
         }
         let long = CueTrack::from_tsv("0.00\tX\n1000000000.00\tX\n").unwrap();
         assert!(matches!(MouthCurve::from_cues(&long), Err(CueError::TooLong(_))));
+    }
+
+    #[test]
+    fn curve_files_round_trip_and_reject_damage() {
+        let curve = MouthCurve::analyze_samples(&ModelParams::builtin(), &speechlike());
+        let hash = [7u8; 32];
+        let bytes = curve.to_bytes(&hash);
+        assert_eq!(MouthCurve::from_bytes(&bytes).unwrap(), (curve.clone(), hash));
+        assert!(matches!(MouthCurve::from_bytes(&bytes[..bytes.len() - 1]), Err(CurveFileError::Invalid(_))));
+        assert!(matches!(MouthCurve::from_bytes(b"BSFMOUTH"), Err(CurveFileError::Invalid(_))));
+        let mut newer = bytes.clone();
+        newer[8] = 9;
+        assert_eq!(MouthCurve::from_bytes(&newer).unwrap_err(), CurveFileError::Version(9));
+        let mut huge = bytes;
+        huge[52..56].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(MouthCurve::from_bytes(&huge).is_err());
     }
 
     #[test]

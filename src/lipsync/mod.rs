@@ -40,7 +40,7 @@ pub use calibration::SpeakerCalibration;
 #[cfg(feature = "bevy")]
 pub use calibration::SpeakerCalibrationLoader;
 pub use cues::{CueError, CueTrack, MouthCue};
-pub use curve::MouthCurve;
+pub use curve::{CurveFileError, MouthCurve};
 pub use model::{FrameOutput, ModelParams};
 #[cfg(feature = "bevy")]
 pub use player::{

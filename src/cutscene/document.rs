@@ -1,0 +1,555 @@
+//! The cutscene document: what a `*.cutscene.ron` file holds and the studio edits. Plain data,
+//! versioned, validated on reading with typed errors.
+//!
+//! ```ron
+//! (
+//!     version: 1,
+//!     name: "hello",
+//!     // Paths are relative to the cutscene file's folder (or absolute).
+//!     character: "../characters/kiko.glb",
+//!     audio: Some("../audio/kiko_hello.wav"),
+//!     frame_rate: 30.0,
+//!     lip_sync: Analyze(calibration: None, cache: None),
+//!     blinks: (enabled: true, seed: 7),
+//!     keys: [
+//!         (time: 0.0),
+//!         (
+//!             time: 1.2,
+//!             left_eye: (weights: { Happy: 1.0 }),
+//!             right_eye: (weights: { Happy: 1.0 }),
+//!             mouth: (weights: { Happy: 0.8 }, interpolation: Paper),
+//!         ),
+//!     ],
+//! )
+//! ```
+//!
+//! Each key holds, per region, the expression weights (the paper's `a_i`; a missing expression is
+//! 0, no weights at all is neutral), the interpolation *into* that key (default: learned), and the
+//! stroke it was sketched with (kept so a tool can show and re-recognize it). Keys are sorted by
+//! time when read, so a hand-edited file may list them in any order; two keys at the same time,
+//! a time that is not a number or a key outside the timeline is an error.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::face::{Expression, FacePose, FaceRegion};
+use crate::sketch::Stroke;
+use crate::timeline::interpolate::Interpolation;
+
+/// The cutscene file version this build writes and reads.
+pub const CUTSCENE_VERSION: u32 = 1;
+
+/// Frame rate used for baking when a file gives none.
+pub const DEFAULT_FRAME_RATE: f32 = 30.0;
+
+/// Longest timeline accepted (24 hours): a duration is a number in a file and sizes bakes.
+pub const MAX_DURATION_SECONDS: f64 = 86_400.0;
+
+/// One face region of a key.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionKey {
+    /// Expression weights, `0..1` each; missing expressions are 0 (all missing: neutral).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub weights: BTreeMap<Expression, f32>,
+    /// How the region moves from the previous key into this one.
+    #[serde(default)]
+    pub interpolation: Interpolation,
+    /// The stroke this region was sketched with, if it was sketched.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stroke: Option<Stroke>,
+}
+
+impl RegionKey {
+    /// The weights as a dense row, indexed by [`Expression::index`].
+    pub fn row(&self) -> [f32; Expression::COUNT] {
+        let mut row = [0.0; Expression::COUNT];
+        for (e, w) in &self.weights {
+            row[e.index()] = *w;
+        }
+        row
+    }
+
+    /// Sets the weights from a dense row (zeros are left out of the file).
+    pub fn set_row(&mut self, row: &[f32; Expression::COUNT]) {
+        self.weights = Expression::ALL.into_iter().filter(|e| row[e.index()] != 0.0).map(|e| (e, row[e.index()])).collect();
+    }
+
+    /// The region showing exactly one expression.
+    pub fn showing(expression: Expression) -> RegionKey {
+        RegionKey { weights: BTreeMap::from([(expression, 1.0)]), ..RegionKey::default() }
+    }
+
+    /// The expression with the largest weight (neutral when none).
+    pub fn dominant(&self) -> Expression {
+        let mut best = (Expression::Neutral, 0.0);
+        for (e, w) in &self.weights {
+            if *e != Expression::Neutral && *w > best.1 {
+                best = (*e, *w);
+            }
+        }
+        best.0
+    }
+}
+
+/// A key expression at a time on the timeline.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CutsceneKey {
+    /// Seconds from the start of the timeline.
+    pub time: f64,
+    /// The character's left eye.
+    #[serde(default)]
+    pub left_eye: RegionKey,
+    /// The character's right eye.
+    #[serde(default)]
+    pub right_eye: RegionKey,
+    /// The mouth.
+    #[serde(default)]
+    pub mouth: RegionKey,
+}
+
+impl CutsceneKey {
+    /// A key at `time` showing `pose`'s expression weights (learned interpolation, no strokes).
+    pub fn from_pose(time: f64, pose: &FacePose) -> CutsceneKey {
+        let mut key = CutsceneKey { time, ..CutsceneKey::default() };
+        for region in FaceRegion::ALL {
+            key.region_mut(region).set_row(&pose.expressions[region.index()]);
+        }
+        key
+    }
+
+    /// One region.
+    pub fn region(&self, region: FaceRegion) -> &RegionKey {
+        match region {
+            FaceRegion::LeftEye => &self.left_eye,
+            FaceRegion::RightEye => &self.right_eye,
+            FaceRegion::Mouth => &self.mouth,
+        }
+    }
+
+    /// One region, to edit.
+    pub fn region_mut(&mut self, region: FaceRegion) -> &mut RegionKey {
+        match region {
+            FaceRegion::LeftEye => &mut self.left_eye,
+            FaceRegion::RightEye => &mut self.right_eye,
+            FaceRegion::Mouth => &mut self.mouth,
+        }
+    }
+
+    /// The key's expression weights as a pose (no speech, no blinks).
+    pub fn pose(&self) -> FacePose {
+        let mut pose = FacePose::NEUTRAL;
+        for region in FaceRegion::ALL {
+            pose.expressions[region.index()] = self.region(region).row();
+        }
+        pose
+    }
+}
+
+/// Where the mouth's speech comes from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum LipSyncSource {
+    /// No speech: the mouth shows the keys alone.
+    None,
+    /// Analyse the audio with the built-in model, optionally adapted to the speaker.
+    Analyze {
+        /// A speaker calibration (`*.calibration.ron`) to apply to the model.
+        #[serde(default)]
+        calibration: Option<String>,
+        /// A cache of the analysis (a mouth curve file): used while the audio's content hash
+        /// matches the one stored in it, rewritten by tools (`sketch-face bake`, the studio)
+        /// when it does not.
+        #[serde(default)]
+        cache: Option<String>,
+    },
+    /// A cue file made elsewhere (Rhubarb's TSV, JSON or XML): each cue's shape shown fully.
+    Cues {
+        /// The cue file.
+        file: String,
+    },
+}
+
+impl Default for LipSyncSource {
+    fn default() -> Self {
+        LipSyncSource::Analyze { calibration: None, cache: None }
+    }
+}
+
+/// The blink layer of a cutscene.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Blinks {
+    /// Whether the eyes blink (at the rhythm learned from capture).
+    pub enabled: bool,
+    /// The same seed gives the same blinks.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+impl Default for Blinks {
+    fn default() -> Self {
+        Blinks { enabled: true, seed: 0 }
+    }
+}
+
+fn default_frame_rate() -> f32 {
+    DEFAULT_FRAME_RATE
+}
+
+fn default_speech_strength() -> f32 {
+    1.0
+}
+
+/// A face animation: key expressions on a timeline as long as a voice line, with lip-sync and
+/// blinks on top. See the module docs for the file form.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cutscene {
+    /// File version, [`CUTSCENE_VERSION`].
+    pub version: u32,
+    /// Display name.
+    #[serde(default)]
+    pub name: String,
+    /// The character (a glTF file), relative to the cutscene's folder.
+    pub character: String,
+    /// A rig file (`*.facerig.ron`) for the character, when its names need one.
+    #[serde(default)]
+    pub rig: Option<String>,
+    /// The voice line (a WAV file); its length is the timeline's.
+    #[serde(default)]
+    pub audio: Option<String>,
+    /// The timeline's length when there is no audio (ignored when there is: the audio decides).
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// Frames per second of baked animations.
+    #[serde(default = "default_frame_rate")]
+    pub frame_rate: f32,
+    /// How far speech takes over the mouth while the line is spoken (`0..1`).
+    #[serde(default = "default_speech_strength")]
+    pub speech_strength: f32,
+    /// Where the mouth's speech comes from.
+    #[serde(default)]
+    pub lip_sync: LipSyncSource,
+    /// The blink layer.
+    #[serde(default)]
+    pub blinks: Blinks,
+    /// A transition library (`*.transitions.ron`) for the data-driven interpolations; the
+    /// bundled one when absent.
+    #[serde(default)]
+    pub transitions: Option<String>,
+    /// The line's text, as the script has it.
+    #[serde(default)]
+    pub transcript: Option<String>,
+    /// The keys, sorted by time.
+    #[serde(default)]
+    pub keys: Vec<CutsceneKey>,
+}
+
+/// What is wrong with a cutscene. Each message says what to do.
+#[derive(Debug, thiserror::Error)]
+pub enum CutsceneError {
+    /// The file (or one it names) cannot be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Not valid RON for a cutscene: a damaged file, an unknown expression or field.
+    #[error("{path}:{line}:{column}: not a valid cutscene: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What the parser said.
+        message: String,
+    },
+    /// Written by another version of the format.
+    #[error("cutscene version {found} is not supported (this build reads version {CUTSCENE_VERSION}); upgrade bevy_sketch_face or re-save it")]
+    Version {
+        /// Version in the file.
+        found: u32,
+    },
+    /// A key time that is not a finite number.
+    #[error("key {index}: time {time} is not a number of seconds; give a finite time")]
+    BadTime {
+        /// Index of the key (as written).
+        index: usize,
+        /// The time.
+        time: f64,
+    },
+    /// Two keys at one time.
+    #[error("two keys at {time} s; remove one or move it")]
+    DuplicateTime {
+        /// The time.
+        time: f64,
+    },
+    /// A key before 0 or after the end.
+    #[error("a key at {time} s lies outside the timeline (0 to {duration} s); move it or lengthen the timeline")]
+    KeyOutside {
+        /// The key's time.
+        time: f64,
+        /// The timeline's length.
+        duration: f64,
+    },
+    /// A weight or setting out of range.
+    #[error("{what} is {value}; it must be a finite number in {range}")]
+    BadValue {
+        /// Which value.
+        what: String,
+        /// The value.
+        value: f64,
+        /// The allowed range.
+        range: &'static str,
+    },
+    /// No audio and no explicit duration: the timeline has no length.
+    #[error("the cutscene has no audio and no duration; give `audio` or `duration`")]
+    NoDuration,
+    /// The audio file could not be read.
+    #[error("audio {path}: {message}")]
+    Audio {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong (from the audio reader).
+        message: String,
+    },
+    /// The lip-sync source could not be used.
+    #[error("lip-sync: {0}")]
+    LipSync(String),
+    /// The transition library could not be read.
+    #[error(transparent)]
+    Library(#[from] crate::timeline::library::LibraryError),
+    /// An interpolation could not be prepared.
+    #[error("between the keys at {from} s and {to} s: {source}")]
+    Interpolation {
+        /// The earlier key.
+        from: f64,
+        /// The later key.
+        to: f64,
+        /// Why.
+        source: crate::timeline::interpolate::InterpolateError,
+    },
+}
+
+impl Cutscene {
+    /// An empty cutscene for a character (no audio, no keys).
+    pub fn new(character: impl Into<String>) -> Cutscene {
+        Cutscene {
+            version: CUTSCENE_VERSION,
+            name: String::new(),
+            character: character.into(),
+            rig: None,
+            audio: None,
+            duration: None,
+            frame_rate: DEFAULT_FRAME_RATE,
+            speech_strength: 1.0,
+            lip_sync: LipSyncSource::default(),
+            blinks: Blinks::default(),
+            transitions: None,
+            transcript: None,
+            keys: Vec::new(),
+        }
+    }
+
+    /// Parses RON text; `path` names the file in errors. Keys are sorted by time and every value
+    /// checked ([`Cutscene::validate`], without the timeline's length, which needs the audio).
+    pub fn from_ron(text: &str, path: &Path) -> Result<Cutscene, CutsceneError> {
+        let mut cutscene: Cutscene = ron::from_str(text).map_err(|e| CutsceneError::Parse {
+            path: path.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        if cutscene.version != CUTSCENE_VERSION {
+            return Err(CutsceneError::Version { found: cutscene.version });
+        }
+        cutscene.validate(None)?;
+        Ok(cutscene)
+    }
+
+    /// Pretty RON text.
+    pub fn to_ron(&self) -> String {
+        let config = ron::ser::PrettyConfig::new().depth_limit(5).indentor("    ".to_string());
+        // Every field is plain data with string keys: serialising cannot fail.
+        ron::ser::to_string_pretty(self, config).unwrap_or_else(|e| unreachable!("cutscene serialisation: {e}"))
+    }
+
+    /// Reads a cutscene file.
+    pub fn load(path: &Path) -> Result<Cutscene, CutsceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| CutsceneError::Io { path: path.to_path_buf(), source })?;
+        Cutscene::from_ron(&text, path)
+    }
+
+    /// Saves atomically (a temporary file beside `path`, then a rename): a crash never leaves a
+    /// torn file.
+    pub fn save(&self, path: &Path) -> Result<(), CutsceneError> {
+        crate::io::write_atomic(path, self.to_ron().as_bytes()).map_err(|source| CutsceneError::Io { path: path.to_path_buf(), source })
+    }
+
+    /// Sorts the keys by time and checks every value: key times finite, distinct and (when
+    /// `duration` is known) inside `0..=duration`; weights in `0..1`; frame rate and speech
+    /// strength sensible.
+    pub fn validate(&mut self, duration: Option<f64>) -> Result<(), CutsceneError> {
+        for (index, key) in self.keys.iter().enumerate() {
+            if !key.time.is_finite() {
+                return Err(CutsceneError::BadTime { index, time: key.time });
+            }
+        }
+        self.keys.sort_by(|a, b| a.time.total_cmp(&b.time));
+        for pair in self.keys.windows(2) {
+            if pair[0].time == pair[1].time {
+                return Err(CutsceneError::DuplicateTime { time: pair[0].time });
+            }
+        }
+        let limit = duration.unwrap_or(MAX_DURATION_SECONDS);
+        for key in &self.keys {
+            if key.time < 0.0 || key.time > limit {
+                return Err(CutsceneError::KeyOutside { time: key.time, duration: limit });
+            }
+            for region in FaceRegion::ALL {
+                for (e, w) in &key.region(region).weights {
+                    if !(w.is_finite() && (0.0..=1.0).contains(w)) {
+                        return Err(CutsceneError::BadValue {
+                            what: format!("the {} weight of {} in the key at {} s", e.name(), region.name(), key.time),
+                            value: *w as f64,
+                            range: "0..1",
+                        });
+                    }
+                }
+            }
+        }
+        if !(self.frame_rate.is_finite() && (1.0..=1000.0).contains(&self.frame_rate)) {
+            return Err(CutsceneError::BadValue { what: "frame_rate".into(), value: self.frame_rate as f64, range: "1..1000" });
+        }
+        if !(self.speech_strength.is_finite() && (0.0..=1.0).contains(&self.speech_strength)) {
+            return Err(CutsceneError::BadValue {
+                what: "speech_strength".into(),
+                value: self.speech_strength as f64,
+                range: "0..1",
+            });
+        }
+        if let Some(d) = self.duration
+            && !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_SECONDS)
+        {
+            return Err(CutsceneError::BadValue { what: "duration".into(), value: d, range: "0..86400 seconds" });
+        }
+        Ok(())
+    }
+
+    /// Index of the key at exactly `time`, if any.
+    pub fn key_at(&self, time: f64) -> Option<usize> {
+        self.keys.iter().position(|k| k.time == time)
+    }
+
+    /// Adds a key, or replaces the one at the same time; keeps the keys sorted. Returns its index.
+    pub fn insert_key(&mut self, key: CutsceneKey) -> usize {
+        match self.keys.binary_search_by(|k| k.time.total_cmp(&key.time)) {
+            Ok(i) => {
+                self.keys[i] = key;
+                i
+            }
+            Err(i) => {
+                self.keys.insert(i, key);
+                i
+            }
+        }
+    }
+
+    /// Resolves a path written in the cutscene against the cutscene file's folder.
+    pub fn resolve(&self, cutscene_path: &Path, written: &str) -> PathBuf {
+        let written = Path::new(written);
+        if written.is_absolute() {
+            written.to_path_buf()
+        } else {
+            cutscene_path.parent().unwrap_or(Path::new("")).join(written)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Cutscene {
+        let mut c = Cutscene::new("../characters/kiko.glb");
+        c.audio = Some("../audio/kiko_hello.wav".into());
+        c.name = "hello".into();
+        c.keys.push(CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL));
+        let mut key = CutsceneKey::from_pose(1.5, &FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised));
+        key.mouth.interpolation = Interpolation::Paper;
+        key.left_eye.stroke = Some(Stroke::from_xy([(0.0, 0.0), (5.0, -3.0), (10.0, 0.0)]));
+        c.keys.push(key);
+        c
+    }
+
+    #[test]
+    fn ron_round_trip_keeps_everything() {
+        let c = sample();
+        let text = c.to_ron();
+        let back = Cutscene::from_ron(&text, Path::new("x.cutscene.ron")).unwrap();
+        assert_eq!(back, c);
+        assert_eq!(back.keys[1].pose().dominant_expression(FaceRegion::Mouth), Expression::Surprised);
+        assert_eq!(back.keys[1].left_eye.dominant(), Expression::Happy);
+        let dir = std::env::temp_dir().join(format!("bsf_cutscene_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("a.cutscene.ron");
+        c.save(&path).unwrap();
+        assert_eq!(Cutscene::load(&path).unwrap(), c);
+        assert_eq!(c.resolve(&path, "../audio/x.wav"), dir.join("../audio/x.wav"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn unsorted_keys_are_sorted_and_inserted_keys_stay_sorted() {
+        let text = r#"(version: 1, character: "c.glb", duration: Some(5.0), keys: [
+            (time: 3.0, mouth: (weights: { Happy: 1.0 })),
+            (time: 1.0),
+        ])"#;
+        let mut c = Cutscene::from_ron(text, Path::new("x")).unwrap();
+        assert_eq!(c.keys.iter().map(|k| k.time).collect::<Vec<_>>(), vec![1.0, 3.0]);
+        assert_eq!(c.insert_key(CutsceneKey { time: 2.0, ..CutsceneKey::default() }), 1);
+        assert_eq!(c.insert_key(CutsceneKey::from_pose(3.0, &FacePose::uniform(Expression::Sad))), 2);
+        assert_eq!(c.keys.len(), 3);
+        assert_eq!(c.keys[2].mouth.dominant(), Expression::Sad);
+        assert_eq!(c.key_at(2.0), Some(1));
+    }
+
+    #[test]
+    fn bad_files_get_typed_errors_with_positions() {
+        let parse = |text: &str| Cutscene::from_ron(text, Path::new("bad.cutscene.ron"));
+        // an unknown expression names its line and column
+        match parse("(\n  version: 1,\n  character: \"c.glb\",\n  keys: [(time: 1.0, mouth: (weights: { Bored: 1.0 }))],\n)") {
+            Err(CutsceneError::Parse { line, message, .. }) => {
+                assert_eq!(line, 4);
+                assert!(message.contains("Bored"), "{message}");
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(matches!(parse("(version: 1, character: \"c\", keys: [(time: NaN)])"), Err(CutsceneError::BadTime { .. })));
+        assert!(matches!(parse("(version: 1, character: \"c\", keys: [(time: inf)])"), Err(CutsceneError::BadTime { .. })));
+        assert!(matches!(
+            parse("(version: 1, character: \"c\", keys: [(time: 1.0), (time: 1.0)])"),
+            Err(CutsceneError::DuplicateTime { .. })
+        ));
+        assert!(matches!(parse("(version: 1, character: \"c\", keys: [(time: -1.0)])"), Err(CutsceneError::KeyOutside { .. })));
+        assert!(matches!(
+            parse("(version: 1, character: \"c\", keys: [(time: 1.0, left_eye: (weights: { Sad: 1.5 }))])"),
+            Err(CutsceneError::BadValue { .. })
+        ));
+        assert!(matches!(parse("(version: 2, character: \"c\")"), Err(CutsceneError::Version { found: 2 })));
+        assert!(matches!(parse("(version: 1, character: \"c\", frame_rate: 0.0)"), Err(CutsceneError::BadValue { .. })));
+        assert!(matches!(parse("not ron at all {"), Err(CutsceneError::Parse { .. })));
+        assert!(matches!(parse("(version: 1, character: \"c\", colour: 3)"), Err(CutsceneError::Parse { .. })));
+        // a key past the end once the length is known
+        let mut c = parse("(version: 1, character: \"c\", keys: [(time: 9.0)])").unwrap();
+        assert!(matches!(c.validate(Some(4.0)), Err(CutsceneError::KeyOutside { duration, .. }) if duration == 4.0));
+        assert!(matches!(Cutscene::load(Path::new("/no/such.cutscene.ron")), Err(CutsceneError::Io { .. })));
+    }
+}

@@ -1,0 +1,32 @@
+//! Cutscenes: the face animation itself, after the paper's system — a timeline as long as a voice
+//! recording, key expressions sketched at chosen times (one expression mix per region), a
+//! data-driven interpolation between keys, lip-sync and blinks on top.
+//!
+//! - [`Cutscene`] is the document, a versioned `*.cutscene.ron` file ([`document`]);
+//! - [`PreparedCutscene`] is a cutscene ready to sample: [`PreparedCutscene::sample`] gives the
+//!   [`FacePose`](crate::face::FacePose) at any time, deterministic and allocation-free
+//!   ([`prepared`]);
+//! - [`CutsceneInputs`] and [`PreparedCutscene::from_inputs`] / [`PreparedCutscene::load`] turn
+//!   the files a cutscene names (audio, cue file, calibration, analysis cache, transition library)
+//!   into one ([`sources`]);
+//! - [`player`] (feature `bevy`) is the thin Bevy layer: the asset and its loader, and
+//!   [`CutscenePlayer`](player::CutscenePlayer) on a character, in sync with its audio.
+//!
+//! Everything but [`player`] is free of ECS types.
+
+pub mod document;
+#[cfg(feature = "bevy")]
+pub mod player;
+pub mod prepared;
+pub mod sources;
+
+pub use document::{
+    Blinks, CUTSCENE_VERSION, Cutscene, CutsceneError, CutsceneKey, DEFAULT_FRAME_RATE, LipSyncSource, RegionKey,
+};
+#[cfg(feature = "bevy")]
+pub use player::{
+    CutsceneAsset, CutsceneFinished, CutsceneKeyReached, CutsceneLoader, CutscenePlayer, CutscenePlugin, CutsceneStarted,
+    CutsceneSystems,
+};
+pub use prepared::PreparedCutscene;
+pub use sources::{CutsceneInputs, InputKind, PrepareReport};
