@@ -29,6 +29,7 @@ pub mod face;
 pub mod io;
 pub mod lipsync;
 pub mod rig;
+pub mod rng;
 #[cfg(feature = "bevy")]
 pub mod runtime;
 pub mod sketch;

@@ -6,7 +6,8 @@
 use std::path::PathBuf;
 
 use bevy_sketch_face::lipsync::model::ModelParams;
-use bevy_sketch_face::lipsync::score::{ScoreAccumulator, Scores, parse_phones};
+use bevy_sketch_face::lipsync::phones::parse_phones;
+use bevy_sketch_face::lipsync::score::{ScoreAccumulator, Scores};
 use bevy_sketch_face::lipsync::train::read_manifest;
 use bevy_sketch_face::lipsync::{CueTrack, LipSyncTrack};
 

@@ -14,10 +14,8 @@ use bevy::reflect::TypePath;
 use serde::{Deserialize, Serialize};
 
 use super::features::extract;
-use super::model::{INPUT_DIM, ModelParams, assemble_input};
-use super::phones::PhoneGroup;
-use super::score::PhoneInterval;
-use super::train::{labels_of, statics_of};
+use super::model::{INPUT_DIM, ModelParams, assemble_input, statics_of};
+use super::phones::{PhoneGroup, PhoneInterval, labels_of};
 
 /// One speaker's adaptation of a [`ModelParams`]; a Bevy asset (`*.calibration.ron`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -101,7 +101,7 @@ impl CueTrack {
 
     /// The shape shown at `t` seconds.
     pub fn shape_at(&self, t: f64) -> MouthShape {
-        super::score::shape_at(&self.cues, t)
+        shape_at(&self.cues, t)
     }
 
     /// End time of cue `index` (the next cue's start, or the duration).
@@ -250,6 +250,19 @@ impl CueTrack {
         write_atomic(path, text.as_bytes())?;
         Ok(())
     }
+}
+
+/// The shape a cue track shows at time `t` (the first cue's shape before it starts).
+pub fn shape_at(cues: &[MouthCue], t: f64) -> MouthShape {
+    let mut shape = cues.first().map_or(MouthShape::X, |c| c.shape);
+    for cue in cues {
+        if cue.start <= t {
+            shape = cue.shape;
+        } else {
+            break;
+        }
+    }
+    shape
 }
 
 /// Writes `bytes` to `path` atomically (see [`crate::io::write_atomic`]).

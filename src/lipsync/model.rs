@@ -103,6 +103,26 @@ impl Normalizer {
     }
 }
 
+/// Normalised static features of every frame of a signal (the classifier's raw material).
+pub fn statics_of(samples: &[f32], cepstral_mean: [f32; MFCC_COUNT - 1], cepstral_var: [f32; MFCC_COUNT - 1]) -> Vec<[f32; STATIC_DIM]> {
+    statics_warped(samples, cepstral_mean, cepstral_var, 1.0)
+}
+
+/// [`statics_of`] with a frequency-warped filter bank (see [`FrontEnd::with_warp`]).
+pub fn statics_warped(
+    samples: &[f32],
+    cepstral_mean: [f32; MFCC_COUNT - 1],
+    cepstral_var: [f32; MFCC_COUNT - 1],
+    warp: f32,
+) -> Vec<[f32; STATIC_DIM]> {
+    let mut front = FrontEnd::with_warp(warp);
+    let mut normalizer = Normalizer::new(cepstral_mean, cepstral_var);
+    let mut out = Vec::with_capacity(samples.len() / super::features::HOP + 1);
+    front.push(samples, |f| out.push(normalizer.step(f)));
+    front.finish(|f| out.push(normalizer.step(f)));
+    out
+}
+
 /// Builds frame `i`'s classifier input from statics `get(j)`, `j` clamped to `0..=last`.
 pub fn assemble_input<'a>(i: usize, last: usize, get: impl Fn(usize) -> &'a [f32; STATIC_DIM], out: &mut [f32]) {
     let clamp = |j: isize| j.clamp(0, last as isize) as usize;

@@ -1,8 +1,11 @@
-//! The phone vocabulary shared by training, decoding and scoring: ARPAbet phones, the
+//! The phone vocabulary shared by training, decoding, alignment and scoring: ARPAbet phones, the
 //! [`PhoneGroup`]s the classifier predicts, the mouth shapes each phone allows (Rhubarb 1.14's
-//! context-free rules, as in `scoring.md` section 2) and the jaw openness tables of the metric.
+//! context-free rules, as in `scoring.md` section 2), the jaw openness tables of the metric, and
+//! phone alignments (timed [`PhoneInterval`]s, their TSV form and per-frame labels).
 
 use crate::face::MouthShape;
+
+use super::features::FRAME_SECONDS;
 
 /// Classes the frame classifier predicts: phones that look alike on the lips grouped together.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -132,6 +135,22 @@ pub fn allowed_shapes(phone: &str) -> Option<&'static str> {
     })
 }
 
+/// The one shape a phone is drawn with (`viseme_map.tsv`'s `rhubarb_primary`); X for silence
+/// and unknown phones.
+pub fn primary_shape(phone: &str) -> MouthShape {
+    match phone {
+        "P" | "B" | "M" => MouthShape::A,
+        "F" | "V" => MouthShape::G,
+        "K" | "G" | "HH" | "AH" | "AX" | "AE" | "EH" | "EY" => MouthShape::C,
+        "L" => MouthShape::H,
+        "W" | "UH" | "UW" => MouthShape::F,
+        "AA" | "AY" | "AW" => MouthShape::D,
+        "AO" | "ER" | "OW" | "OY" => MouthShape::E,
+        "TH" | "DH" | "T" | "D" | "NG" | "CH" | "JH" | "SH" | "ZH" | "S" | "Z" | "N" | "R" | "Y" | "IH" | "IY" => MouthShape::B,
+        _ => MouthShape::X,
+    }
+}
+
 /// Jaw openness the metric assigns to a shown shape (`SHAPE_OPEN`).
 pub fn shape_openness(shape: MouthShape) -> f32 {
     match shape {
@@ -179,4 +198,58 @@ pub fn is_vowel(phone: &str) -> bool {
 /// Whether a shape shows closed lips (A or X), as the metrics define it.
 pub fn is_closed(shape: MouthShape) -> bool {
     matches!(shape, MouthShape::A | MouthShape::X)
+}
+
+/// One interval of a phone alignment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PhoneInterval {
+    /// Start, seconds.
+    pub start: f64,
+    /// End, seconds.
+    pub end: f64,
+    /// ARPAbet phone without stress, `sil` for silence.
+    pub phone: String,
+}
+
+/// A malformed phone alignment line.
+#[derive(Debug, thiserror::Error)]
+#[error("phone alignment line {line}: {detail} (expected `start<TAB>end<TAB>PHONE`)")]
+pub struct PhoneParseError {
+    /// 1-based line number.
+    pub line: usize,
+    /// What was wrong.
+    pub detail: String,
+}
+
+/// Parses `start<TAB>end<TAB>PHONE` lines; lines with fewer than three fields are skipped, as
+/// the reference script does.
+pub fn parse_phones(text: &str) -> Result<Vec<PhoneInterval>, PhoneParseError> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let fields: Vec<&str> = line.split('\t').collect();
+        if fields.len() < 3 {
+            continue;
+        }
+        let number = |s: &str| {
+            s.trim().parse::<f64>().map_err(|e| PhoneParseError { line: i + 1, detail: format!("{s:?}: {e}") })
+        };
+        out.push(PhoneInterval { start: number(fields[0])?, end: number(fields[1])?, phone: fields[2].to_string() });
+    }
+    Ok(out)
+}
+
+/// The phone spoken at time `t` (`sil` outside every interval).
+pub fn phone_at(phones: &[PhoneInterval], t: f64) -> &str {
+    phones.iter().find(|p| p.start <= t && t < p.end).map_or("sil", |p| p.phone.as_str())
+}
+
+/// Frame labels of an alignment: group index and jaw target per 10 ms frame centre.
+pub fn labels_of(phones: &[PhoneInterval], frames: usize) -> (Vec<u8>, Vec<f32>) {
+    (0..frames)
+        .map(|i| {
+            let t = (i as f64 + 0.5) * FRAME_SECONDS;
+            let phone = phone_at(phones, t);
+            (PhoneGroup::of_phone(phone).index() as u8, phone_openness(phone))
+        })
+        .unzip()
 }

@@ -4,64 +4,8 @@
 
 use crate::face::MouthShape;
 
-use super::cues::MouthCue;
-use super::phones::{allowed_shapes, is_closed, is_vowel, phone_openness, shape_openness};
-
-/// One interval of a phone alignment.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PhoneInterval {
-    /// Start, seconds.
-    pub start: f64,
-    /// End, seconds.
-    pub end: f64,
-    /// ARPAbet phone without stress, `sil` for silence.
-    pub phone: String,
-}
-
-/// A malformed phone alignment line.
-#[derive(Debug, thiserror::Error)]
-#[error("phone alignment line {line}: {detail} (expected `start<TAB>end<TAB>PHONE`)")]
-pub struct PhoneParseError {
-    /// 1-based line number.
-    pub line: usize,
-    /// What was wrong.
-    pub detail: String,
-}
-
-/// Parses `start<TAB>end<TAB>PHONE` lines; lines with fewer than three fields are skipped, as
-/// the reference script does.
-pub fn parse_phones(text: &str) -> Result<Vec<PhoneInterval>, PhoneParseError> {
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let fields: Vec<&str> = line.split('\t').collect();
-        if fields.len() < 3 {
-            continue;
-        }
-        let number = |s: &str| {
-            s.trim().parse::<f64>().map_err(|e| PhoneParseError { line: i + 1, detail: format!("{s:?}: {e}") })
-        };
-        out.push(PhoneInterval { start: number(fields[0])?, end: number(fields[1])?, phone: fields[2].to_string() });
-    }
-    Ok(out)
-}
-
-/// The phone spoken at time `t` (`sil` outside every interval).
-pub fn phone_at(phones: &[PhoneInterval], t: f64) -> &str {
-    phones.iter().find(|p| p.start <= t && t < p.end).map_or("sil", |p| p.phone.as_str())
-}
-
-/// The shape a cue track shows at time `t` (the first cue's shape before it starts).
-pub fn shape_at(cues: &[MouthCue], t: f64) -> MouthShape {
-    let mut shape = cues.first().map_or(MouthShape::X, |c| c.shape);
-    for cue in cues {
-        if cue.start <= t {
-            shape = cue.shape;
-        } else {
-            break;
-        }
-    }
-    shape
-}
+use super::cues::{MouthCue, shape_at};
+use super::phones::{PhoneInterval, allowed_shapes, is_closed, is_vowel, phone_at, phone_openness, shape_openness};
 
 /// The five pooled scores.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -109,6 +53,8 @@ pub struct ScoreAccumulator {
     vowel_closed: usize,
     shown_open: Vec<f64>,
     spoken_open: Vec<f64>,
+    /// Per frame: which counts it added (bits [`F_ALLOWED`] ..), for the bootstrap of every score.
+    flags: Vec<u8>,
     /// Index into `shown_open` where each file starts (bootstrap blocks never span two files).
     file_starts: Vec<usize>,
 }
@@ -138,6 +84,7 @@ impl ScoreAccumulator {
             shown_open: Vec::new(),
             spoken_open: Vec::new(),
             file_starts: Vec::new(),
+            flags: Vec::new(),
         }
     }
 
@@ -185,6 +132,19 @@ impl ScoreAccumulator {
                 self.vowel_frames += 1;
                 self.vowel_closed += shown_closed as usize;
             }
+            let pbm = matches!(phone, "P" | "B" | "M");
+            let pbm_ok = pbm && predicted[f.saturating_sub(self.tolerance as usize)..(f + self.tolerance as usize + 1).min(n)].iter().any(|&s| is_closed(s));
+            let bits = [
+                allowed[pred.index()],
+                spoken_closed && shown_closed,
+                shown_closed && !spoken_closed,
+                spoken_closed && !shown_closed,
+                pbm,
+                pbm_ok,
+                is_vowel(phone),
+                is_vowel(phone) && shown_closed,
+            ];
+            self.flags.push(bits.iter().enumerate().fold(0u8, |acc, (i, &b)| acc | ((b as u8) << i)));
             self.shown_open.push(shape_openness(pred) as f64);
             self.spoken_open.push(phone_openness(phone) as f64);
         }
@@ -241,7 +201,7 @@ impl ScoreAccumulator {
         if blocks.len() < 2 {
             return None;
         }
-        let mut rng = super::train::Rng::new(seed);
+        let mut rng = crate::rng::SplitMix64::new(seed);
         let (mut x, mut y) = (Vec::with_capacity(self.shown_open.len()), Vec::with_capacity(self.shown_open.len()));
         let mut rs = Vec::with_capacity(resamples);
         for _ in 0..resamples {
@@ -270,6 +230,114 @@ impl ScoreAccumulator {
     }
 }
 
+impl ScoreAccumulator {
+    /// 95 % block-bootstrap intervals of all five scores (set_acc, closed_f1, pbm_rec,
+    /// vow_closed, open_r), resampling blocks as [`ScoreAccumulator::open_r_interval`] does;
+    /// `share_at_least` is the share of resamples at least as good as `thresholds[i]` (for
+    /// vow_closed: at most it). `None` with fewer than two blocks.
+    pub fn score_intervals(&self, block_frames: usize, resamples: usize, thresholds: [f64; 5], seed: u64) -> Option<[Interval; 5]> {
+        let block_frames = block_frames.max(1);
+        let mut blocks = Vec::new();
+        for (k, &start) in self.file_starts.iter().enumerate() {
+            let end = self.file_starts.get(k + 1).copied().unwrap_or(self.flags.len());
+            let mut b = start;
+            while b < end {
+                blocks.push(b..(b + block_frames).min(end));
+                b += block_frames;
+            }
+        }
+        if blocks.len() < 2 {
+            return None;
+        }
+        let mut rng = crate::rng::SplitMix64::new(seed);
+        let mut values: [Vec<f64>; 5] = Default::default();
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for _ in 0..resamples {
+            let mut counts = [0usize; 8];
+            let mut frames = 0usize;
+            x.clear();
+            y.clear();
+            for _ in 0..blocks.len() {
+                let block = blocks[rng.below(blocks.len())].clone();
+                for i in block {
+                    frames += 1;
+                    for (bit, c) in counts.iter_mut().enumerate() {
+                        *c += ((self.flags[i] >> bit) & 1) as usize;
+                    }
+                    x.push(self.shown_open[i]);
+                    y.push(self.spoken_open[i]);
+                }
+            }
+            let [ok, tp, fp, fneg, pbm, pbm_ok, vow, vow_closed] = counts;
+            let f1 = if tp > 0 { 2.0 * tp as f64 / (2 * tp + fp + fneg) as f64 } else { 0.0 };
+            let scores = [
+                ok as f64 / frames.max(1) as f64,
+                f1,
+                pbm_ok as f64 / pbm.max(1) as f64,
+                vow_closed as f64 / vow.max(1) as f64,
+                pearson(&x, &y),
+            ];
+            for (v, s) in values.iter_mut().zip(scores) {
+                if s.is_finite() {
+                    v.push(s);
+                }
+            }
+        }
+        let mut out = [Interval { low: f64::NAN, high: f64::NAN, share_at_least: 0.0 }; 5];
+        for (k, v) in values.iter_mut().enumerate() {
+            if v.is_empty() {
+                return None;
+            }
+            v.sort_by(f64::total_cmp);
+            let quantile = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+            let good = |s: f64| if k == 3 { s <= thresholds[k] } else { s >= thresholds[k] };
+            out[k] = Interval { low: quantile(0.025), high: quantile(0.975), share_at_least: v.iter().filter(|&&s| good(s)).count() as f64 / v.len() as f64 };
+        }
+        Some(out)
+    }
+}
+
+/// How many phones of an alignment start within `tolerance` seconds of the same phone in a
+/// reference alignment: the two phone sequences (silences left out) are matched by edit
+/// distance, and matched pairs compare start times. Returns (matched pairs, pairs within).
+pub fn boundary_agreement(aligned: &[(f64, &str)], reference: &[PhoneInterval], tolerance: f64) -> (usize, usize) {
+    let truth: Vec<&PhoneInterval> = reference.iter().filter(|p| p.phone != "sil").collect();
+    let (n, m) = (aligned.len(), truth.len());
+    let mut cost = vec![0usize; (n + 1) * (m + 1)];
+    let at = |i: usize, j: usize| i * (m + 1) + j;
+    for i in 0..=n {
+        cost[at(i, 0)] = i;
+    }
+    for j in 0..=m {
+        cost[at(0, j)] = j;
+    }
+    for i in 1..=n {
+        for j in 1..=m {
+            let same = aligned[i - 1].1 == truth[j - 1].phone;
+            cost[at(i, j)] = (cost[at(i - 1, j)] + 1).min(cost[at(i, j - 1)] + 1).min(cost[at(i - 1, j - 1)] + if same { 0 } else { 2 });
+        }
+    }
+    let (mut i, mut j) = (n, m);
+    let (mut matched, mut within) = (0, 0);
+    while i > 0 && j > 0 {
+        let same = aligned[i - 1].1 == truth[j - 1].phone;
+        if same && cost[at(i, j)] == cost[at(i - 1, j - 1)] {
+            matched += 1;
+            within += ((aligned[i - 1].0 - truth[j - 1].start).abs() <= tolerance) as usize;
+            i -= 1;
+            j -= 1;
+        } else if cost[at(i, j)] == cost[at(i - 1, j)] + 1 {
+            i -= 1;
+        } else if cost[at(i, j)] == cost[at(i, j - 1)] + 1 {
+            j -= 1;
+        } else {
+            i -= 1;
+            j -= 1;
+        }
+    }
+    (matched, within)
+}
+
 /// Pearson correlation; NaN when undefined (fewer than two values or zero variance).
 pub fn pearson(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len());
@@ -290,6 +358,7 @@ pub fn pearson(x: &[f64], y: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lipsync::phones::parse_phones;
 
     fn cue(start: f64, letter: char) -> MouthCue {
         MouthCue { start, shape: MouthShape::from_letter(letter).unwrap() }
@@ -354,6 +423,39 @@ mod tests {
         let mut short = ScoreAccumulator::default();
         short.add(&phones, &clean);
         assert!(short.open_r_interval(100_000, 10, 0.5, 1).is_none());
+    }
+
+    #[test]
+    fn intervals_of_all_scores_bracket_them() {
+        let mut text = String::new();
+        let mut cues = Vec::new();
+        for k in 0..40 {
+            let t = k as f64 * 0.5;
+            text.push_str(&format!("{t:.2}\t{:.2}\tAA\n{:.2}\t{:.2}\tM\n", t + 0.25, t + 0.25, t + 0.5));
+            cues.push(cue(t, if k % 3 == 0 { 'B' } else { 'D' }));
+            cues.push(cue(t + 0.25, if k % 4 == 1 { 'D' } else { 'A' }));
+        }
+        cues.push(cue(20.0, 'X'));
+        let mut acc = ScoreAccumulator::default();
+        acc.add(&parse_phones(&text).unwrap(), &cues);
+        let s = acc.scores();
+        let i = acc.score_intervals(30, 300, [0.5, 0.5, 0.5, 0.5, 0.5], 3).unwrap();
+        for (k, v) in [s.set_acc, s.closed_f1, s.pbm_rec, s.vow_closed, s.open_r].into_iter().enumerate() {
+            assert!(i[k].low <= v + 1e-9 && v <= i[k].high + 1e-9, "score {k}: {v} outside {:?}", i[k]);
+        }
+        assert_eq!(i[3].share_at_least, 1.0, "no vowel is shown closed: {:?}", i[3]);
+        // the same seed draws the same blocks as the open_r-only interval
+        let r = acc.open_r_interval(30, 300, 0.5, 3).unwrap();
+        assert_eq!((i[4].low, i[4].high), (r.low, r.high));
+    }
+
+    #[test]
+    fn boundaries_match_by_phone_sequence() {
+        let truth = parse_phones("0.0\t0.1\tsil\n0.1\t0.2\tM\n0.2\t0.4\tAA\n0.4\t0.5\tP\n").unwrap();
+        // one phone inserted, one start 30 ms off
+        let aligned = [(0.105, "M"), (0.15, "IH"), (0.23, "AA"), (0.40, "P")];
+        assert_eq!(boundary_agreement(&aligned, &truth, 0.02), (3, 2));
+        assert_eq!(boundary_agreement(&[], &truth, 0.02), (0, 0));
     }
 
     #[test]

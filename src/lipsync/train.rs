@@ -7,50 +7,14 @@
 use std::path::{Path, PathBuf};
 
 use super::audio::{AudioError, INTERNAL_RATE, read_wav_16k};
-use super::features::{FRAME_SECONDS, FrontEnd};
 use super::model::{
-    DecisionParams, INPUT_DIM, ModelParams, Normalizer, OUTPUT_DIM, STATIC_DIM, assemble_input, dot, sigmoid,
-    softmax_into,
+    DecisionParams, INPUT_DIM, ModelParams, OUTPUT_DIM, STATIC_DIM, assemble_input, dot, sigmoid, softmax_into,
+    statics_warped,
 };
-use super::phones::{PhoneGroup, phone_openness};
-use super::score::{PhoneInterval, ScoreAccumulator, Scores, parse_phones};
-
-/// SplitMix64: a small, fast, seedable generator (training must be reproducible).
-#[derive(Clone, Debug)]
-pub struct Rng(u64);
-
-impl Rng {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed ^ 0x9E37_79B9_7F4A_7C15)
-    }
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in `[0, 1)`.
-    pub fn uniform(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    /// Uniform in `[lo, hi)`.
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.uniform()
-    }
-    /// Standard normal (Box-Muller).
-    pub fn normal(&mut self) -> f32 {
-        let u = self.uniform().max(1e-7);
-        let v = self.uniform();
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f32::consts::PI * v).cos()
-    }
-    /// Uniform index below `n`.
-    pub fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n.max(1) as u64) as usize
-    }
-}
+use super::phones::PhoneGroup;
+use super::phones::{PhoneInterval, labels_of, parse_phones};
+use super::score::{ScoreAccumulator, Scores};
+use crate::rng::SplitMix64 as Rng;
 
 /// What can go wrong while training.
 #[derive(Debug, thiserror::Error)]
@@ -237,32 +201,6 @@ pub fn augment_with(utt: &Utterance, rng: &mut Rng, harsh: bool) -> Utterance {
         phones.push(PhoneInterval { start: last, end, phone: "sil".into() });
     }
     Utterance { id: utt.id.clone(), samples: x, phones, speaker: utt.speaker.clone() }
-}
-
-/// Normalised static features of every frame of a signal (the classifier's raw material).
-pub fn statics_of(samples: &[f32], cepstral_mean: [f32; 12], cepstral_var: [f32; 12]) -> Vec<[f32; STATIC_DIM]> {
-    statics_warped(samples, cepstral_mean, cepstral_var, 1.0)
-}
-
-/// [`statics_of`] with a frequency-warped filter bank (see [`FrontEnd::with_warp`]).
-pub fn statics_warped(samples: &[f32], cepstral_mean: [f32; 12], cepstral_var: [f32; 12], warp: f32) -> Vec<[f32; STATIC_DIM]> {
-    let mut front = FrontEnd::with_warp(warp);
-    let mut normalizer = Normalizer::new(cepstral_mean, cepstral_var);
-    let mut out = Vec::with_capacity(samples.len() / super::features::HOP + 1);
-    front.push(samples, |f| out.push(normalizer.step(f)));
-    front.finish(|f| out.push(normalizer.step(f)));
-    out
-}
-
-/// Frame labels of an alignment: group index and jaw target per 10 ms frame centre.
-pub fn labels_of(phones: &[PhoneInterval], frames: usize) -> (Vec<u8>, Vec<f32>) {
-    (0..frames)
-        .map(|i| {
-            let t = (i as f64 + 0.5) * FRAME_SECONDS;
-            let phone = super::score::phone_at(phones, t);
-            (PhoneGroup::of_phone(phone).index() as u8, phone_openness(phone))
-        })
-        .unzip()
 }
 
 /// Settings of [`fit`].
