@@ -1,0 +1,419 @@
+//! Words to phones: the pronouncing dictionary (CMUdict, `assets/lipsync/cmudict.bin`, built
+//! by `tools/build_lexicon.py`) and letter-to-sound rules learned from it for words it lacks.
+//!
+//! The asset is decoded once into three flat arrays (word bytes, phone bytes, entry offsets;
+//! about 2 MB) and looked up by binary search. The rules predict, for each letter, the output
+//! (zero, one or two phones) of the widest context window around it that the training data
+//! stored; they do not predict stress.
+
+use std::sync::OnceLock;
+
+/// ARPAbet phones in the asset's index order (CMUdict's 39).
+pub const ARPABET: [&str; 39] = [
+    "AA", "AE", "AH", "AO", "AW", "AY", "B", "CH", "D", "DH", "EH", "ER", "EY", "F", "G", "HH", "IH", "IY", "JH", "K", "L", "M",
+    "N", "NG", "OW", "OY", "P", "R", "S", "SH", "T", "TH", "UH", "UW", "V", "W", "Y", "Z", "ZH",
+];
+
+/// One phone of a pronunciation: an ARPAbet phone with an optional stress mark.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Phone(u8);
+
+impl Phone {
+    /// From the asset's byte (`index * 4 + stress`, stress 3 = none); `None` when out of range.
+    pub fn from_code(code: u8) -> Option<Phone> {
+        ((code / 4) < ARPABET.len() as u8).then_some(Phone(code))
+    }
+
+    /// Parses `AH`, `ah0`, `EY1`: a CMUdict phone with an optional stress digit 0-2.
+    pub fn parse(text: &str) -> Option<Phone> {
+        let (name, stress) = match text.as_bytes().last() {
+            Some(d @ b'0'..=b'2') => (&text[..text.len() - 1], d - b'0'),
+            _ => (text, 3),
+        };
+        let index = ARPABET.iter().position(|p| p.eq_ignore_ascii_case(name))?;
+        Some(Phone(index as u8 * 4 + stress))
+    }
+
+    /// The asset's byte: ARPAbet index (see [`ARPABET`]) times 4 plus stress (3 = none).
+    pub fn code(self) -> u8 {
+        self.0
+    }
+
+    /// The phone without stress, e.g. `"AH"`.
+    pub fn name(self) -> &'static str {
+        ARPABET[(self.0 / 4) as usize]
+    }
+
+    /// CMUdict stress: 0 unstressed, 1 primary, 2 secondary; `None` for consonants and for
+    /// phones from the letter-to-sound rules.
+    pub fn stress(self) -> Option<u8> {
+        (self.0 % 4 != 3).then_some(self.0 % 4)
+    }
+
+    /// The same phone without its stress mark.
+    pub fn unstressed(self) -> Phone {
+        Phone(self.0 / 4 * 4 + 3)
+    }
+}
+
+impl std::fmt::Display for Phone {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.stress() {
+            Some(s) => write!(f, "{}{s}", self.name()),
+            None => f.write_str(self.name()),
+        }
+    }
+}
+
+/// A dictionary asset that cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum LexiconError {
+    /// Not a dictionary file.
+    #[error("not a pronouncing dictionary file (bad magic); expected one written by tools/build_lexicon.py")]
+    BadMagic,
+    /// The file ends early or holds an impossible value.
+    #[error("pronouncing dictionary file is corrupt at byte {0}; rebuild it with tools/build_lexicon.py")]
+    Corrupt(usize),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    word: u32,
+    word_len: u8,
+    phones: u32,
+    phone_len: u8,
+}
+
+/// One context width of the letter-to-sound rules: fixed-width windows, sorted, each with an
+/// output index.
+#[derive(Clone, Debug)]
+struct RuleLevel {
+    left: usize,
+    right: usize,
+    keys: Vec<u8>,
+    outputs: Vec<u8>,
+}
+
+impl RuleLevel {
+    fn width(&self) -> usize {
+        self.left + 1 + self.right
+    }
+
+    fn find(&self, key: &[u8]) -> Option<u8> {
+        let w = self.width();
+        let n = self.outputs.len();
+        let (mut lo, mut hi) = (0, n);
+        while lo < hi {
+            let mid = (lo + hi) / 2;
+            match self.keys[mid * w..(mid + 1) * w].cmp(key) {
+                std::cmp::Ordering::Less => lo = mid + 1,
+                std::cmp::Ordering::Greater => hi = mid,
+                std::cmp::Ordering::Equal => return Some(self.outputs[mid]),
+            }
+        }
+        None
+    }
+}
+
+/// The pronouncing dictionary with its letter-to-sound rules.
+#[derive(Clone, Debug)]
+pub struct Lexicon {
+    words: Vec<u8>,
+    phones: Vec<Phone>,
+    entries: Vec<Entry>,
+    rule_outputs: Vec<Vec<Phone>>,
+    levels: Vec<RuleLevel>,
+}
+
+const MAGIC: &[u8; 8] = b"LSYNLEX1";
+const BUILTIN: &[u8] = include_bytes!("../../assets/lipsync/cmudict.bin");
+
+/// Where a word's phones came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PhoneSource {
+    /// The dictionary.
+    Dictionary,
+    /// The letter-to-sound rules.
+    Rules,
+    /// Given inline in the script.
+    Given,
+}
+
+impl Lexicon {
+    /// The shipped dictionary (CMUdict 126,030 words), decoded on first use (a few ms).
+    pub fn builtin() -> &'static Lexicon {
+        static LEXICON: OnceLock<Lexicon> = OnceLock::new();
+        // The shipped bytes are checked by a unit test; failing here would be a build defect.
+        LEXICON.get_or_init(|| Lexicon::from_bytes(BUILTIN).expect("the built-in pronouncing dictionary is valid"))
+    }
+
+    /// Decodes the asset format of `tools/build_lexicon.py`.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Lexicon, LexiconError> {
+        if bytes.len() < 12 || &bytes[..8] != MAGIC {
+            return Err(LexiconError::BadMagic);
+        }
+        let mut pos = 8;
+        let take = |pos: &mut usize, n: usize| -> Result<&[u8], LexiconError> {
+            let slice = bytes.get(*pos..*pos + n).ok_or(LexiconError::Corrupt(*pos))?;
+            *pos += n;
+            Ok(slice)
+        };
+        let u32_at = |pos: &mut usize| -> Result<usize, LexiconError> {
+            let b = take(pos, 4)?;
+            Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+        };
+        let count = u32_at(&mut pos)?;
+        if count > bytes.len() {
+            return Err(LexiconError::Corrupt(8));
+        }
+        let mut words = Vec::with_capacity(bytes.len());
+        let mut phones = Vec::with_capacity(bytes.len() / 2);
+        let mut entries = Vec::with_capacity(count);
+        let mut previous: (usize, usize) = (0, 0);
+        for _ in 0..count {
+            let at = pos;
+            let head = take(&mut pos, 2)?;
+            let (shared, suffix_len) = (head[0] as usize, head[1] as usize);
+            if shared > previous.1 || shared + suffix_len > u8::MAX as usize || shared + suffix_len == 0 {
+                return Err(LexiconError::Corrupt(at));
+            }
+            let start = words.len();
+            words.extend_from_within(previous.0..previous.0 + shared);
+            words.extend_from_slice(take(&mut pos, suffix_len)?);
+            let phone_len = take(&mut pos, 1)?[0] as usize;
+            let phone_start = phones.len();
+            for &code in take(&mut pos, phone_len)? {
+                phones.push(Phone::from_code(code).ok_or(LexiconError::Corrupt(pos))?);
+            }
+            let word_len = shared + suffix_len;
+            if entries.last().is_some_and(|e: &Entry| words[e.word as usize..][..e.word_len as usize] >= words[start..]) {
+                return Err(LexiconError::Corrupt(at)); // unsorted: binary search would miss words
+            }
+            entries.push(Entry { word: start as u32, word_len: word_len as u8, phones: phone_start as u32, phone_len: phone_len as u8 });
+            previous = (start, word_len);
+        }
+        let output_count = take(&mut pos, 1)?[0] as usize;
+        let mut rule_outputs = Vec::with_capacity(output_count);
+        for _ in 0..output_count {
+            let n = take(&mut pos, 1)?[0] as usize;
+            let at = pos;
+            let out: Option<Vec<Phone>> = take(&mut pos, n)?.iter().map(|&c| Phone::from_code(c)).collect();
+            rule_outputs.push(out.ok_or(LexiconError::Corrupt(at))?);
+        }
+        let level_count = take(&mut pos, 1)?[0] as usize;
+        let mut levels = Vec::with_capacity(level_count);
+        for _ in 0..level_count {
+            let at = pos;
+            let widths = take(&mut pos, 2)?;
+            let (left, right) = (widths[0] as usize, widths[1] as usize);
+            let rules = u32_at(&mut pos)?;
+            let width = left + 1 + right;
+            if width > 16 || rules > bytes.len() {
+                return Err(LexiconError::Corrupt(at));
+            }
+            let mut keys = Vec::with_capacity(rules * width);
+            let mut outputs = Vec::with_capacity(rules);
+            for _ in 0..rules {
+                keys.extend_from_slice(take(&mut pos, width)?);
+                let o = take(&mut pos, 1)?[0];
+                if o as usize >= rule_outputs.len() {
+                    return Err(LexiconError::Corrupt(pos - 1));
+                }
+                outputs.push(o);
+            }
+            if let Some(previous) = levels.last() {
+                let previous: &RuleLevel = previous;
+                if left < previous.left || right < previous.right {
+                    return Err(LexiconError::Corrupt(at)); // levels must nest
+                }
+            }
+            levels.push(RuleLevel { left, right, keys, outputs });
+        }
+        if pos != bytes.len() || levels.is_empty() || levels[0].left + levels[0].right != 0 {
+            return Err(LexiconError::Corrupt(pos));
+        }
+        words.shrink_to_fit();
+        phones.shrink_to_fit();
+        Ok(Lexicon { words, phones, entries, rule_outputs, levels })
+    }
+
+    /// Words in the dictionary.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Whether the dictionary has no words.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    fn word(&self, e: &Entry) -> &[u8] {
+        &self.words[e.word as usize..e.word as usize + e.word_len as usize]
+    }
+
+    /// The dictionary's pronunciation of a lower-case word (letters, `'`, `-`, `.`).
+    pub fn lookup(&self, word: &str) -> Option<&[Phone]> {
+        let key = word.as_bytes();
+        let i = self.entries.binary_search_by(|e| self.word(e).cmp(key)).ok()?;
+        let e = &self.entries[i];
+        Some(&self.phones[e.phones as usize..e.phones as usize + e.phone_len as usize])
+    }
+
+    /// Every dictionary word with its phones, in byte order.
+    pub fn words(&self) -> impl Iterator<Item = (&str, &[Phone])> + '_ {
+        self.entries.iter().map(|e| {
+            let word = std::str::from_utf8(self.word(e)).unwrap_or("");
+            (word, &self.phones[e.phones as usize..e.phones as usize + e.phone_len as usize])
+        })
+    }
+
+    /// The letter-to-sound rules' pronunciation of a word: its ASCII letters are read (case
+    /// ignored), anything else is skipped. Empty for a word without letters.
+    pub fn guess(&self, word: &str) -> Vec<Phone> {
+        let letters: Vec<u8> = word.bytes().filter(u8::is_ascii_alphabetic).map(|b| b.to_ascii_lowercase()).collect();
+        let mut out = Vec::with_capacity(letters.len() + 2);
+        let top = &self.levels[self.levels.len() - 1];
+        let mut window = [b'#'; 16];
+        for i in 0..letters.len() {
+            // the widest window, '#' beyond the word's edges
+            for (k, slot) in window[..top.width()].iter_mut().enumerate() {
+                let j = i as isize + k as isize - top.left as isize;
+                *slot = if j >= 0 && (j as usize) < letters.len() { letters[j as usize] } else { b'#' };
+            }
+            for level in self.levels.iter().rev() {
+                let start = top.left - level.left;
+                if let Some(o) = level.find(&window[start..start + level.width()]) {
+                    out.extend_from_slice(&self.rule_outputs[o as usize]);
+                    break;
+                }
+            }
+        }
+        out
+    }
+
+    /// The dictionary's pronunciation, or the rules' when the word is not in it.
+    pub fn pronounce(&self, word: &str) -> (Vec<Phone>, PhoneSource) {
+        match self.lookup(word) {
+            Some(p) => (p.to_vec(), PhoneSource::Dictionary),
+            None => (self.guess(word), PhoneSource::Rules),
+        }
+    }
+}
+
+/// The tool's hold-back rule: words whose FNV-1a hash is 0 modulo 20 never trained the rules.
+pub fn held_back(word: &str) -> bool {
+    let mut h: u64 = 0xCBF2_9CE4_8422_2325;
+    for b in word.bytes() {
+        h = (h ^ b as u64).wrapping_mul(0x0100_0000_01B3);
+    }
+    h % 20 == 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(phones: &[Phone]) -> String {
+        phones.iter().map(|p| p.name()).collect::<Vec<_>>().join(" ")
+    }
+
+    #[test]
+    fn the_builtin_dictionary_knows_common_words() {
+        let lexicon = Lexicon::builtin();
+        assert!(lexicon.len() > 120_000, "{}", lexicon.len());
+        assert_eq!(names(lexicon.lookup("bobby").unwrap()), "B AA B IY");
+        assert_eq!(lexicon.lookup("thanks").unwrap().iter().map(ToString::to_string).collect::<Vec<_>>().join(" "), "TH AE1 NG K S");
+        assert_eq!(names(lexicon.lookup("don't").unwrap()), "D OW N T");
+        assert!(lexicon.lookup("zorblaxian").is_none());
+        assert!(lexicon.lookup("").is_none());
+        let sorted = lexicon.words().zip(lexicon.words().skip(1)).all(|(a, b)| a.0 < b.0);
+        assert!(sorted);
+    }
+
+    #[test]
+    fn letter_to_sound_reads_invented_words_plausibly() {
+        let lexicon = Lexicon::builtin();
+        // invented words with the pronunciation an English reader would give them
+        let cases = [
+            ("blimper", "B L IH M P ER"),
+            ("mabbet", "M AE B AH T"),
+            ("floomp", "F L UW M P"),
+            ("pemberly", "P EH M B ER L IY"),
+            ("zorblax", "Z AO R B L AE K S"),
+            ("brampley", "B R AE M P L IY"),
+            ("snibbling", "S N IH B L IH NG"),
+            ("bopsy", "B AA P S IY"),
+        ];
+        let mut total = 0;
+        for (word, expected) in cases {
+            assert!(lexicon.lookup(word).is_none(), "{word} is in the dictionary; pick another invented word");
+            let guess = lexicon.guess(word);
+            let truth: Vec<Phone> = expected.split(' ').filter_map(Phone::parse).collect();
+            let distance = edit_distance(&guess, &truth);
+            println!("{word}: {} (expected {expected}, {distance} edits)", names(&guess));
+            // the lips' closures, which lip-sync needs most, are all there
+            let bilabials = |p: &[Phone]| p.iter().filter(|p| matches!(p.name(), "P" | "B" | "M")).count();
+            assert_eq!(bilabials(&guess), bilabials(&truth), "{word}: {}", names(&guess));
+            assert!(distance <= 2, "{word}: {} vs {expected}", names(&guess));
+            total += distance;
+        }
+        assert!(total <= 6, "{total} edits over {} invented words", cases.len());
+        assert!(lexicon.guess("").is_empty());
+        assert!(lexicon.guess("1234").is_empty());
+    }
+
+    #[test]
+    fn letter_to_sound_on_held_back_dictionary_words() {
+        let lexicon = Lexicon::builtin();
+        let (mut words, mut right, mut errors, mut phones) = (0usize, 0usize, 0usize, 0usize);
+        for (word, truth) in lexicon.words() {
+            if !held_back(word) || word.contains('.') || !word.bytes().any(|b| b.is_ascii_alphabetic()) {
+                continue;
+            }
+            let truth: Vec<Phone> = truth.iter().map(|p| p.unstressed()).collect();
+            let guess = lexicon.guess(word);
+            words += 1;
+            right += (guess == truth) as usize;
+            errors += edit_distance(&guess, &truth);
+            phones += truth.len();
+        }
+        let word_accuracy = right as f64 / words as f64;
+        let phone_error = errors as f64 / phones as f64;
+        println!("letter-to-sound on {words} held-back words: word accuracy {word_accuracy:.3}, phone error rate {phone_error:.3}");
+        assert!(words > 5000);
+        assert!(word_accuracy > 0.45 && phone_error < 0.15, "{word_accuracy} {phone_error}");
+    }
+
+    fn edit_distance(a: &[Phone], b: &[Phone]) -> usize {
+        let mut prev: Vec<usize> = (0..=b.len()).collect();
+        for (i, x) in a.iter().enumerate() {
+            let mut cur = vec![i + 1];
+            for (j, y) in b.iter().enumerate() {
+                cur.push((prev[j + 1] + 1).min(cur[j] + 1).min(prev[j] + (x != y) as usize));
+            }
+            prev = cur;
+        }
+        prev[b.len()]
+    }
+
+    #[test]
+    fn phones_parse_and_print() {
+        assert_eq!(Phone::parse("ah0").unwrap().to_string(), "AH0");
+        assert_eq!(Phone::parse("ZH").unwrap().name(), "ZH");
+        assert_eq!(Phone::parse("ZH").unwrap().stress(), None);
+        assert!(Phone::parse("Q").is_none() && Phone::parse("AH7").is_none() && Phone::parse("").is_none());
+        assert!(Phone::from_code(200).is_none());
+    }
+
+    #[test]
+    fn bad_dictionary_files_are_typed_errors() {
+        assert!(matches!(Lexicon::from_bytes(b"nonsense bytes"), Err(LexiconError::BadMagic)));
+        let bytes = BUILTIN;
+        for cut in [12, 1000, bytes.len() / 2, bytes.len() - 1] {
+            assert!(matches!(Lexicon::from_bytes(&bytes[..cut]), Err(LexiconError::Corrupt(_))), "cut at {cut}");
+        }
+        let mut bad = bytes.to_vec();
+        bad[8..12].copy_from_slice(&u32::MAX.to_le_bytes());
+        assert!(Lexicon::from_bytes(&bad).is_err());
+    }
+}

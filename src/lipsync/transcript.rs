@@ -1,0 +1,620 @@
+//! A line's script as words with phones: [`Transcript::parse`] turns the text a game's script
+//! holds into [`ScriptWord`]s for [`super::align`].
+//!
+//! What the text may hold:
+//! - Words in any case; curly apostrophes count as `'`; accented Latin letters are read without
+//!   their accents (`café` as `cafe`). Contractions and possessives (`don't`, `Gregson's`) come
+//!   from the dictionary, or stem + `S` / `Z` / `IH Z`.
+//! - Hyphenated words (`well-known`) are read whole when the dictionary has them, else part by
+//!   part; all-capital words the dictionary lacks (`NPC`) are spelt letter by letter.
+//! - Numbers: `42`, `1,000,000`, `3.5`, `-7`, ordinals `1st` `22nd`, years `1999` `2024`, `$5`,
+//!   `50%`.
+//! - Punctuation: `. ! ? ; : -- ...` and dashes mark a likely pause; `,` a weaker one. Other
+//!   symbols are ignored.
+//! - Disfluencies `um uh uhm umm er erm hmm mm ah eh`: aligned when they are heard and skipped
+//!   when they are not.
+//! - Non-speech in brackets, `[laughs]`, `<cough>`, `(sighs)`, `*gasps*`: a stretch of any sound
+//!   whose mouth comes from the no-transcript analysis.
+//! - An invented name's pronunciation, in braces right after the word or alone:
+//!   `Zorblax{Z AO1 R B L AE2 K S}` or `{Z AO R B L AE K S}`: CMUdict (ARPAbet) phones separated
+//!   by spaces, stress digits optional.
+//! - Words in another script (Cyrillic, CJK, ...) cannot be pronounced here: each becomes an
+//!   [`WordKind::Unpronounceable`] stretch whose mouth comes from the no-transcript analysis.
+//!
+//! Errors ([`TranscriptError`]): an empty text, a text with nothing to say (only punctuation or
+//! whitespace), more than [`MAX_WORDS`] words, a bad inline pronunciation, an unclosed bracket.
+
+use super::lexicon::{Lexicon, Phone, PhoneSource};
+
+/// Longest script accepted, in words (about 6 hours of speech): a line, a scene or a chapter,
+/// never a whole book at once.
+pub const MAX_WORDS: usize = 50_000;
+
+/// What kind of thing a script word is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WordKind {
+    /// A word with phones (from the dictionary, the rules or given inline).
+    Spoken(PhoneSource),
+    /// `um`, `uh` and the like: aligned when heard, skipped when not.
+    Disfluency,
+    /// Bracketed non-speech (`[laughs]`): any sound, mouth from the no-transcript analysis.
+    NonSpeech,
+    /// A word with no Latin letters: spoken but not pronounceable here.
+    Unpronounceable,
+}
+
+/// How likely a pause is after a word, from the punctuation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum PauseHint {
+    /// No punctuation.
+    None,
+    /// A comma.
+    Weak,
+    /// End of a sentence or clause (`. ! ? ; :`, dashes, ellipsis).
+    Strong,
+}
+
+/// One word of a script.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScriptWord {
+    /// The word as it will be aligned (lower case, numbers spelt out; the bracket's text for
+    /// non-speech).
+    pub text: String,
+    /// Its phones (empty for non-speech and unpronounceable words).
+    pub phones: Vec<Phone>,
+    /// What it is.
+    pub kind: WordKind,
+    /// Pause likelihood after it.
+    pub pause_after: PauseHint,
+    /// Byte range of the word in the original text.
+    pub source: std::ops::Range<usize>,
+}
+
+/// A parsed script.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Transcript {
+    /// The words in order.
+    pub words: Vec<ScriptWord>,
+}
+
+/// A script that cannot be used.
+#[derive(Debug, PartialEq, thiserror::Error)]
+pub enum TranscriptError {
+    /// Nothing but whitespace.
+    #[error("the transcript is empty; pass the line's text, or analyse without a transcript")]
+    Empty,
+    /// Only punctuation or symbols.
+    #[error("the transcript has no words, only punctuation or symbols; pass the words spoken")]
+    NoWords,
+    /// Too many words.
+    #[error("the transcript has {words} words, at most {max} can be aligned at once; split the recording and its text")]
+    TooLong {
+        /// Words found (counting stopped a little past the limit).
+        words: usize,
+        /// [`MAX_WORDS`].
+        max: usize,
+    },
+    /// A `{...}` pronunciation with a phone that is not ARPAbet.
+    #[error("inline pronunciation {{{text}}} at byte {at}: {phone:?} is not an ARPAbet phone (e.g. `{{Z AO1 R B L AE2 K S}}`)")]
+    BadPronunciation {
+        /// The braces' contents.
+        text: String,
+        /// The offending phone.
+        phone: String,
+        /// Byte offset of the opening brace.
+        at: usize,
+    },
+    /// A bracket, brace or `*` opened and never closed.
+    #[error("{open:?} at byte {at} is never closed; close it, or remove it")]
+    Unclosed {
+        /// The opening character.
+        open: char,
+        /// Its byte offset.
+        at: usize,
+    },
+}
+
+const DISFLUENCIES: [&str; 12] = ["um", "umm", "uh", "uhh", "uhm", "er", "erm", "hmm", "mm", "mmm", "ah", "eh"];
+
+impl Transcript {
+    /// Parses a script with the built-in dictionary (see the module doc for what it may hold).
+    pub fn parse(text: &str) -> Result<Transcript, TranscriptError> {
+        Transcript::parse_with(Lexicon::builtin(), text)
+    }
+
+    /// Parses a script with `lexicon`.
+    pub fn parse_with(lexicon: &Lexicon, text: &str) -> Result<Transcript, TranscriptError> {
+        if text.trim().is_empty() {
+            return Err(TranscriptError::Empty);
+        }
+        let mut words: Vec<ScriptWord> = Vec::new();
+        let mut chars = text.char_indices().peekable();
+        let mut token = String::new();
+        let mut token_start = 0;
+        let flush = |token: &mut String, start: usize, end: usize, words: &mut Vec<ScriptWord>| {
+            if !token.is_empty() {
+                push_token(lexicon, token, start..end, words);
+                token.clear();
+            }
+        };
+        while let Some((at, c)) = chars.next() {
+            if words.len() > MAX_WORDS {
+                return Err(TranscriptError::TooLong { words: words.len(), max: MAX_WORDS });
+            }
+            let closing = match c {
+                '[' => Some(']'),
+                '<' => Some('>'),
+                '(' => Some(')'),
+                '*' => Some('*'),
+                _ => None,
+            };
+            if let Some(close) = closing {
+                flush(&mut token, token_start, at, &mut words);
+                let body_start = at + c.len_utf8();
+                let end = text[body_start..].find(close).ok_or(TranscriptError::Unclosed { open: c, at })? + body_start;
+                let label = text[body_start..end].trim().to_lowercase();
+                while chars.peek().is_some_and(|&(i, _)| i <= end) {
+                    chars.next();
+                }
+                if label.is_empty() {
+                    continue; // "()" or "[ ]": nothing happens there
+                }
+                words.push(ScriptWord {
+                    text: label,
+                    phones: Vec::new(),
+                    kind: WordKind::NonSpeech,
+                    pause_after: PauseHint::None,
+                    source: at..end + 1,
+                });
+                continue;
+            }
+            if c == '{' {
+                let end = text[at..].find('}').ok_or(TranscriptError::Unclosed { open: '{', at })? + at;
+                let body = &text[at + 1..end];
+                let phones = body
+                    .split_whitespace()
+                    .map(|p| {
+                        Phone::parse(p).ok_or_else(|| TranscriptError::BadPronunciation { text: body.into(), phone: p.into(), at })
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                let name = if token.is_empty() { body.trim().to_lowercase() } else { std::mem::take(&mut token).to_lowercase() };
+                let start = if name.is_empty() || token_start > at { at } else { token_start };
+                if !phones.is_empty() {
+                    words.push(ScriptWord {
+                        text: name,
+                        phones,
+                        kind: WordKind::Spoken(PhoneSource::Given),
+                        pause_after: PauseHint::None,
+                        source: start.min(at)..end + 1,
+                    });
+                }
+                token.clear();
+                while chars.peek().is_some_and(|&(i, _)| i <= end) {
+                    chars.next();
+                }
+                continue;
+            }
+            let joins_word = c.is_alphanumeric()
+                || ((c == '\'' || c == '\u{2019}' || c == '-' || c == '.' || c == ',' || c == '%')
+                    && !token.is_empty()
+                    && chars.peek().is_some_and(|&(_, n)| n.is_alphanumeric()))
+                || (c == '%' && token.chars().last().is_some_and(|l| l.is_ascii_digit()))
+                || ((c == '$' || c == '-') && token.is_empty() && chars.peek().is_some_and(|&(_, n)| n.is_ascii_digit()));
+            // a comma or period joins only digits (1,000 and 3.5), never words
+            let joins_word = joins_word
+                && !((c == ',' || c == '.') && !token.chars().last().is_some_and(|l| l.is_ascii_digit()) && !is_abbreviation(&token, c));
+            if joins_word {
+                if token.is_empty() {
+                    token_start = at;
+                }
+                token.push(if c == '\u{2019}' { '\'' } else { c });
+                continue;
+            }
+            flush(&mut token, token_start, at, &mut words);
+            let hint = match c {
+                '.' | '!' | '?' | ';' | ':' | '\u{2014}' | '\u{2013}' | '\u{2026}' => PauseHint::Strong,
+                '-' if chars.peek().is_some_and(|&(_, n)| n == '-' || n.is_whitespace()) => PauseHint::Strong,
+                ',' => PauseHint::Weak,
+                _ => PauseHint::None,
+            };
+            if let Some(last) = words.last_mut() {
+                last.pause_after = last.pause_after.max(hint);
+            }
+        }
+        flush(&mut token, token_start, text.len(), &mut words);
+        if words.len() > MAX_WORDS {
+            return Err(TranscriptError::TooLong { words: words.len(), max: MAX_WORDS });
+        }
+        if words.is_empty() {
+            return Err(TranscriptError::NoWords);
+        }
+        Ok(Transcript { words })
+    }
+
+    /// Phones to align, over all spoken words.
+    pub fn phone_count(&self) -> usize {
+        self.words.iter().map(|w| w.phones.len()).sum()
+    }
+}
+
+/// `U.S.` style letters with dots: a period right after a single letter joins the token.
+fn is_abbreviation(token: &str, c: char) -> bool {
+    c == '.' && token.rsplit('.').next().is_some_and(|last| last.chars().count() == 1 && last.chars().all(char::is_alphabetic))
+}
+
+/// Folds an accented Latin letter to ASCII (`é` -> `e`, `ß` -> `ss`); `None` for other letters.
+fn fold(c: char) -> Option<&'static str> {
+    Some(match c.to_lowercase().next().unwrap_or(c) {
+        'à' | 'á' | 'â' | 'ã' | 'ä' | 'å' | 'ā' => "a",
+        'ç' | 'č' | 'ć' => "c",
+        'è' | 'é' | 'ê' | 'ë' | 'ē' | 'ę' => "e",
+        'ì' | 'í' | 'î' | 'ï' | 'ī' => "i",
+        'ñ' | 'ń' => "n",
+        'ò' | 'ó' | 'ô' | 'õ' | 'ö' | 'ø' | 'ō' => "o",
+        'ù' | 'ú' | 'û' | 'ü' | 'ū' => "u",
+        'ý' | 'ÿ' => "y",
+        'š' | 'ś' => "s",
+        'ž' | 'ź' | 'ż' => "z",
+        'ł' => "l",
+        'æ' => "ae",
+        'œ' => "oe",
+        'ß' => "ss",
+        _ => return None,
+    })
+}
+
+fn push_token(lexicon: &Lexicon, token: &str, source: std::ops::Range<usize>, words: &mut Vec<ScriptWord>) {
+    let spoken = |text: String, phones: Vec<Phone>, how: PhoneSource| ScriptWord {
+        text,
+        phones,
+        kind: WordKind::Spoken(how),
+        pause_after: PauseHint::None,
+        source: source.clone(),
+    };
+    // numbers first: they carry their own punctuation
+    if token.starts_with(|c: char| c.is_ascii_digit() || c == '$' || c == '-') && token.chars().any(|c| c.is_ascii_digit()) {
+        for word in number_words(token) {
+            let (phones, how) = pronounce_word(lexicon, &word);
+            words.push(spoken(word, phones, how));
+        }
+        return;
+    }
+    let mut ascii = String::with_capacity(token.len());
+    let mut foreign = false;
+    for c in token.chars() {
+        if c.is_ascii() {
+            ascii.push(c.to_ascii_lowercase());
+        } else if let Some(f) = fold(c) {
+            ascii.push_str(f);
+        } else if c.is_alphabetic() || c.is_numeric() {
+            foreign = true;
+        }
+    }
+    if foreign || !ascii.bytes().any(|b| b.is_ascii_alphanumeric()) {
+        words.push(ScriptWord {
+            text: token.to_lowercase(),
+            phones: Vec::new(),
+            kind: if foreign { WordKind::Unpronounceable } else { WordKind::NonSpeech },
+            pause_after: PauseHint::None,
+            source,
+        });
+        return;
+    }
+    if DISFLUENCIES.contains(&ascii.as_str()) {
+        let phones = lexicon.lookup(&ascii).map(<[Phone]>::to_vec).unwrap_or_else(|| disfluency_phones(&ascii));
+        words.push(ScriptWord { text: ascii, phones, kind: WordKind::Disfluency, pause_after: PauseHint::None, source });
+        return;
+    }
+    let all_caps = token.chars().filter(|c| c.is_alphabetic()).count() >= 2 && token.chars().all(|c| !c.is_lowercase());
+    if lexicon.lookup(&ascii).is_none() {
+        if all_caps && ascii.len() <= 6 && ascii.bytes().all(|b| b.is_ascii_alphabetic()) {
+            let mut phones = Vec::new();
+            for letter in ascii.chars() {
+                phones.extend(lexicon.lookup(&letter.to_string()).map(<[Phone]>::to_vec).unwrap_or_default());
+            }
+            words.push(spoken(ascii, phones, PhoneSource::Dictionary));
+            return;
+        }
+        if ascii.contains('-') {
+            for part in ascii.split('-').filter(|p| !p.is_empty()) {
+                let (phones, how) = pronounce_word(lexicon, part);
+                words.push(spoken(part.to_string(), phones, how));
+            }
+            return;
+        }
+    }
+    let (phones, how) = pronounce_word(lexicon, &ascii);
+    words.push(spoken(ascii, phones, how));
+}
+
+/// Phones of a lower-case ASCII word: the dictionary, a possessive or plural of a dictionary
+/// word, or the letter-to-sound rules.
+fn pronounce_word(lexicon: &Lexicon, word: &str) -> (Vec<Phone>, PhoneSource) {
+    if let Some(p) = lexicon.lookup(word) {
+        return (p.to_vec(), PhoneSource::Dictionary);
+    }
+    let stem = word.strip_suffix("'s").or_else(|| word.strip_suffix("s'"));
+    if let Some(stem) = stem
+        && let Some(p) = lexicon.lookup(stem)
+    {
+        let mut phones = p.to_vec();
+        let last = phones.last().map(|p| p.name()).unwrap_or("");
+        let suffix: &[&str] = match last {
+            "S" | "Z" | "SH" | "ZH" | "CH" | "JH" => &["IH0", "Z"],
+            "P" | "T" | "K" | "F" | "TH" => &["S"],
+            _ => &["Z"],
+        };
+        phones.extend(suffix.iter().filter_map(|s| Phone::parse(s)));
+        return (phones, PhoneSource::Dictionary);
+    }
+    if word.contains('.') {
+        // abbreviations: the dictionary spells them with a final dot (u.s.), else letter by letter
+        if let Some(p) = lexicon.lookup(&format!("{word}.")) {
+            return (p.to_vec(), PhoneSource::Dictionary);
+        }
+        let letters: Option<Vec<Phone>> =
+            word.split('.').filter(|l| !l.is_empty()).map(|l| lexicon.lookup(l).map(<[Phone]>::to_vec)).collect::<Option<Vec<_>>>().map(|v| v.concat());
+        if let Some(phones) = letters {
+            return (phones, PhoneSource::Dictionary);
+        }
+    }
+    let plain: String = word.chars().filter(|c| c.is_ascii_alphanumeric()).collect();
+    if plain != word
+        && let Some(p) = lexicon.lookup(&plain)
+    {
+        return (p.to_vec(), PhoneSource::Dictionary);
+    }
+    (lexicon.guess(word), PhoneSource::Rules)
+}
+
+fn disfluency_phones(word: &str) -> Vec<Phone> {
+    let text = match word {
+        "umm" | "uhm" => "AH1 M",
+        "uhh" => "AH1",
+        "er" | "erm" => "ER1 M",
+        "mm" | "mmm" => "M",
+        "eh" => "EH1",
+        _ => "AH1",
+    };
+    text.split(' ').filter_map(Phone::parse).collect()
+}
+
+const ONES: [&str; 20] = [
+    "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen",
+    "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen",
+];
+const TENS: [&str; 10] = ["", "", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety"];
+const SCALES: [&str; 5] = ["", "thousand", "million", "billion", "trillion"];
+
+/// Words of a whole number below 10^15 (digits read one by one beyond).
+fn cardinal(n: u64, out: &mut Vec<String>) {
+    if n >= 1_000_000_000_000_000 {
+        for d in n.to_string().bytes() {
+            out.push(ONES[(d - b'0') as usize].into());
+        }
+        return;
+    }
+    if n == 0 {
+        out.push("zero".into());
+        return;
+    }
+    let mut groups = Vec::new();
+    let mut m = n;
+    while m > 0 {
+        groups.push((m % 1000) as usize);
+        m /= 1000;
+    }
+    for (scale, &g) in groups.iter().enumerate().rev() {
+        if g == 0 {
+            continue;
+        }
+        below_thousand(g, out);
+        if scale > 0 {
+            out.push(SCALES[scale].into());
+        }
+    }
+}
+
+fn below_thousand(g: usize, out: &mut Vec<String>) {
+    if g >= 100 {
+        out.push(ONES[g / 100].into());
+        out.push("hundred".into());
+    }
+    let r = g % 100;
+    if r >= 20 {
+        out.push(TENS[r / 10].into());
+        if r % 10 > 0 {
+            out.push(ONES[r % 10].into());
+        }
+    } else if r > 0 || g == 0 {
+        out.push(ONES[r].into());
+    }
+}
+
+fn ordinal_of(word: &str) -> String {
+    match word {
+        "one" => "first".into(),
+        "two" => "second".into(),
+        "three" => "third".into(),
+        "five" => "fifth".into(),
+        "eight" => "eighth".into(),
+        "nine" => "ninth".into(),
+        "twelve" => "twelfth".into(),
+        w if w.ends_with('y') => format!("{}ieth", &w[..w.len() - 1]),
+        w => format!("{w}th"),
+    }
+}
+
+/// Words of a numeric token: `$`, sign, digits with `,` groups, a decimal part, `%`, and
+/// ordinal (`st nd rd th`) or other letter suffixes (read as letters would be: `90s` as
+/// "ninety s" is avoided by reading a trailing `s` as a plural).
+fn number_words(token: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = token;
+    let dollars = rest.starts_with('$');
+    rest = rest.trim_start_matches('$');
+    if let Some(r) = rest.strip_prefix('-') {
+        out.push("minus".into());
+        rest = r;
+    }
+    let percent = rest.ends_with('%');
+    rest = rest.trim_end_matches('%');
+    let digits_end = rest.find(|c: char| !(c.is_ascii_digit() || c == ',')).unwrap_or(rest.len());
+    let (integer, mut tail) = rest.split_at(digits_end);
+    let integer: String = integer.chars().filter(char::is_ascii_digit).collect();
+    let mut decimals = "";
+    if let Some(t) = tail.strip_prefix('.')
+        && t.starts_with(|c: char| c.is_ascii_digit())
+    {
+        let end = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
+        decimals = &t[..end];
+        tail = &t[end..];
+    }
+    let value = integer.parse::<u64>().ok();
+    let suffix = tail.to_ascii_lowercase();
+    let start = out.len();
+    // years: 1100-1999 and 2010-2099 as two pairs, when written without commas
+    let year = value.filter(|&v| {
+        integer.len() == 4
+            && !rest.contains(',')
+            && decimals.is_empty()
+            && !dollars
+            && !percent
+            && (suffix.is_empty() || suffix == "s")
+            && ((1100..2000).contains(&v) || (2010..2100).contains(&v))
+    });
+    match value {
+        Some(v) if year.is_some() => {
+            below_thousand((v / 100) as usize, &mut out);
+            let r = (v % 100) as usize;
+            if r == 0 {
+                out.push("hundred".into());
+            } else if r < 10 {
+                out.push("oh".into());
+                below_thousand(r, &mut out);
+            } else {
+                below_thousand(r, &mut out);
+            }
+        }
+        Some(v) => cardinal(v, &mut out),
+        None => {
+            for d in integer.bytes() {
+                out.push(ONES[(d - b'0') as usize].into());
+            }
+        }
+    }
+    if !decimals.is_empty() {
+        out.push("point".into());
+        for d in decimals.bytes() {
+            out.push(ONES[(d - b'0') as usize].into());
+        }
+    }
+    match suffix.as_str() {
+        "st" | "nd" | "rd" | "th" if out.len() > start => {
+            let last = out.pop().unwrap_or_default();
+            out.push(ordinal_of(&last));
+        }
+        "s" if out.len() > start => {
+            let last = out.pop().unwrap_or_default();
+            out.push(if last.ends_with('y') { format!("{}ies", &last[..last.len() - 1]) } else { format!("{last}s") });
+        }
+        "" => {}
+        other => out.extend(other.split(|c: char| !c.is_ascii_alphanumeric()).filter(|s| !s.is_empty()).map(String::from)),
+    }
+    if percent {
+        out.push("percent".into());
+    }
+    if dollars {
+        out.push(if value == Some(1) && decimals.is_empty() { "dollar".into() } else { "dollars".into() });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn texts(t: &Transcript) -> Vec<&str> {
+        t.words.iter().map(|w| w.text.as_str()).collect()
+    }
+
+    fn phones(t: &Transcript) -> String {
+        t.words.iter().flat_map(|w| w.phones.iter().map(|p| p.name())).collect::<Vec<_>>().join(" ")
+    }
+
+    #[test]
+    fn words_case_punctuation_and_contractions() {
+        let t = Transcript::parse("He turned sharply, and faced Gregson's DOG. Don't!").unwrap();
+        assert_eq!(texts(&t), ["he", "turned", "sharply", "and", "faced", "gregson's", "dog", "don't"]);
+        assert_eq!(t.words[2].pause_after, PauseHint::Weak);
+        assert_eq!(t.words[6].pause_after, PauseHint::Strong);
+        assert_eq!(t.words[0].pause_after, PauseHint::None);
+        assert_eq!(t.words[5].phones.iter().map(|p| p.name()).collect::<Vec<_>>(), ["G", "R", "EH", "G", "S", "AH", "N", "Z"]);
+        assert!(t.words.iter().all(|w| w.kind == WordKind::Spoken(PhoneSource::Dictionary)));
+        let curly = Transcript::parse("don\u{2019}t").unwrap();
+        assert_eq!(texts(&curly), ["don't"]);
+        assert_eq!(&"He turned sharply"[t.words[1].source.clone()], "turned");
+    }
+
+    #[test]
+    fn numbers_are_spelt_out() {
+        let say = |s: &str| texts(&Transcript::parse(s).unwrap()).join(" ");
+        assert_eq!(say("42"), "forty two");
+        assert_eq!(say("1,000,000 and 3.5"), "one million and three point five");
+        assert_eq!(say("the 21st of May 1999"), "the twenty first of may nineteen ninety nine");
+        assert_eq!(say("$5 or 50%"), "five dollars or fifty percent");
+        assert_eq!(say("2024"), "twenty twenty four");
+        assert_eq!(say("2005"), "two thousand five");
+        assert_eq!(say("-7"), "minus seven");
+        assert_eq!(say("the 1990s"), "the nineteen nineties");
+        assert_eq!(say("99999999999999999999"), "nine ".repeat(20).trim_end());
+        assert_eq!(say("1905"), "nineteen oh five");
+    }
+
+    #[test]
+    fn hyphens_caps_accents_and_disfluencies() {
+        let t = Transcript::parse("Um, a well-known café, uh, near the NPC zorb-blaster").unwrap();
+        assert_eq!(texts(&t), ["um", "a", "well-known", "cafe", "uh", "near", "the", "npc", "zorb", "blaster"]);
+        assert_eq!(t.words[0].kind, WordKind::Disfluency);
+        assert_eq!(t.words[4].kind, WordKind::Disfluency);
+        assert_eq!(t.words[7].phones.iter().map(|p| p.name()).collect::<Vec<_>>().join(" "), "EH N P IY S IY");
+        assert_eq!(t.words[8].kind, WordKind::Spoken(PhoneSource::Rules));
+    }
+
+    #[test]
+    fn non_speech_and_inline_pronunciations() {
+        let t = Transcript::parse("[laughs] Meet Zorblax{Z AO1 R B L AE2 K S} <cough> (sighs) and {M IY1 P}!").unwrap();
+        assert_eq!(t.words[0].kind, WordKind::NonSpeech);
+        assert_eq!(t.words[0].text, "laughs");
+        assert_eq!(t.words[2].text, "zorblax");
+        assert_eq!(t.words[2].kind, WordKind::Spoken(PhoneSource::Given));
+        assert_eq!(t.words[2].phones.len(), 8);
+        assert_eq!(t.words[3].kind, WordKind::NonSpeech);
+        assert_eq!(t.words[4].text, "sighs");
+        assert_eq!(t.words[6].text, "m iy1 p");
+        assert_eq!(phones(&Transcript::parse("{M IY1 P}").unwrap()), "M IY P");
+        assert!(matches!(Transcript::parse("Zorb{Z Q}"), Err(TranscriptError::BadPronunciation { ref phone, .. }) if phone == "Q"));
+        assert!(matches!(Transcript::parse("[laughs"), Err(TranscriptError::Unclosed { open: '[', .. })));
+        assert!(matches!(Transcript::parse("Zorb{Z AO"), Err(TranscriptError::Unclosed { open: '{', .. })));
+    }
+
+    #[test]
+    fn degenerate_texts_are_typed_errors_or_documented_results() {
+        assert_eq!(Transcript::parse(""), Err(TranscriptError::Empty));
+        assert_eq!(Transcript::parse(" \n\t "), Err(TranscriptError::Empty));
+        assert_eq!(Transcript::parse("... ?! -- ,,; ()").map(|_| ()).unwrap_err(), TranscriptError::NoWords);
+        assert_eq!(Transcript::parse("!!! ?? ..."), Err(TranscriptError::NoWords));
+        let long = "word ".repeat(100_000);
+        let started = std::time::Instant::now();
+        assert!(matches!(Transcript::parse(&long), Err(TranscriptError::TooLong { max: MAX_WORDS, .. })));
+        assert!(started.elapsed().as_secs_f64() < 5.0);
+        let just_under = "word ".repeat(MAX_WORDS);
+        assert_eq!(Transcript::parse(&just_under).unwrap().words.len(), MAX_WORDS);
+        let foreign = Transcript::parse("Привет мир, 你好 ok").unwrap();
+        assert_eq!(foreign.words.len(), 4);
+        assert!(foreign.words[..3].iter().all(|w| w.kind == WordKind::Unpronounceable && w.phones.is_empty()));
+        assert_eq!(foreign.words[3].kind, WordKind::Spoken(PhoneSource::Dictionary));
+        // symbols alone are non-speech noise, not words
+        assert_eq!(Transcript::parse("[silence]").unwrap().words[0].kind, WordKind::NonSpeech);
+    }
+}
