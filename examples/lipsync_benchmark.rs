@@ -1,10 +1,18 @@
-//! Lip-sync benchmark: analyses every file of a manifest without any transcript, writes one
-//! Rhubarb-style cue file per id (`OUT/ID.tsv`, 30 fps decisions), prints the five pooled scores
-//! of `scoring.md` section 2 (the same numbers as `score_set.py MANIFEST OUT .tsv`) and the
-//! speed as a multiple of real time (one thread: decoding, resampling and analysis), and a
-//! block-bootstrap interval of `open_r` (how much of the score is the sample).
+//! Lip-sync benchmark: analyses every file of a manifest, writes one Rhubarb-style cue file per
+//! id (`OUT/ID.tsv`, 30 fps decisions), prints the five pooled scores of `scoring.md` section 2
+//! (the same numbers as `score_set.py MANIFEST OUT .tsv`), block-bootstrap intervals of each
+//! score (how much of it is the sample), and the speed as a multiple of real time (one thread:
+//! decoding, resampling, analysis, alignment and cues).
 //!
-//! `cargo run --release --example lipsync_benchmark -- --manifest FILE --out DIR [--model FILE]`
+//! With `--transcripts FILE` (`id<TAB>text` lines) each file is analysed twice, without and with
+//! its script: both rows are printed, and the cues written are the scripted ones. `--script-from
+//! N` takes each file's script from the file N places later in the manifest (a wrong script),
+//! `--script-edit drop` drops its last sentence (half its words when it has one sentence) and
+//! `--script-edit add` appends the next file's script: the robustness runs of the issue.
+//! `--boundaries` prints the share of aligned phones starting within 20 ms of the reference.
+//!
+//! `cargo run --release --no-default-features --features training --example lipsync_benchmark --
+//! --manifest FILE --out DIR [--transcripts FILE]`
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -12,7 +20,9 @@ use std::time::Instant;
 use bevy_sketch_face::lipsync::model::ModelParams;
 use bevy_sketch_face::face::MouthShape;
 use bevy_sketch_face::lipsync::phones::{phone_openness, shape_openness};
-use bevy_sketch_face::lipsync::score::{ScoreAccumulator, parse_phones, pearson, phone_at};
+use bevy_sketch_face::lipsync::phones::{parse_phones, phone_at};
+use bevy_sketch_face::lipsync::score::{ScoreAccumulator, boundary_agreement, pearson};
+use bevy_sketch_face::lipsync::{AlignParams, Transcript};
 use bevy_sketch_face::lipsync::train::read_manifest;
 use bevy_sketch_face::lipsync::{LipSyncTrack, SpeakerCalibration};
 use clap::Parser;
@@ -41,6 +51,64 @@ struct Args {
     /// Print each file's scores too.
     #[arg(long)]
     per_file: bool,
+    /// Scripts, `id<TAB>text` lines (`#` lines are comments): analyse with them too.
+    #[arg(long)]
+    transcripts: Option<PathBuf>,
+    /// Take each file's script from the file this many places later in the manifest (robustness).
+    #[arg(long, default_value_t = 0)]
+    script_from: usize,
+    /// Edit each script: `drop` its last sentence, or `add` the next file's script (robustness).
+    #[arg(long)]
+    script_edit: Option<String>,
+    /// Print the share of aligned phones within 20 ms of the reference alignment's starts.
+    #[arg(long)]
+    boundaries: bool,
+    /// Write every aligned word's fit (`id<TAB>start<TAB>end<TAB>fit`) to this file.
+    #[arg(long)]
+    fits: Option<PathBuf>,
+    /// Alignment constants as `name=value` (tuning on synthetic speech; see AlignParams).
+    #[arg(long = "align")]
+    align: Vec<String>,
+}
+
+/// The script with its last sentence dropped (the second half of its words when it has only
+/// one sentence).
+fn drop_sentence(text: &str) -> String {
+    let trimmed = text.trim_end().trim_end_matches(['.', '!', '?']);
+    match trimmed.rfind(['.', '!', '?']) {
+        Some(i) => text[..=i].to_string(),
+        None => {
+            let words: Vec<&str> = text.split_whitespace().collect();
+            words[..words.len().div_ceil(2)].join(" ")
+        }
+    }
+}
+
+fn set_param(p: &mut AlignParams, spec: &str) {
+    let (name, value) = spec.split_once('=').unwrap_or_else(|| fail(format!("--align {spec}: expected name=value")));
+    let v: f32 = value.parse().unwrap_or_else(|e| fail(format!("--align {spec}: {e}")));
+    match name {
+        "prior_weight" => p.prior_weight = v,
+        "jaw_weight" => p.jaw_weight = v,
+        "min_vowel" => p.min_frames.0 = v as u16,
+        "min_consonant" => p.min_frames.1 = v as u16,
+        "max_vowel" => p.max_frames.0 = v as u16,
+        "max_consonant" => p.max_frames.1 = v as u16,
+        "pause_none" => p.pause_cost[0] = v,
+        "pause_weak" => p.pause_cost[1] = v,
+        "pause_strong" => p.pause_cost[2] = v,
+        "unscripted_cost" => p.unscripted_cost = v,
+        "poor_fit" => p.poor_fit = v,
+        "unscripted_frames" => p.unscripted_frames = v as usize,
+        "fit_context" => p.fit_context = v as usize,
+        "whole_fallback_share" => p.whole_fallback_share = v,
+        "closure_trim" => p.closure_trim = v as usize,
+        "closed_bonus" => p.closed_bonus = v,
+        "bilabial_bonus" => p.bilabial_bonus = v,
+        "shape_jaw_weight" => p.shape_jaw_weight = v,
+        "blend_radius" => p.blend_radius = v as usize,
+        other => fail(format!("--align: unknown constant {other:?}")),
+    }
 }
 
 fn fail(message: String) -> ! {
@@ -63,29 +131,71 @@ fn main() {
     }
     let entries = read_manifest(&args.manifest).unwrap_or_else(|e| fail(e.to_string()));
     std::fs::create_dir_all(&args.out).unwrap_or_else(|e| fail(format!("{}: {e}", args.out.display())));
+    let scripts: Option<Vec<String>> = args.transcripts.as_ref().map(|path| {
+        let text = std::fs::read_to_string(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+        let table: Vec<(&str, &str)> =
+            text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).filter_map(|l| l.split_once('\t')).collect();
+        let of = |id: &str| {
+            table.iter().find(|(i, _)| *i == id).map(|(_, t)| t.trim().to_string()).unwrap_or_else(|| fail(format!("{}: no script for {id}", path.display())))
+        };
+        (0..entries.len())
+            .map(|i| {
+                let n = entries.len();
+                let mut script = of(&entries[(i + args.script_from) % n].id);
+                match args.script_edit.as_deref() {
+                    None => {}
+                    Some("drop") => script = drop_sentence(&script),
+                    Some("add") => script = format!("{script} {}", of(&entries[(i + args.script_from + 1) % n].id)),
+                    Some(other) => fail(format!("--script-edit {other}: expected drop or add")),
+                }
+                script
+            })
+            .collect()
+    });
+    let mut params = AlignParams::default();
+    for spec in &args.align {
+        set_param(&mut params, spec);
+    }
+    println!("alignment constants: {params:?}");
     let mut pooled = ScoreAccumulator::new(args.fps, 1);
-    let mut audio_seconds = 0.0;
-    let mut busy = 0.0;
+    let mut plain = ScoreAccumulator::new(args.fps, 1);
+    let (mut audio_seconds, mut busy, mut plain_busy) = (0.0, 0.0, 0.0);
     let (mut spoken, mut jaw, mut blended) = (Vec::new(), Vec::new(), Vec::new());
-    for entry in &entries {
-        let mut track = None;
+    let (mut boundary_pairs, mut boundary_within) = (0usize, 0usize);
+    let mut fallback_seconds = 0.0;
+    let mut fit_lines = String::new();
+    for (index, entry) in entries.iter().enumerate() {
+        let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
+        let phones = parse_phones(&text).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
+        let transcript = scripts.as_ref().map(|s| {
+            Transcript::parse(&s[index]).unwrap_or_else(|e| fail(format!("{}: script {:?}: {e}", entry.id, s[index])))
+        });
+        let mut result = None;
         for _ in 0..args.repeat.max(1) {
             let started = Instant::now();
             let t = LipSyncTrack::analyze_wav(&model, &entry.audio)
                 .unwrap_or_else(|e| fail(format!("{}: {e}", entry.audio.display())));
+            let plain_cues = t.to_cues(args.fps);
+            plain_busy += started.elapsed().as_secs_f64();
+            let started = Instant::now();
+            let mut t = t;
+            let report = transcript.as_ref().map(|script| t.apply_transcript(script, &params));
             let cues = t.to_cues(args.fps);
-            busy += started.elapsed().as_secs_f64();
+            let scripted = started.elapsed().as_secs_f64();
+            busy += scripted;
             audio_seconds += t.duration;
-            track.get_or_insert((t, cues));
+            result.get_or_insert((t, cues, plain_cues, report));
         }
-        let (track, cues) = track.expect("analysed at least once");
+        let (track, cues, plain_cues, report) = result.expect("analysed at least once");
         let out = args.out.join(format!("{}.tsv", entry.id));
         cues.save(&out).unwrap_or_else(|e| fail(format!("{}: {e}", out.display())));
-        let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
-        let phones = parse_phones(&text).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
         // score the file as written (two-decimal times), like score_set.py does
         let written = bevy_sketch_face::lipsync::CueTrack::load(&out).unwrap_or_else(|e| fail(e.to_string()));
         pooled.add(&phones, &written.cues);
+        let plain_path = args.out.join(format!("{}.plain.tsv", entry.id));
+        plain_cues.save(&plain_path).unwrap_or_else(|e| fail(format!("{}: {e}", plain_path.display())));
+        let plain_written = bevy_sketch_face::lipsync::CueTrack::load(&plain_path).unwrap_or_else(|e| fail(e.to_string()));
+        plain.add(&phones, &plain_written.cues);
         // The weights' own quality (scoring.md: report it apart from the argmax scores): the jaw
         // channel, and the openness of the blended shapes, against the spoken phone's openness.
         for k in 0..track.frame_count(args.fps) {
@@ -95,15 +205,68 @@ fn main() {
             jaw.push(w.jaw as f64);
             blended.push(MouthShape::ALL.iter().map(|s| w.shapes[s.index()] * shape_openness(*s)).sum::<f32>() as f64);
         }
+        if let Some(report) = &report {
+            fallback_seconds += report.fallback_seconds();
+            for w in &report.words {
+                fit_lines.push_str(&format!("{}\t{:.2}\t{:.2}\t{:.3}\n", entry.id, w.start, w.end, w.fit));
+            }
+            if args.boundaries {
+                let aligned: Vec<(f64, &str)> = report.phones.iter().map(|p| (p.start, p.phone.name())).collect();
+                let (pairs, within) = boundary_agreement(&aligned, &phones, 0.02);
+                boundary_pairs += pairs;
+                boundary_within += within;
+                if args.per_file {
+                    println!("{} boundaries: {within} of {pairs} matched phones within 20 ms", entry.id);
+                }
+            }
+        }
         if args.per_file {
             let mut single = ScoreAccumulator::new(args.fps, 1);
             single.add(&phones, &written.cues);
-            println!("{} {}", entry.id, single.scores());
+            let summary = report.as_ref().map(|r| format!(" | {}", r.summary())).unwrap_or_default();
+            println!("{} {}{summary}", entry.id, single.scores());
         }
     }
-    println!("{}", pooled.scores());
-    // How much of that is the sample: 1 s blocks, because neighbouring frames are not independent.
+    if let Some(path) = &args.fits {
+        std::fs::write(path, &fit_lines).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+    }
     let block = args.fps.round().max(1.0) as usize;
+    let print_intervals = |label: &str, acc: &ScoreAccumulator| {
+        if let Some(i) = acc.score_intervals(block, 2000, bevy_sketch_face::lipsync::train::GOAL, 1) {
+            let names = ["set_acc", "closed_f1", "pbm_rec", "vow_closed", "open_r"];
+            let parts: Vec<String> = names.iter().zip(i).map(|(n, i)| format!("{n} [{:.3}, {:.3}]", i.low, i.high)).collect();
+            println!("{label} 95 % intervals ({block}-frame block bootstrap, 2000 resamples): {}", parts.join(" "));
+        }
+    };
+    if scripts.is_some() {
+        println!("no transcript: {}", plain.scores());
+        print_intervals("no transcript", &plain);
+        println!(
+            "speed without transcript: {:.0} x real time ({:.1} s of audio in {:.3} s)",
+            audio_seconds / plain_busy.max(1e-9),
+            audio_seconds,
+            plain_busy
+        );
+        busy += plain_busy;
+        println!(
+            "with transcript: {} ({:.1} of {:.1} s fell back to the no-transcript analysis)",
+            pooled.scores(),
+            fallback_seconds,
+            audio_seconds / args.repeat.max(1) as f64
+        );
+        print_intervals("with transcript", &pooled);
+        if args.boundaries {
+            println!(
+                "boundaries: {boundary_within} of {boundary_pairs} matched phones start within 20 ms of the reference ({:.3})",
+                boundary_within as f64 / boundary_pairs.max(1) as f64
+            );
+        }
+    } else {
+        busy = plain_busy;
+        println!("{}", pooled.scores());
+        print_intervals("all scores:", &pooled);
+    }
+    // How much of that is the sample: 1 s blocks, because neighbouring frames are not independent.
     let goal = bevy_sketch_face::lipsync::train::GOAL[4];
     match pooled.open_r_interval(block, 2000, goal, 1) {
         Some(i) => println!(
@@ -119,9 +282,11 @@ fn main() {
         spoken.len()
     );
     println!(
-        "speed: {:.0} x real time ({:.1} s of audio in {:.3} s, one thread, decode + resample + analysis + cues)",
+        "speed{}: {:.0} x real time ({:.1} s of audio in {:.3} s, one thread, decode + resample + analysis + {}cues)",
+        if scripts.is_some() { " with transcript" } else { "" },
         audio_seconds / busy.max(1e-9),
         audio_seconds,
-        busy
+        busy,
+        if scripts.is_some() { "alignment + " } else { "" }
     );
 }

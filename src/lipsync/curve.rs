@@ -10,7 +10,9 @@ use std::path::Path;
 
 use crate::face::MouthShape;
 
+use super::align::AlignmentReport;
 use super::audio::AudioError;
+use super::transcript::Transcript;
 use super::cues::{CueError, CueTrack};
 use super::features::{FRAME_SECONDS, HOP};
 use super::model::{FrameOutput, ModelParams};
@@ -65,6 +67,29 @@ impl MouthCurve {
         curve.frames.reserve(analysis.frames_to_reserve());
         analysis.run(|f| curve.push(f))?;
         Ok(curve)
+    }
+
+    /// Analyses a WAV stream with its transcript into a curve (see
+    /// [`LipSyncTrack::analyze_samples_with_transcript`]). The alignment needs every frame's
+    /// analysis at once, so this holds the whole track (140 bytes per 10 ms) until it returns.
+    pub fn analyze_wav_reader_with_transcript<R: Read>(
+        model: &ModelParams,
+        reader: R,
+        transcript: &Transcript,
+    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
+        let (track, report) = LipSyncTrack::analyze_wav_reader_with_transcript(model, reader, transcript)?;
+        Ok((MouthCurve::from(&track), report))
+    }
+
+    /// Analyses a WAV file with its transcript into a curve; what `LipSyncAnalysis::wav_file(..)
+    /// .with_transcript(text)` runs.
+    pub fn analyze_wav_with_transcript(
+        model: &ModelParams,
+        path: impl AsRef<Path>,
+        transcript: &Transcript,
+    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
+        let file = std::fs::File::open(path)?;
+        MouthCurve::analyze_wav_reader_with_transcript(model, std::io::BufReader::new(file), transcript)
     }
 
     /// Analyses a WAV file into a curve.

@@ -1,6 +1,6 @@
 //! Lip-sync: from a speech recording (or a live voice) to weights of the nine mouth shapes
-//! ([`crate::face::MouthShape`], Rhubarb's A-H and X) plus a jaw-openness channel, with no
-//! transcript. Free of ECS types; the Bevy layer drives a `FacePose` from a [`LipSyncTrack`].
+//! ([`crate::face::MouthShape`], Rhubarb's A-H and X) plus a jaw-openness channel, from the audio
+//! alone or helped by the line's script. Free of ECS types; the Bevy layer drives a `FacePose` from a [`LipSyncTrack`].
 //!
 //! - [`audio`]: WAV decoding (PCM 8-32 bit, float 32, any channels and rate) and resampling to
 //!   16 kHz, streamed in bounded memory, with typed errors.
@@ -8,12 +8,17 @@
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
 //!   co-articulation smoothing, shape weights and decision scores.
 //! - [`track`]: [`LipSyncTrack`], readable at any frame rate and as mouth cues.
+//! - [`lexicon`]: words to phones (CMUdict and letter-to-sound rules learned from it).
+//! - [`transcript`]: a line's script (numbers, punctuation, disfluencies, non-speech, inline
+//!   pronunciations) as words with phones.
+//! - [`align`]: the script's phones placed on the audio, with a per-stretch fallback to the
+//!   no-transcript analysis where they do not fit.
 //! - [`curve`]: [`MouthCurve`], the compact form playback keeps (shape weights and jaw, 16-bit).
 //! - [`cues`]: Rhubarb TSV / JSON / XML cue files.
 //! - [`calibration`]: adapting the model to one speaker from a few labelled seconds (RON).
 //! - [`stream`]: live analysis of pushed audio chunks with a fixed latency under 100 ms.
-//! - [`score`]: the benchmark metrics of `scoring.md` section 2.
-//! - [`train`]: fitting the model (used by `examples/train_lipsync.rs`).
+//! - [`score`] (feature `training`): the benchmark metrics of `scoring.md` section 2.
+//! - [`train`] (feature `training`): fitting the model (used by `examples/train_lipsync.rs`).
 //! - [`player`]: the Bevy layer (the only file here that uses ECS types): analysis on the async
 //!   compute pool, events when it ends, and a component driving `FacePose::mouth_shapes` in step
 //!   with the audio clock.
@@ -21,20 +26,26 @@
 //! The shipped model (`assets/lipsync/lipsync_model.bin`) was trained only on synthetic speech
 //! from espeak-ng, Flite and Festival (`tools/gen_espeak_corpus.py`, `tools/gen_festival_corpus.py`).
 
+pub mod align;
 pub mod audio;
 pub mod calibration;
 pub mod cues;
 pub mod curve;
 pub mod features;
+pub mod lexicon;
 pub mod model;
 pub mod phones;
 #[cfg(feature = "bevy")]
 pub mod player;
+#[cfg(feature = "training")]
 pub mod score;
 pub mod stream;
+pub mod transcript;
 pub mod track;
+#[cfg(feature = "training")]
 pub mod train;
 
+pub use align::{AlignParams, AlignmentReport, FallbackReason, Stretch, StretchSource};
 pub use audio::{AudioError, MonoStream};
 pub use calibration::SpeakerCalibration;
 #[cfg(feature = "bevy")]
@@ -49,3 +60,5 @@ pub use player::{
 };
 pub use stream::LiveLipSync;
 pub use track::{LipSyncTrack, MouthWeights, StreamingCues};
+pub use transcript::{Transcript, TranscriptError};
+pub use lexicon::Lexicon;

@@ -9,6 +9,8 @@ use crate::face::MouthShape;
 
 use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT};
 use super::features::HOP;
+use super::align::{AlignParams, AlignmentReport};
+use super::transcript::Transcript;
 use super::cues::{CueTrack, MouthCue};
 use super::features::FRAME_SECONDS;
 use super::model::{Analyzer, FrameOutput, ModelParams};
@@ -66,6 +68,47 @@ impl LipSyncTrack {
     pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<LipSyncTrack, AudioError> {
         let file = std::fs::File::open(path)?;
         LipSyncTrack::analyze_wav_reader(model, std::io::BufReader::new(file))
+    }
+
+    /// Analyses 16 kHz mono samples and aligns `transcript` to them (see [`super::align`]):
+    /// where the script fits, shapes and jaw follow its phones; elsewhere the no-transcript
+    /// analysis stays, and the report says where and why.
+    pub fn analyze_samples_with_transcript(model: &ModelParams, samples: &[f32], transcript: &Transcript) -> (LipSyncTrack, AlignmentReport) {
+        let mut track = LipSyncTrack::analyze_samples(model, samples);
+        let report = track.apply_transcript(transcript, &AlignParams::default());
+        (track, report)
+    }
+
+    /// Analyses a WAV stream with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]).
+    pub fn analyze_wav_reader_with_transcript<R: Read>(
+        model: &ModelParams,
+        reader: R,
+        transcript: &Transcript,
+    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
+        let mut track = LipSyncTrack::analyze_wav_reader(model, reader)?;
+        let report = track.apply_transcript(transcript, &AlignParams::default());
+        Ok((track, report))
+    }
+
+    /// Analyses a WAV file with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]).
+    pub fn analyze_wav_with_transcript(
+        model: &ModelParams,
+        path: impl AsRef<Path>,
+        transcript: &Transcript,
+    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
+        let file = std::fs::File::open(path)?;
+        LipSyncTrack::analyze_wav_reader_with_transcript(model, std::io::BufReader::new(file), transcript)
+    }
+
+    /// Aligns `transcript` to this analysis with constants `params` and rewrites the frames
+    /// where it fits (see [`super::align::apply_transcript`]).
+    pub fn apply_transcript(&mut self, transcript: &Transcript, params: &AlignParams) -> AlignmentReport {
+        let mut report = super::align::apply_transcript(&mut self.frames, transcript, params);
+        report.duration = self.duration;
+        if let Some(last) = report.stretches.last_mut() {
+            last.end = last.end.max(self.duration);
+        }
+        report
     }
 
     /// Weights at `t` seconds, interpolated linearly between frame centres.

@@ -1,0 +1,830 @@
+//! Aligning a script to the audio: the [`Transcript`]'s phones, with optional pauses between
+//! words, are placed on the 10 ms frames by dynamic programming over the model's per-frame
+//! phone-group probabilities, each phone lasting between a minimum and a maximum number of
+//! frames. Where the fit is poor (a changed line, an ad-lib, another language, a script for
+//! silence), that stretch keeps the no-transcript analysis, and the [`AlignmentReport`] says so.
+//!
+//! The search is a segment (semi-Markov) Viterbi: a phone ending at frame `t` started at the best
+//! `t - d`, `d` within its duration limits, which a sliding-window maximum finds in constant time
+//! per frame because the score inside the limits does not depend on `d`; pauses are loops of any
+//! length. Time and memory are proportional to frames times phones (3 bytes per pair, at most
+//! [`MAX_CELLS`] pairs: about two minutes of continuous speech at once).
+//!
+//! A phone's frame score is its group's log probability, less `prior_weight` times the group's
+//! mean probability over the file (so frequent groups do not win by default), less
+//! `jaw_weight` times the squared gap between the model's jaw channel and the phone's openness.
+//! A word's fit is its mean per-frame gap to the best-scoring phone of each frame: a word the
+//! audio does not hold scores far below what the audio itself suggests.
+
+use std::collections::VecDeque;
+
+use crate::face::MouthShape;
+
+use super::features::FRAME_SECONDS;
+use super::lexicon::Phone;
+use super::model::FrameOutput;
+use super::phones::{PhoneGroup, allowed_shapes, is_closed, phone_openness, primary_shape, shape_openness};
+use super::transcript::{PauseHint, Transcript, WordKind};
+
+/// Most frame x node pairs one alignment searches (60 MB of back-pointers).
+pub const MAX_CELLS: usize = 20_000_000;
+
+/// Constants of the alignment and of the shapes it shows (chosen on synthetic speech; see
+/// `NOTES-issue12.md`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlignParams {
+    /// Weight of the log group prior subtracted from each log probability.
+    pub prior_weight: f32,
+    /// Weight of the squared jaw-openness gap in a phone's frame score.
+    pub jaw_weight: f32,
+    /// Fewest frames of a vowel / of a consonant.
+    pub min_frames: (u16, u16),
+    /// Most frames of a vowel / of a consonant.
+    pub max_frames: (u16, u16),
+    /// Cost of a pause between words with no punctuation / after a comma / after a sentence.
+    pub pause_cost: [f32; 3],
+    /// Cost per frame of speech that the script does not account for (heard inside a pause).
+    pub unscripted_cost: f32,
+    /// A word whose mean per-frame gap is below this (log units, negative) falls back.
+    pub poor_fit: f32,
+    /// Words on each side whose frames join a word's own in its fit (a wrong script is wrong for
+    /// a stretch, while one word may fit badly in a right one).
+    pub fit_context: usize,
+    /// When more than this share of the words' time fits poorly, the whole line falls back
+    /// (the script is not this line's).
+    pub whole_fallback_share: f32,
+    /// Frames that a closed-lips stretch (P/B/M, a pause) gives up on each side to a
+    /// neighbouring vowel (boundaries are uncertain by a frame or two, and lips shown closed on
+    /// a vowel are the worse error), keeping at least two frames.
+    pub closure_trim: usize,
+    /// Unscripted speech inside a pause falls back when it lasts at least this many frames.
+    pub unscripted_frames: usize,
+    /// Shape choice: score of showing closed lips for closed phones (and open for open ones).
+    pub closed_bonus: f32,
+    /// Shape choice: extra score of A on P/B/M.
+    pub bilabial_bonus: f32,
+    /// Shape choice: weight of the squared openness gap between shape and phone.
+    pub shape_jaw_weight: f32,
+    /// Half-width, frames, of the co-articulation blend of the script's shapes and jaw.
+    pub blend_radius: usize,
+}
+
+impl Default for AlignParams {
+    fn default() -> Self {
+        AlignParams {
+            prior_weight: 1.0,
+            jaw_weight: 0.0,
+            min_frames: (3, 2),
+            max_frames: (60, 40),
+            pause_cost: [4.0, 2.0, 0.5],
+            unscripted_cost: 1.5,
+            poor_fit: -0.6,
+            fit_context: 2,
+            whole_fallback_share: 0.3,
+            closure_trim: 1,
+            unscripted_frames: 15,
+            closed_bonus: 0.5,
+            bilabial_bonus: 1.0,
+            shape_jaw_weight: 1.0,
+            blend_radius: 1,
+        }
+    }
+}
+
+/// Why a stretch shows the no-transcript analysis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FallbackReason {
+    /// The script's words there fit the audio poorly.
+    PoorFit,
+    /// Speech the script does not hold (heard where the script has a pause).
+    UnscriptedSpeech,
+    /// Bracketed non-speech in the script (`[laughs]`).
+    NonSpeech,
+    /// A word the dictionary and rules cannot pronounce (another script).
+    Unpronounceable,
+    /// The script needs more time than the audio has (every phone at its shortest).
+    ScriptTooLong,
+    /// The alignment would exceed [`MAX_CELLS`]; split the recording.
+    TooLongToAlign,
+}
+
+/// Where a stretch of the result comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StretchSource {
+    /// The aligned script.
+    Script,
+    /// The no-transcript analysis, and why.
+    Fallback(FallbackReason),
+}
+
+/// A stretch of frames with one source.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stretch {
+    /// Start, seconds.
+    pub start: f64,
+    /// End, seconds.
+    pub end: f64,
+    /// Where its mouth comes from.
+    pub source: StretchSource,
+}
+
+/// One aligned phone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlignedPhone {
+    /// Start, seconds.
+    pub start: f64,
+    /// End, seconds.
+    pub end: f64,
+    /// The phone.
+    pub phone: Phone,
+    /// Index of its word in [`Transcript::words`].
+    pub word: usize,
+}
+
+/// One aligned script word.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlignedWord {
+    /// Index in [`Transcript::words`].
+    pub word: usize,
+    /// Start, seconds.
+    pub start: f64,
+    /// End, seconds.
+    pub end: f64,
+    /// Mean per-frame score gap to the audio's best phone (0 = perfect; more negative = worse).
+    pub fit: f32,
+    /// Whether its stretch fell back to the no-transcript analysis.
+    pub fell_back: bool,
+}
+
+/// What an alignment did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct AlignmentReport {
+    /// Aligned phones in order (skipped disfluencies have none).
+    pub phones: Vec<AlignedPhone>,
+    /// Words placed (skipped disfluencies are missing).
+    pub words: Vec<AlignedWord>,
+    /// The result as stretches of one source, covering the audio.
+    pub stretches: Vec<Stretch>,
+    /// Length of the audio, seconds.
+    pub duration: f64,
+}
+
+impl AlignmentReport {
+    /// Seconds shown from the no-transcript analysis.
+    pub fn fallback_seconds(&self) -> f64 {
+        self.stretches.iter().filter(|s| s.source != StretchSource::Script).map(|s| s.end - s.start).sum()
+    }
+
+    /// Whether any stretch fell back.
+    pub fn fell_back(&self) -> bool {
+        self.stretches.iter().any(|s| s.source != StretchSource::Script)
+    }
+
+    /// One line for logs: share of the audio from the script and each fallback reason.
+    pub fn summary(&self) -> String {
+        let mut reasons: Vec<(FallbackReason, f64)> = Vec::new();
+        for s in &self.stretches {
+            if let StretchSource::Fallback(r) = s.source {
+                match reasons.iter_mut().find(|(q, _)| *q == r) {
+                    Some((_, t)) => *t += s.end - s.start,
+                    None => reasons.push((r, s.end - s.start)),
+                }
+            }
+        }
+        let mut text = format!(
+            "{:.1} of {:.1} s from the script",
+            self.duration - self.fallback_seconds(),
+            self.duration
+        );
+        for (r, t) in reasons {
+            text.push_str(&format!(", {t:.1} s fallback ({r:?})"));
+        }
+        text
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum NodeKind {
+    Phone(Phone),
+    /// Any sound, from the no-transcript analysis (non-speech, unpronounceable words).
+    Free(FallbackReason),
+    /// An optional pause of any length, with its entry cost.
+    Pause(f32),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    kind: NodeKind,
+    word: usize,
+    min: usize,
+    max: usize,
+}
+
+/// Per-frame label after alignment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Label {
+    Phone(Phone, usize),
+    Pause,
+    Unscripted,
+    Free(FallbackReason),
+}
+
+const NEG: f64 = -1e30;
+
+fn is_vowel_phone(p: Phone) -> bool {
+    super::phones::is_vowel(p.name())
+}
+
+/// The phones' frame scores: log group probabilities adjusted by the prior, per phone with the
+/// jaw term, as cumulative sums over frames (index `t` = sum of frames `0..t`).
+struct Emissions {
+    /// Per distinct phone of the script (unstressed code / 4): cumulative score.
+    phone: Vec<Option<Vec<f64>>>,
+    silence: Vec<f64>,
+    /// Best single-phone score of each frame (the audio's own opinion).
+    best: Vec<f32>,
+    /// Per frame: silence score and unscripted-speech score of a pause frame.
+    pause_frame: Vec<(f32, f32)>,
+}
+
+fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> Emissions {
+    let n = frames.len();
+    let mut prior = [0.0f64; PhoneGroup::COUNT];
+    for f in frames {
+        for (q, g) in prior.iter_mut().zip(&f.groups) {
+            *q += *g as f64;
+        }
+    }
+    let log_prior: Vec<f32> = prior.iter().map(|q| ((q / n.max(1) as f64).max(1e-4) as f32).ln()).collect();
+    let group_score = |f: &FrameOutput, g: usize| f.groups[g].max(1e-5).ln() - p.prior_weight * log_prior[g];
+    let phone_score = |f: &FrameOutput, name: &str| {
+        let g = PhoneGroup::of_phone(name).index();
+        let d = f.jaw - phone_openness(name);
+        group_score(f, g) - p.jaw_weight * d * d
+    };
+    let mut phone: Vec<Option<Vec<f64>>> = vec![None; super::lexicon::ARPABET.len()];
+    for w in &transcript.words {
+        for ph in &w.phones {
+            let slot = &mut phone[ph.code() as usize / 4];
+            if slot.is_none() {
+                let mut sum = Vec::with_capacity(n + 1);
+                let mut acc = 0.0f64;
+                sum.push(0.0);
+                for f in frames {
+                    acc += phone_score(f, ph.name()) as f64;
+                    sum.push(acc);
+                }
+                *slot = Some(sum);
+            }
+        }
+    }
+    let sil = PhoneGroup::Silence.index();
+    let mut silence = Vec::with_capacity(n + 1);
+    let mut best = Vec::with_capacity(n);
+    let mut pause_frame = Vec::with_capacity(n);
+    let mut acc = 0.0f64;
+    silence.push(0.0);
+    for f in frames {
+        let s = group_score(f, sil);
+        acc += s as f64;
+        silence.push(acc);
+        let speech = super::lexicon::ARPABET.iter().map(|name| phone_score(f, name)).fold(f32::NEG_INFINITY, f32::max);
+        best.push(speech.max(s));
+        pause_frame.push((s, speech - p.unscripted_cost));
+    }
+    Emissions { phone, silence, best, pause_frame }
+}
+
+fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usize, usize)>) {
+    let mut nodes = vec![Node { kind: NodeKind::Pause(0.0), word: usize::MAX, min: 0, max: usize::MAX }];
+    // (first node, one past last node) of each optional word
+    let mut optional = Vec::new();
+    let last = transcript.words.len().saturating_sub(1);
+    for (w, word) in transcript.words.iter().enumerate() {
+        let first = nodes.len();
+        match word.kind {
+            WordKind::Spoken(_) | WordKind::Disfluency if !word.phones.is_empty() => {
+                for &ph in &word.phones {
+                    let (min, max) = if is_vowel_phone(ph) {
+                        (p.min_frames.0, p.max_frames.0)
+                    } else {
+                        (p.min_frames.1, p.max_frames.1)
+                    };
+                    nodes.push(Node { kind: NodeKind::Phone(ph), word: w, min: min.max(1) as usize, max: max.max(min.max(1)) as usize });
+                }
+            }
+            WordKind::Spoken(_) | WordKind::Disfluency => continue,
+            WordKind::NonSpeech => {
+                nodes.push(Node { kind: NodeKind::Free(FallbackReason::NonSpeech), word: w, min: 5, max: 1000 })
+            }
+            WordKind::Unpronounceable => {
+                nodes.push(Node { kind: NodeKind::Free(FallbackReason::Unpronounceable), word: w, min: 8, max: 300 })
+            }
+        }
+        if matches!(word.kind, WordKind::Disfluency | WordKind::NonSpeech) {
+            optional.push((first, nodes.len()));
+        }
+        let cost = if w == last {
+            0.0
+        } else {
+            match word.pause_after {
+                PauseHint::None => p.pause_cost[0],
+                PauseHint::Weak => p.pause_cost[1],
+                PauseHint::Strong => p.pause_cost[2],
+            }
+        };
+        nodes.push(Node { kind: NodeKind::Pause(cost), word: usize::MAX, min: 0, max: usize::MAX });
+    }
+    (nodes, optional)
+}
+
+/// Aligns `transcript` to analysed `frames`; the labels of each frame and the report.
+fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> (Vec<Label>, Vec<f32>, Vec<f32>, Option<FallbackReason>) {
+    let t_len = frames.len();
+    let (nodes, optional) = build_nodes(transcript, p);
+    let whole = |reason| (vec![Label::Free(reason); t_len], vec![0.0; t_len], vec![0.0; t_len], Some(reason));
+    let shortest: usize = nodes
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !optional.iter().any(|&(a, b)| (a..b).contains(k)))
+        .map(|(_, n)| n.min)
+        .sum();
+    if shortest > t_len {
+        return whole(FallbackReason::ScriptTooLong);
+    }
+    if nodes.len().saturating_mul(t_len + 1) > MAX_CELLS {
+        return whole(FallbackReason::TooLongToAlign);
+    }
+    let em = emissions(frames, transcript, p);
+    let width = t_len + 1;
+    // back[k * width + t]: for a segment node, its length ending at t; for a pause, 0 = skipped
+    // (ready at t), 1 = occupied up to t; enter[k * width + t]: pause frame t - 1 entered the
+    // pause rather than stayed in it.
+    let mut back = vec![0u16; nodes.len() * width];
+    let mut enter = vec![false; nodes.len() * width];
+    let mut skipped = vec![false; optional.len() * width];
+    let mut ready = vec![NEG; width];
+    ready[0] = 0.0;
+    let mut out = vec![NEG; width];
+    let mut held: Option<(usize, Vec<f64>)> = None;
+    let mut window: VecDeque<(usize, f64)> = VecDeque::new();
+    let mut occupied = vec![NEG; width];
+    for (k, node) in nodes.iter().enumerate() {
+        if let Some(o) = optional.iter().position(|&(a, _)| a == k) {
+            held = Some((o, ready.clone()));
+        }
+        let row = &mut back[k * width..(k + 1) * width];
+        out.iter_mut().for_each(|v| *v = NEG);
+        match node.kind {
+            NodeKind::Pause(cost) => {
+                occupied[0] = NEG;
+                let erow = &mut enter[k * width..(k + 1) * width];
+                for t in 1..width {
+                    let (sil, speech) = em.pause_frame[t - 1];
+                    let stay = occupied[t - 1];
+                    let start = ready[t - 1] - cost as f64;
+                    let (from, entered) = if start > stay { (start, true) } else { (stay, false) };
+                    occupied[t] = from + sil.max(speech) as f64;
+                    erow[t] = entered;
+                }
+                for t in 0..width {
+                    if occupied[t] > ready[t] {
+                        out[t] = occupied[t];
+                        row[t] = 1;
+                    } else {
+                        out[t] = ready[t];
+                        row[t] = 0;
+                    }
+                }
+            }
+            NodeKind::Phone(_) | NodeKind::Free(_) => {
+                let free_sum;
+                let sum: &[f64] = match node.kind {
+                    NodeKind::Phone(ph) => em.phone[ph.code() as usize / 4].as_deref().unwrap_or(&em.silence),
+                    _ => {
+                        // any sound: the audio's best score, a little below so it never beats a
+                        // phone that fits
+                        let mut acc = 0.0f64;
+                        let mut s = Vec::with_capacity(width);
+                        s.push(0.0);
+                        for b in &em.best {
+                            acc += (*b - 0.5) as f64;
+                            s.push(acc);
+                        }
+                        free_sum = s;
+                        &free_sum
+                    }
+                };
+                window.clear();
+                for t in node.min..width {
+                    // candidates tau = t - max ..= t - min
+                    let tau = t - node.min;
+                    let v = ready[tau] - sum[tau];
+                    if v > NEG / 2.0 {
+                        while window.back().is_some_and(|&(_, w)| w <= v) {
+                            window.pop_back();
+                        }
+                        window.push_back((tau, v));
+                    }
+                    while window.front().is_some_and(|&(s, _)| t - s > node.max) {
+                        window.pop_front();
+                    }
+                    if let Some(&(s, v)) = window.front() {
+                        out[t] = v + sum[t];
+                        row[t] = (t - s).min(u16::MAX as usize) as u16;
+                    }
+                }
+            }
+        }
+        std::mem::swap(&mut ready, &mut out);
+        if let Some((o, before)) = held.take_if(|(o, _)| optional[*o].1 == k + 1) {
+            let srow = &mut skipped[o * width..(o + 1) * width];
+            for t in 0..width {
+                if before[t] > ready[t] {
+                    ready[t] = before[t];
+                    srow[t] = true;
+                }
+            }
+        }
+    }
+    if ready[t_len] <= NEG / 2.0 {
+        return whole(FallbackReason::ScriptTooLong);
+    }
+    // trace back
+    let mut labels = vec![Label::Pause; t_len];
+    let mut t = t_len;
+    let mut k = nodes.len();
+    while k > 0 {
+        let node_index = k - 1;
+        if let Some(o) = optional.iter().position(|&(_, b)| b == k)
+            && skipped[o * width + t]
+        {
+            k = optional[o].0;
+            continue;
+        }
+        let node = nodes[node_index];
+        let b = back[node_index * width + t];
+        match node.kind {
+            NodeKind::Pause(_) => {
+                if b == 1 {
+                    // occupied: walk back until the frame that entered
+                    loop {
+                        let (sil, speech) = em.pause_frame[t - 1];
+                        labels[t - 1] = if speech > sil { Label::Unscripted } else { Label::Pause };
+                        let entered = enter[node_index * width + t];
+                        t -= 1;
+                        if entered {
+                            break;
+                        }
+                    }
+                }
+            }
+            NodeKind::Phone(ph) => {
+                let d = b as usize;
+                for (i, l) in labels[t - d..t].iter_mut().enumerate() {
+                    *l = Label::Phone(ph, if i == 0 { node.word | START } else { node.word });
+                }
+                t -= d;
+            }
+            NodeKind::Free(reason) => {
+                let d = b as usize;
+                labels[t - d..t].iter_mut().for_each(|l| *l = Label::Free(reason));
+                t -= d;
+            }
+        }
+        k -= 1;
+    }
+    let gap: Vec<f32> = (0..t_len)
+        .map(|t| {
+            let own = match labels[t] {
+                Label::Phone(ph, _) => {
+                    let s = em.phone[ph.code() as usize / 4].as_deref().unwrap_or(&em.silence);
+                    (s[t + 1] - s[t]) as f32
+                }
+                Label::Pause => (em.silence[t + 1] - em.silence[t]) as f32,
+                _ => em.best[t],
+            };
+            own - em.best[t]
+        })
+        .collect();
+    (labels, gap, em.best, None)
+}
+
+/// Marks the first frame of each phone segment in [`Label::Phone`]'s word field.
+const START: usize = 1 << (usize::BITS - 1);
+
+/// Aligns `transcript` to the analysed `frames` and rewrites the frames where it fits: shapes,
+/// jaw and decision scores from the aligned phones (group probabilities one-hot on the phone's
+/// group, blended over `blend_radius` frames). Frames where the fit is poor keep their
+/// no-transcript values. Returns what was done.
+pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: &AlignParams) -> AlignmentReport {
+    let duration = frames.len() as f64 * FRAME_SECONDS;
+    let (labels, gap, _, whole) = search(frames, transcript, p);
+    let t_len = frames.len();
+    let at = |t: usize| t as f64 * FRAME_SECONDS;
+    let mut report = AlignmentReport { duration, ..AlignmentReport::default() };
+    if let Some(reason) = whole {
+        if t_len > 0 {
+            report.stretches.push(Stretch { start: 0.0, end: duration, source: StretchSource::Fallback(reason) });
+        }
+        return report;
+    }
+    // words: spans, mean gap
+    let mut source = vec![StretchSource::Script; t_len];
+    let mut t = 0;
+    while t < t_len {
+        match labels[t] {
+            Label::Phone(ph, w) if w & START != 0 => {
+                let word = w & !START;
+                let mut end = t + 1;
+                while end < t_len && matches!(labels[end], Label::Phone(_, v) if v == word) {
+                    end += 1;
+                }
+                report.phones.push(AlignedPhone { start: at(t), end: at(end), phone: ph, word });
+                match report.words.last_mut() {
+                    Some(last) if last.word == word && (last.end - at(t)).abs() < 1e-9 => last.end = at(end),
+                    _ => report.words.push(AlignedWord { word, start: at(t), end: at(end), fit: 0.0, fell_back: false }),
+                }
+                t = end;
+            }
+            Label::Unscripted => {
+                let mut end = t + 1;
+                while end < t_len && labels[end] == Label::Unscripted {
+                    end += 1;
+                }
+                if end - t >= p.unscripted_frames {
+                    source[t..end].iter_mut().for_each(|s| *s = StretchSource::Fallback(FallbackReason::UnscriptedSpeech));
+                }
+                t = end;
+            }
+            Label::Free(reason) => {
+                source[t] = StretchSource::Fallback(reason);
+                t += 1;
+            }
+            _ => t += 1,
+        }
+    }
+    let spans: Vec<(usize, usize)> = report
+        .words
+        .iter()
+        .map(|w| ((w.start / FRAME_SECONDS).round() as usize, (w.end / FRAME_SECONDS).round() as usize))
+        .collect();
+    for (w, &(a, b)) in report.words.iter_mut().zip(&spans) {
+        w.fit = gap[a..b].iter().sum::<f32>() / (b - a).max(1) as f32;
+    }
+    let mut poor_frames = 0;
+    let mut word_frames = 0;
+    for i in 0..report.words.len() {
+        let lo = i.saturating_sub(p.fit_context);
+        let hi = (i + p.fit_context + 1).min(report.words.len());
+        let (sum, count) = spans[lo..hi].iter().fold((0.0f32, 0usize), |(s, c), &(a, b)| (s + gap[a..b].iter().sum::<f32>(), c + b - a));
+        let context_fit = sum / count.max(1) as f32;
+        let (a, b) = spans[i];
+        word_frames += b - a;
+        if context_fit < p.poor_fit || report.words[i].fit < 2.0 * p.poor_fit {
+            report.words[i].fell_back = true;
+            poor_frames += b - a;
+            source[a..b].iter_mut().for_each(|s| *s = StretchSource::Fallback(FallbackReason::PoorFit));
+        }
+    }
+    if word_frames > 0 && poor_frames as f32 > p.whole_fallback_share * word_frames as f32 {
+        report.words.iter_mut().for_each(|w| w.fell_back = true);
+        report.stretches = vec![Stretch { start: 0.0, end: duration, source: StretchSource::Fallback(FallbackReason::PoorFit) }];
+        return report;
+    }
+    // a pause between two fallen-back stretches belongs to them (the mouth must not snap shut
+    // between two words it could not place)
+    let mut t = 0;
+    while t < t_len {
+        if source[t] == StretchSource::Script && labels[t] != Label::Pause {
+            t += 1;
+            continue;
+        }
+        let mut end = t;
+        while end < t_len && source[end] == StretchSource::Script && labels[end] == Label::Pause {
+            end += 1;
+        }
+        if end > t && t > 0 && end < t_len && source[t - 1] != StretchSource::Script && source[end] != StretchSource::Script {
+            let fill = source[t - 1];
+            source[t..end].iter_mut().for_each(|s| *s = fill);
+        }
+        t = end.max(t + 1);
+    }
+    let mut start = 0;
+    for t in 1..=t_len {
+        if t == t_len || source[t] != source[start] {
+            report.stretches.push(Stretch { start: at(start), end: at(t), source: source[start] });
+            start = t;
+        }
+    }
+    rewrite(frames, &labels, &source, p);
+    report
+}
+
+/// Shape decision scores for a known phone (`None` = pause): agreement with the shapes the
+/// phone allows, closed-lips agreement, A on bilabials, and openness closeness.
+fn phone_scores(phone: Option<&str>, p: &AlignParams) -> [f32; MouthShape::COUNT] {
+    let name = phone.unwrap_or("sil");
+    let allowed = allowed_shapes(name).unwrap_or("");
+    let open = phone_openness(name);
+    let closed_phone = matches!(name, "P" | "B" | "M" | "sil");
+    let mut scores = [0.0; MouthShape::COUNT];
+    for s in MouthShape::ALL {
+        let mut v = allowed.contains(s.letter()) as u8 as f32;
+        if closed_phone == is_closed(s) {
+            v += p.closed_bonus;
+        }
+        if s == MouthShape::A && matches!(name, "P" | "B" | "M") {
+            v += p.bilabial_bonus;
+        }
+        if s == MouthShape::X && name == "sil" {
+            v += 0.1;
+        }
+        let d = shape_openness(s) - open;
+        scores[s.index()] = v - p.shape_jaw_weight * d * d;
+    }
+    scores
+}
+
+/// Whether a label shows closed lips (P/B/M or a pause) and whether it is a vowel.
+fn closes(l: &Label) -> bool {
+    match l {
+        Label::Phone(ph, _) => matches!(ph.name(), "P" | "B" | "M"),
+        Label::Pause | Label::Unscripted => true,
+        Label::Free(_) => false,
+    }
+}
+
+/// Gives up to `trim` frames of each closed run to a neighbouring vowel (see
+/// [`AlignParams::closure_trim`]).
+fn trim_closures(labels: &[Label], trim: usize) -> Vec<Label> {
+    let mut out = labels.to_vec();
+    let vowel_at = |i: usize| matches!(labels[i], Label::Phone(ph, _) if is_vowel_phone(ph));
+    let mut t = 0;
+    while t < labels.len() {
+        if !closes(&labels[t]) {
+            t += 1;
+            continue;
+        }
+        let mut end = t + 1;
+        while end < labels.len() && closes(&labels[end]) {
+            end += 1;
+        }
+        let give = trim.min((end - t).saturating_sub(2) / 2);
+        if t > 0 && vowel_at(t - 1) {
+            out[t..t + give].iter_mut().for_each(|l| *l = labels[t - 1]);
+        }
+        if end < labels.len() && vowel_at(end) {
+            out[end - give..end].iter_mut().for_each(|l| *l = labels[end]);
+        }
+        t = end;
+    }
+    out
+}
+
+fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource], p: &AlignParams) {
+    let t_len = frames.len();
+    let labels = &trim_closures(labels, p.closure_trim);
+    let phone_of = |t: usize| match labels[t] {
+        Label::Phone(ph, _) => Some(ph.name()),
+        _ => None,
+    };
+    // per-frame targets, then a triangular blend over the scripted neighbours
+    let targets: Vec<([f32; PhoneGroup::COUNT], [f32; MouthShape::COUNT], f32, [f32; MouthShape::COUNT])> = (0..t_len)
+        .map(|t| {
+            let phone = phone_of(t);
+            let name = phone.unwrap_or("sil");
+            let mut groups = [0.0; PhoneGroup::COUNT];
+            groups[PhoneGroup::of_phone(name).index()] = 1.0;
+            let mut shapes = [0.0; MouthShape::COUNT];
+            shapes[primary_shape(name).index()] = 1.0;
+            (groups, shapes, phone_openness(name), phone_scores(phone, p))
+        })
+        .collect();
+    let r = p.blend_radius as isize;
+    for t in 0..t_len {
+        if source[t] != StretchSource::Script {
+            continue;
+        }
+        let mut out = FrameOutput { index: frames[t].index, groups: [0.0; PhoneGroup::COUNT], shapes: [0.0; MouthShape::COUNT], jaw: 0.0, scores: [0.0; MouthShape::COUNT] };
+        let mut total = 0.0;
+        for o in -r..=r {
+            let j = t as isize + o;
+            if j < 0 || j >= t_len as isize || source[j as usize] != StretchSource::Script {
+                continue;
+            }
+            let w = (r + 1 - o.abs()) as f32;
+            let (g, s, jaw, sc) = &targets[j as usize];
+            for (a, b) in out.groups.iter_mut().zip(g) {
+                *a += w * b;
+            }
+            for (a, b) in out.shapes.iter_mut().zip(s) {
+                *a += w * b;
+            }
+            out.jaw += w * jaw;
+            // the frame's own phone decides; neighbours only nudge the weights
+            if o == 0 {
+                out.scores = *sc;
+            }
+            total += w;
+        }
+        out.groups.iter_mut().for_each(|v| *v /= total);
+        out.shapes.iter_mut().for_each(|v| *v /= total);
+        out.jaw /= total;
+        frames[t] = out;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lipsync::transcript::Transcript;
+
+    /// Frames whose group probabilities say `groups[i]` for runs of frames.
+    fn frames_of(runs: &[(PhoneGroup, f32, usize)]) -> Vec<FrameOutput> {
+        let mut out = Vec::new();
+        for &(g, jaw, n) in runs {
+            for _ in 0..n {
+                let mut groups = [0.02 / 13.0; PhoneGroup::COUNT];
+                groups[g.index()] = 0.98;
+                out.push(FrameOutput { index: out.len() as u64, groups, shapes: [0.0; MouthShape::COUNT], jaw, scores: [0.0; MouthShape::COUNT] });
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn phones_land_on_the_frames_that_sound_like_them() {
+        // "map": M AE P between silences
+        let mut frames = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 20),
+            (PhoneGroup::Bilabial, 0.0, 8),
+            (PhoneGroup::Mid, 0.8, 15),
+            (PhoneGroup::Bilabial, 0.0, 6),
+            (PhoneGroup::Silence, 0.0, 20),
+        ]);
+        let transcript = Transcript::parse("map").unwrap();
+        let report = apply_transcript(&mut frames, &transcript, &AlignParams::default());
+        let names: Vec<&str> = report.phones.iter().map(|p| p.phone.name()).collect();
+        assert_eq!(names, ["M", "AE", "P"]);
+        let starts: Vec<f64> = report.phones.iter().map(|p| p.start).collect();
+        for (s, expected) in starts.iter().zip([0.20, 0.28, 0.43]) {
+            assert!((s - expected).abs() < 0.015, "{starts:?}");
+        }
+        assert!(!report.fell_back(), "{report:?}");
+        assert_eq!(frames[24].scores.iter().cloned().fold(f32::MIN, f32::max), frames[24].scores[MouthShape::A.index()]);
+    }
+
+    #[test]
+    fn a_script_the_audio_does_not_hold_falls_back() {
+        let original = frames_of(&[(PhoneGroup::Silence, 0.0, 20), (PhoneGroup::Open, 1.0, 30), (PhoneGroup::Silence, 0.0, 20)]);
+        // lips-closed phones over an open vowel: poor fit
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &Transcript::parse("mmm pm bmp").unwrap(), &AlignParams::default());
+        assert!(report.fell_back(), "{report:?}");
+        // a script longer than the audio can hold
+        let mut frames = original.clone();
+        let long = "supercalifragilistic ".repeat(10);
+        let report = apply_transcript(&mut frames, &Transcript::parse(&long).unwrap(), &AlignParams::default());
+        assert_eq!(report.stretches.len(), 1);
+        assert_eq!(report.stretches[0].source, StretchSource::Fallback(FallbackReason::ScriptTooLong));
+        assert!((report.stretches[0].end - 0.7).abs() < 1e-9);
+        assert_eq!(frames, original);
+        // a script for silence
+        let mut silence = frames_of(&[(PhoneGroup::Silence, 0.0, 100)]);
+        let report = apply_transcript(&mut silence, &Transcript::parse("Hello there, my friend.").unwrap(), &AlignParams::default());
+        assert!(report.fallback_seconds() > 0.3, "{report:?}");
+        // no frames at all
+        let report = apply_transcript(&mut [], &Transcript::parse("hello").unwrap(), &AlignParams::default());
+        assert!(report.stretches.is_empty());
+    }
+
+    #[test]
+    fn non_speech_and_skipped_disfluencies() {
+        // a laugh (breathy noise the model hears as fricatives), a pause, then "ma"
+        let mut frames = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Sibilant, 0.3, 30),
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Bilabial, 0.0, 8),
+            (PhoneGroup::Open, 0.9, 12),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        let original = frames.clone();
+        let report = apply_transcript(&mut frames, &Transcript::parse("[laughs] ma").unwrap(), &AlignParams::default());
+        let laugh: Vec<&Stretch> = report.stretches.iter().filter(|s| s.source == StretchSource::Fallback(FallbackReason::NonSpeech)).collect();
+        assert_eq!(laugh.len(), 1, "{report:?}");
+        assert!(laugh[0].start <= 0.11 && laugh[0].end >= 0.39, "{report:?}");
+        // the laugh keeps the no-transcript frames
+        assert_eq!(frames[25], original[25]);
+        let names: Vec<&str> = report.phones.iter().map(|p| p.phone.name()).collect();
+        assert_eq!(names, ["M", "AA"]);
+        assert!((report.phones[0].start - 0.5).abs() < 0.015, "{report:?}");
+        // "um" that is not heard is skipped
+        let mut frames = original[40..].to_vec();
+        let report = apply_transcript(&mut frames, &Transcript::parse("um, ma").unwrap(), &AlignParams::default());
+        let names: Vec<&str> = report.phones.iter().map(|p| p.phone.name()).collect();
+        assert_eq!(names, ["M", "AA"], "{report:?}");
+        assert!(!report.fell_back(), "{report:?}");
+    }
+}
