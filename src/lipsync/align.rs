@@ -41,12 +41,20 @@ pub struct AlignParams {
     pub min_frames: (u16, u16),
     /// Most frames of a vowel / of a consonant.
     pub max_frames: (u16, u16),
+    /// Cost per frame of a P or B taking a frame that sounds like silence (its closure); a
+    /// large value turns this off.
+    pub closure_cost: f32,
+    /// Most frames of a phone of a disfluency (a hummed "mmm" may last a second).
+    pub max_disfluency_frames: u16,
     /// Cost of a pause between words with no punctuation / after a comma / after a sentence.
     pub pause_cost: [f32; 3],
     /// Cost per frame of speech that the script does not account for (heard inside a pause).
     pub unscripted_cost: f32,
     /// A word whose mean per-frame gap is below this (log units, negative) falls back.
     pub poor_fit: f32,
+    /// Shortest segment of the free phone loop that a word's fit is measured against (0: the
+    /// per-frame best score instead).
+    pub reference_min_frames: usize,
     /// Words on each side whose frames join a word's own in its fit (a wrong script is wrong for
     /// a stretch, while one word may fit badly in a right one).
     pub fit_context: usize,
@@ -76,9 +84,12 @@ impl Default for AlignParams {
             jaw_weight: 0.0,
             min_frames: (3, 2),
             max_frames: (60, 40),
+            closure_cost: 0.0,
+            max_disfluency_frames: 150,
             pause_cost: [4.0, 2.0, 0.5],
             unscripted_cost: 1.5,
             poor_fit: -0.6,
+            reference_min_frames: 3,
             fit_context: 2,
             whole_fallback_share: 0.3,
             closure_trim: 1,
@@ -245,6 +256,8 @@ struct Emissions {
     best: Vec<f32>,
     /// Per frame: silence score and unscripted-speech score of a pause frame.
     pause_frame: Vec<(f32, f32)>,
+    /// Per frame: the free phone loop's score ([`free_loop`]), what a word's fit compares with.
+    reference: Vec<f32>,
 }
 
 fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> Emissions {
@@ -270,8 +283,15 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
                 let mut sum = Vec::with_capacity(n + 1);
                 let mut acc = 0.0f64;
                 sum.push(0.0);
+                // a stop's closure sounds like silence: P and B may take silent frames (at a cost),
+                // which keeps the lips closed through the whole closure
+                let stop = matches!(ph.name(), "P" | "B");
                 for f in frames {
-                    acc += phone_score(f, ph.name()) as f64;
+                    let mut v = phone_score(f, ph.name());
+                    if stop {
+                        v = v.max(group_score(f, PhoneGroup::Silence.index()) - p.closure_cost);
+                    }
+                    acc += v as f64;
                     sum.push(acc);
                 }
                 *slot = Some(sum);
@@ -292,7 +312,66 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
         best.push(speech.max(s));
         pause_frame.push((s, speech - p.unscripted_cost));
     }
-    Emissions { phone, silence, best, pause_frame }
+    let reference = if p.reference_min_frames == 0 {
+        best.clone()
+    } else {
+        free_loop(frames, p.reference_min_frames, |f, g| group_score(f, g))
+    };
+    Emissions { phone, silence, best, pause_frame, reference }
+}
+
+/// The audio's own opinion with the script's topology: the best sequence of any phone groups
+/// (silence included), each lasting at least `min` frames, as the per-frame score of the group
+/// chosen. A right script scores close to it; a wrong one far below, also where the frame
+/// probabilities flicker (real speech), which a per-frame maximum would overrate.
+fn free_loop(frames: &[FrameOutput], min: usize, score: impl Fn(&FrameOutput, usize) -> f32) -> Vec<f32> {
+    let n = frames.len();
+    const G: usize = PhoneGroup::COUNT;
+    let mut cum = vec![[0.0f64; G]; n + 1];
+    for (t, f) in frames.iter().enumerate() {
+        for g in 0..G {
+            cum[t + 1][g] = cum[t][g] + score(f, g) as f64;
+        }
+    }
+    // best[t]: best score of segments covering frames 0..t; entry[g]: max over tau <= t - min of
+    // best[tau] - cum[tau][g]
+    let mut best = vec![NEG; n + 1];
+    let mut from = vec![(0u32, 0u8); n + 1];
+    best[0] = 0.0;
+    let mut entry = [(NEG, 0usize); G];
+    for t in min..=n {
+        let tau = t - min;
+        for (g, e) in entry.iter_mut().enumerate() {
+            let v = best[tau] - cum[tau][g];
+            if v > e.0 {
+                *e = (v, tau);
+            }
+        }
+        for (g, &(v, start)) in entry.iter().enumerate() {
+            let total = v + cum[t][g];
+            if total > best[t] {
+                best[t] = total;
+                from[t] = (start as u32, g as u8);
+            }
+        }
+    }
+    let mut out = vec![0.0f32; n];
+    if best[n] <= NEG / 2.0 {
+        // shorter than one segment: the per-frame maximum
+        for (t, f) in frames.iter().enumerate() {
+            out[t] = (0..G).map(|g| score(f, g)).fold(f32::NEG_INFINITY, f32::max);
+        }
+        return out;
+    }
+    let mut t = n;
+    while t > 0 {
+        let (start, g) = from[t];
+        for (k, o) in out.iter_mut().enumerate().take(t).skip(start as usize) {
+            *o = score(&frames[k], g as usize);
+        }
+        t = start as usize;
+    }
+    out
 }
 
 fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usize, usize)>) {
@@ -305,11 +384,14 @@ fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usi
         match word.kind {
             WordKind::Spoken(_) | WordKind::Disfluency if !word.phones.is_empty() => {
                 for &ph in &word.phones {
-                    let (min, max) = if is_vowel_phone(ph) {
+                    let (min, mut max) = if is_vowel_phone(ph) {
                         (p.min_frames.0, p.max_frames.0)
                     } else {
                         (p.min_frames.1, p.max_frames.1)
                     };
+                    if word.kind == WordKind::Disfluency {
+                        max = max.max(p.max_disfluency_frames);
+                    }
                     nodes.push(Node { kind: NodeKind::Phone(ph), word: w, min: min.max(1) as usize, max: max.max(min.max(1)) as usize });
                 }
             }
@@ -502,9 +584,9 @@ fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> (
                     (s[t + 1] - s[t]) as f32
                 }
                 Label::Pause => (em.silence[t + 1] - em.silence[t]) as f32,
-                _ => em.best[t],
+                _ => em.reference[t],
             };
-            own - em.best[t]
+            own - em.reference[t]
         })
         .collect();
     (labels, gap, em.best, None)
