@@ -93,7 +93,7 @@ impl Default for AlignParams {
             fit_context: 2,
             whole_fallback_share: 0.3,
             closure_trim: 1,
-            unscripted_frames: 15,
+            unscripted_frames: 1,
             closed_bonus: 0.5,
             bilabial_bonus: 1.0,
             shape_jaw_weight: 1.0,
