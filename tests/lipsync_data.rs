@@ -98,3 +98,71 @@ fn synthetic_speech_scores_hold() {
     println!("espeak.manifest: {s}");
     assert!(s.set_acc > 0.9 && s.closed_f1 > 0.5 && s.pbm_rec > 0.8 && s.open_r > 0.7, "{s}");
 }
+
+/// Each manifest id's script from the shared `transcripts.tsv`.
+fn scripts(dir: &std::path::Path) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(dir.join("transcripts.tsv")).expect("transcripts.tsv readable");
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .filter_map(|l| l.split_once('\t').map(|(a, b)| (a.to_string(), b.trim().to_string())))
+        .collect()
+}
+
+/// Analyses a manifest with and without each file's script (taken `offset` files later, so
+/// `offset` 1 gives every file another file's script); pooled scores of both, the share of
+/// aligned phones starting within 20 ms of the reference, as (without, with, share).
+fn analyse_with_scripts(dir: &std::path::Path, manifest: &str, offset: usize) -> (Scores, Scores, f64) {
+    use bevy_sketch_face::lipsync::score::boundary_agreement;
+    use bevy_sketch_face::lipsync::Transcript;
+    let model = ModelParams::builtin();
+    let table = scripts(dir);
+    let entries = read_manifest(&dir.join(manifest)).expect("manifest readable");
+    let (mut plain, mut scripted) = (ScoreAccumulator::new(30.0, 1), ScoreAccumulator::new(30.0, 1));
+    let (mut pairs, mut within) = (0, 0);
+    for (i, entry) in entries.iter().enumerate() {
+        let id = &entries[(i + offset) % entries.len()].id;
+        let text = &table.iter().find(|(k, _)| k == id).unwrap_or_else(|| panic!("no script for {id}")).1;
+        let transcript = Transcript::parse(text).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let phones = parse_phones(&std::fs::read_to_string(&entry.phones).expect("alignment readable")).expect("alignment parses");
+        let track = LipSyncTrack::analyze_wav(&model, &entry.audio).unwrap_or_else(|e| panic!("{}: {e}", entry.audio.display()));
+        let (with, report) = LipSyncTrack::analyze_wav_with_transcript(&model, &entry.audio, &transcript).unwrap();
+        // what a cue file holds (two decimals), as the benchmark scores it
+        let written = |t: &LipSyncTrack| CueTrack::from_tsv(&t.to_cues(30.0).to_tsv()).unwrap();
+        plain.add(&phones, &written(&track).cues);
+        scripted.add(&phones, &written(&with).cues);
+        let aligned: Vec<(f64, &str)> = report.phones.iter().map(|p| (p.start, p.phone.name())).collect();
+        let (p, w) = boundary_agreement(&aligned, &phones, 0.02);
+        pairs += p;
+        within += w;
+        println!("{} with script of {id}: {}", entry.id, report.summary());
+    }
+    (plain.scores(), scripted.scores(), within as f64 / pairs.max(1) as f64)
+}
+
+/// The synthetic files with their scripts: the aligned phones start where espeak-ng's own event
+/// times put them (measured 66 of 76 matched phones within 20 ms).
+#[test]
+fn script_alignment_of_synthetic_speech_matches_espeak_timings() {
+    let Some(dir) = speech_dir() else { return };
+    let (plain, with, share) = analyse_with_scripts(&dir, "espeak.manifest", 0);
+    println!("espeak.manifest: without {plain}\nwith {with}\nboundaries within 20 ms: {share:.3}");
+    assert!(share > 0.75, "{share}");
+    assert!(with.set_acc > 0.9 && with.pbm_rec > 0.9 && with.open_r > 0.75, "{with}");
+}
+
+/// Real speech with the scripts: beats Rhubarb with the transcript on all five scores
+/// (0.867 / 0.775 / 0.458 / 0.078 / 0.531; measured 0.917 / 0.858 / 0.569 / 0.028 / 0.671), and
+/// with another file's script stays within 0.02 set_acc of the no-transcript result.
+#[test]
+fn script_alignment_of_real_speech_beats_rhubarb_and_survives_wrong_scripts() {
+    let Some(dir) = speech_dir() else { return };
+    let (plain, with, _) = analyse_with_scripts(&dir, "dev.manifest", 0);
+    println!("dev.manifest: without {plain}\nwith {with}");
+    assert!(with.set_acc > 0.867 && with.closed_f1 > 0.775 && with.pbm_rec > 0.458 && with.vow_closed < 0.078 && with.open_r > 0.531, "{with}");
+    assert!(with.set_acc > plain.set_acc && with.open_r > plain.open_r, "{with} vs {plain}");
+    for offset in [1, 2] {
+        let (plain, wrong, _) = analyse_with_scripts(&dir, "dev.manifest", offset);
+        println!("scripts {offset} files later: {wrong}");
+        assert!(wrong.set_acc >= plain.set_acc - 0.02, "{wrong} vs {plain}");
+    }
+}

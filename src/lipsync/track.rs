@@ -403,6 +403,33 @@ mod tests {
     }
 
     #[test]
+    fn transcripts_on_silence_and_in_other_scripts_fall_back_to_the_plain_analysis() {
+        use crate::lipsync::align::{FallbackReason, StretchSource};
+        use crate::lipsync::transcript::Transcript;
+        let model = ModelParams::builtin();
+        let silence = vec![0.0f32; 32_000];
+        let plain = LipSyncTrack::analyze_samples(&model, &silence);
+        for text in ["Hello there, my friend, how are you today?", "Привет, как дела?", "[laughs]"] {
+            let transcript = Transcript::parse(text).unwrap();
+            let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &silence, &transcript);
+            assert!(track.to_cues(30.0).cues.iter().all(|c| c.shape == MouthShape::X), "{text}: {:?}", track.to_cues(30.0));
+            assert_eq!(track.frames.len(), plain.frames.len());
+            assert!((report.duration - 2.0).abs() < 1e-9);
+            println!("{text}: {}", report.summary());
+        }
+        // a script of other letters over speech keeps the plain analysis there
+        let speech = test_signals::vowel(0.6, 0.3, test_signals::AA);
+        let plain = LipSyncTrack::analyze_samples(&model, &speech);
+        let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("你好").unwrap());
+        assert!(report.stretches.iter().any(|s| s.source == StretchSource::Fallback(FallbackReason::Unpronounceable)), "{report:?}");
+        assert_eq!(track.to_cues(30.0), plain.to_cues(30.0));
+        // the right word on that vowel is aligned and opens the mouth
+        let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("ah").unwrap());
+        assert!(!report.fell_back(), "{report:?}");
+        assert!(track.to_cues(30.0).cues.iter().any(|c| matches!(c.shape, MouthShape::C | MouthShape::D)));
+    }
+
+    #[test]
     fn weights_interpolate_between_frames() {
         let model = ModelParams::builtin();
         let track = LipSyncTrack::analyze_samples(&model, &test_signals::vowel(0.5, 0.2, test_signals::AA));
