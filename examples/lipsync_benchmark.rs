@@ -103,6 +103,7 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "poor_fit" => p.poor_fit = v,
         "unscripted_frames" => p.unscripted_frames = v as usize,
         "fit_context" => p.fit_context = v as usize,
+        "silent_word_tenths" => p.silent_word_tenths = v as usize,
         "reference_min_frames" => p.reference_min_frames = v as usize,
         "whole_fallback_share" => p.whole_fallback_share = v,
         "closure_trim" => p.closure_trim = v as usize,

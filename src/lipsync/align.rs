@@ -55,6 +55,9 @@ pub struct AlignParams {
     /// Shortest segment of the free phone loop that a word's fit is measured against (0: the
     /// per-frame best score instead).
     pub reference_min_frames: usize,
+    /// A word falls back when the free phone loop hears silence on more than this many tenths
+    /// of its frames.
+    pub silent_word_tenths: usize,
     /// Words on each side whose frames join a word's own in its fit (a wrong script is wrong for
     /// a stretch, while one word may fit badly in a right one).
     pub fit_context: usize,
@@ -90,6 +93,7 @@ impl Default for AlignParams {
             unscripted_cost: 1.5,
             poor_fit: -0.6,
             reference_min_frames: 3,
+            silent_word_tenths: 6,
             fit_context: 2,
             whole_fallback_share: 0.3,
             closure_trim: 1,
@@ -258,6 +262,8 @@ struct Emissions {
     pause_frame: Vec<(f32, f32)>,
     /// Per frame: the free phone loop's score ([`free_loop`]), what a word's fit compares with.
     reference: Vec<f32>,
+    /// Per frame: whether the free phone loop hears silence there.
+    heard_silence: Vec<bool>,
 }
 
 fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> Emissions {
@@ -312,19 +318,16 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
         best.push(speech.max(s));
         pause_frame.push((s, speech - p.unscripted_cost));
     }
-    let reference = if p.reference_min_frames == 0 {
-        best.clone()
-    } else {
-        free_loop(frames, p.reference_min_frames, |f, g| group_score(f, g))
-    };
-    Emissions { phone, silence, best, pause_frame, reference }
+    let (loop_scores, heard_silence) = free_loop(frames, p.reference_min_frames.max(1), |f, g| group_score(f, g));
+    let reference = if p.reference_min_frames == 0 { best.clone() } else { loop_scores };
+    Emissions { phone, silence, best, pause_frame, reference, heard_silence }
 }
 
 /// The audio's own opinion with the script's topology: the best sequence of any phone groups
 /// (silence included), each lasting at least `min` frames, as the per-frame score of the group
 /// chosen. A right script scores close to it; a wrong one far below, also where the frame
 /// probabilities flicker (real speech), which a per-frame maximum would overrate.
-fn free_loop(frames: &[FrameOutput], min: usize, score: impl Fn(&FrameOutput, usize) -> f32) -> Vec<f32> {
+fn free_loop(frames: &[FrameOutput], min: usize, score: impl Fn(&FrameOutput, usize) -> f32) -> (Vec<f32>, Vec<bool>) {
     let n = frames.len();
     const G: usize = PhoneGroup::COUNT;
     let mut cum = vec![[0.0f64; G]; n + 1];
@@ -356,22 +359,27 @@ fn free_loop(frames: &[FrameOutput], min: usize, score: impl Fn(&FrameOutput, us
         }
     }
     let mut out = vec![0.0f32; n];
+    let mut silent = vec![false; n];
+    let sil = PhoneGroup::Silence.index();
     if best[n] <= NEG / 2.0 {
         // shorter than one segment: the per-frame maximum
         for (t, f) in frames.iter().enumerate() {
-            out[t] = (0..G).map(|g| score(f, g)).fold(f32::NEG_INFINITY, f32::max);
+            let (g, v) = (0..G).map(|g| (g, score(f, g))).fold((0, f32::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            out[t] = v;
+            silent[t] = g == sil;
         }
-        return out;
+        return (out, silent);
     }
     let mut t = n;
     while t > 0 {
         let (start, g) = from[t];
-        for (k, o) in out.iter_mut().enumerate().take(t).skip(start as usize) {
-            *o = score(&frames[k], g as usize);
+        for k in start as usize..t {
+            out[k] = score(&frames[k], g as usize);
+            silent[k] = g as usize == sil;
         }
         t = start as usize;
     }
-    out
+    (out, silent)
 }
 
 fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usize, usize)>) {
@@ -421,10 +429,10 @@ fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usi
 }
 
 /// Aligns `transcript` to analysed `frames`; the labels of each frame and the report.
-fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> (Vec<Label>, Vec<f32>, Vec<f32>, Option<FallbackReason>) {
+fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> (Vec<Label>, Vec<f32>, Vec<bool>, Option<FallbackReason>) {
     let t_len = frames.len();
     let (nodes, optional) = build_nodes(transcript, p);
-    let whole = |reason| (vec![Label::Free(reason); t_len], vec![0.0; t_len], vec![0.0; t_len], Some(reason));
+    let whole = |reason| (vec![Label::Free(reason); t_len], vec![0.0; t_len], vec![false; t_len], Some(reason));
     let shortest: usize = nodes
         .iter()
         .enumerate()
@@ -589,7 +597,7 @@ fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> (
             own - em.reference[t]
         })
         .collect();
-    (labels, gap, em.best, None)
+    (labels, gap, em.heard_silence, None)
 }
 
 /// Marks the first frame of each phone segment in [`Label::Phone`]'s word field.
@@ -601,7 +609,7 @@ const START: usize = 1 << (usize::BITS - 1);
 /// no-transcript values. Returns what was done.
 pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: &AlignParams) -> AlignmentReport {
     let duration = frames.len() as f64 * FRAME_SECONDS;
-    let (labels, gap, _, whole) = search(frames, transcript, p);
+    let (labels, gap, heard_silence, whole) = search(frames, transcript, p);
     let t_len = frames.len();
     let at = |t: usize| t as f64 * FRAME_SECONDS;
     let mut report = AlignmentReport { duration, ..AlignmentReport::default() };
@@ -663,7 +671,11 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
         let context_fit = sum / count.max(1) as f32;
         let (a, b) = spans[i];
         word_frames += b - a;
-        if context_fit < p.poor_fit || report.words[i].fit < 2.0 * p.poor_fit {
+        // a word placed where the audio is silent was not said (a script for silence, a
+        // sentence too many): closures alone sound like silence, so only a mostly silent word
+        let silent = heard_silence[a..b].iter().filter(|&&s| s).count();
+        let unheard = silent * 10 > (b - a) * p.silent_word_tenths;
+        if context_fit < p.poor_fit || report.words[i].fit < 2.0 * p.poor_fit || unheard {
             report.words[i].fell_back = true;
             poor_frames += b - a;
             source[a..b].iter_mut().for_each(|s| *s = StretchSource::Fallback(FallbackReason::PoorFit));
