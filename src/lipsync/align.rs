@@ -274,7 +274,8 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
             *q += *g as f64;
         }
     }
-    let log_prior: Vec<f32> = prior.iter().map(|q| ((q / n.max(1) as f64).max(1e-4) as f32).ln()).collect();
+    // floored: on a line that is nearly all one group (silence) the others must not be boosted
+    let log_prior: Vec<f32> = prior.iter().map(|q| ((q / n.max(1) as f64).max(0.01) as f32).ln()).collect();
     let group_score = |f: &FrameOutput, g: usize| f.groups[g].max(1e-5).ln() - p.prior_weight * log_prior[g];
     let phone_score = |f: &FrameOutput, name: &str| {
         let g = PhoneGroup::of_phone(name).index();
