@@ -421,8 +421,12 @@ mod tests {
         let speech = test_signals::vowel(0.6, 0.3, test_signals::AA);
         let plain = LipSyncTrack::analyze_samples(&model, &speech);
         let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("你好").unwrap());
-        assert!(report.stretches.iter().any(|s| s.source == StretchSource::Fallback(FallbackReason::Unpronounceable)), "{report:?}");
-        assert_eq!(track.to_cues(30.0), plain.to_cues(30.0));
+        let foreign: Vec<_> = report.stretches.iter().filter(|s| s.source == StretchSource::Fallback(FallbackReason::Unpronounceable)).collect();
+        assert_eq!(foreign.len(), 1, "{report:?}");
+        // inside it the frames are the plain analysis' (the pauses around it are the script's rest)
+        let (a, b) = ((foreign[0].start / 0.01).round() as usize, (foreign[0].end / 0.01).round() as usize);
+        assert!(b - a > 30, "{report:?}");
+        assert_eq!(track.frames[a..b], plain.frames[a..b]);
         // the right word on that vowel is aligned and opens the mouth
         let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("ah").unwrap());
         assert!(!report.fell_back(), "{report:?}");
