@@ -429,7 +429,9 @@ mod tests {
         assert_eq!(track.frames[a..b], plain.frames[a..b]);
         // the right word on that vowel is aligned and opens the mouth
         let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("ah").unwrap());
-        assert!(!report.fell_back(), "{report:?}");
+        // (the vowel's faded edges may stay unscripted speech, shown from the plain analysis)
+        assert!(report.words.len() == 1 && !report.words[0].fell_back, "{report:?}");
+        assert!(report.words[0].end - report.words[0].start > 0.45, "{report:?}");
         assert!(track.to_cues(30.0).cues.iter().any(|c| matches!(c.shape, MouthShape::C | MouthShape::D)));
     }
 
