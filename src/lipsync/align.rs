@@ -333,8 +333,9 @@ fn free_loop(frames: &[FrameOutput], min: usize, score: impl Fn(&FrameOutput, us
     const G: usize = PhoneGroup::COUNT;
     let mut cum = vec![[0.0f64; G]; n + 1];
     for (t, f) in frames.iter().enumerate() {
-        for g in 0..G {
-            cum[t + 1][g] = cum[t][g] + score(f, g) as f64;
+        let previous = cum[t];
+        for (g, (c, p)) in cum[t + 1].iter_mut().zip(previous).enumerate() {
+            *c = p + score(f, g) as f64;
         }
     }
     // best[t]: best score of segments covering frames 0..t; entry[g]: max over tau <= t - min of
@@ -777,6 +778,9 @@ fn trim_closures(labels: &[Label], trim: usize) -> Vec<Label> {
     out
 }
 
+/// What one scripted frame shows before blending: group one-hot, primary shape, jaw, decision scores.
+type FrameTarget = ([f32; PhoneGroup::COUNT], [f32; MouthShape::COUNT], f32, [f32; MouthShape::COUNT]);
+
 fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource], p: &AlignParams) {
     let t_len = frames.len();
     let labels = &trim_closures(labels, p.closure_trim);
@@ -785,7 +789,7 @@ fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource
         _ => None,
     };
     // per-frame targets, then a triangular blend over the scripted neighbours
-    let targets: Vec<([f32; PhoneGroup::COUNT], [f32; MouthShape::COUNT], f32, [f32; MouthShape::COUNT])> = (0..t_len)
+    let targets: Vec<FrameTarget> = (0..t_len)
         .map(|t| {
             let phone = phone_of(t);
             let name = phone.unwrap_or("sil");

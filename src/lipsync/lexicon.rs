@@ -306,7 +306,7 @@ pub fn held_back(word: &str) -> bool {
     for b in word.bytes() {
         h = (h ^ b as u64).wrapping_mul(0x0100_0000_01B3);
     }
-    h % 20 == 0
+    h.is_multiple_of(20)
 }
 
 #[cfg(test)]

@@ -202,7 +202,7 @@ impl Transcript {
                 || ((c == '$' || c == '-') && token.is_empty() && chars.peek().is_some_and(|&(_, n)| n.is_ascii_digit()));
             // a comma or period joins only digits (1,000 and 3.5), never words
             let joins_word = joins_word
-                && !((c == ',' || c == '.') && !token.chars().last().is_some_and(|l| l.is_ascii_digit()) && !is_abbreviation(&token, c));
+                && (!(c == ',' || c == '.') || token.chars().last().is_some_and(|l| l.is_ascii_digit()) || is_abbreviation(&token, c));
             if joins_word {
                 if token.is_empty() {
                     token_start = at;
@@ -423,7 +423,7 @@ fn below_thousand(g: usize, out: &mut Vec<String>) {
     let r = g % 100;
     if r >= 20 {
         out.push(TENS[r / 10].into());
-        if r % 10 > 0 {
+        if !r.is_multiple_of(10) {
             out.push(ONES[r % 10].into());
         }
     } else if r > 0 || g == 0 {
