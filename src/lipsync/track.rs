@@ -9,6 +9,8 @@ use crate::face::MouthShape;
 
 use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT};
 use super::features::HOP;
+use super::align::{AlignParams, AlignmentReport};
+use super::transcript::Transcript;
 use super::cues::{CueTrack, MouthCue};
 use super::features::FRAME_SECONDS;
 use super::model::{Analyzer, FrameOutput, ModelParams};
@@ -66,6 +68,47 @@ impl LipSyncTrack {
     pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<LipSyncTrack, AudioError> {
         let file = std::fs::File::open(path)?;
         LipSyncTrack::analyze_wav_reader(model, std::io::BufReader::new(file))
+    }
+
+    /// Analyses 16 kHz mono samples and aligns `transcript` to them (see [`super::align`]):
+    /// where the script fits, shapes and jaw follow its phones; elsewhere the no-transcript
+    /// analysis stays, and the report says where and why.
+    pub fn analyze_samples_with_transcript(model: &ModelParams, samples: &[f32], transcript: &Transcript) -> (LipSyncTrack, AlignmentReport) {
+        let mut track = LipSyncTrack::analyze_samples(model, samples);
+        let report = track.apply_transcript(transcript, &AlignParams::default());
+        (track, report)
+    }
+
+    /// Analyses a WAV stream with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]).
+    pub fn analyze_wav_reader_with_transcript<R: Read>(
+        model: &ModelParams,
+        reader: R,
+        transcript: &Transcript,
+    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
+        let mut track = LipSyncTrack::analyze_wav_reader(model, reader)?;
+        let report = track.apply_transcript(transcript, &AlignParams::default());
+        Ok((track, report))
+    }
+
+    /// Analyses a WAV file with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]).
+    pub fn analyze_wav_with_transcript(
+        model: &ModelParams,
+        path: impl AsRef<Path>,
+        transcript: &Transcript,
+    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
+        let file = std::fs::File::open(path)?;
+        LipSyncTrack::analyze_wav_reader_with_transcript(model, std::io::BufReader::new(file), transcript)
+    }
+
+    /// Aligns `transcript` to this analysis with constants `params` and rewrites the frames
+    /// where it fits (see [`super::align::apply_transcript`]).
+    pub fn apply_transcript(&mut self, transcript: &Transcript, params: &AlignParams) -> AlignmentReport {
+        let mut report = super::align::apply_transcript(&mut self.frames, transcript, params);
+        report.duration = self.duration;
+        if let Some(last) = report.stretches.last_mut() {
+            last.end = last.end.max(self.duration);
+        }
+        report
     }
 
     /// Weights at `t` seconds, interpolated linearly between frame centres.
@@ -357,6 +400,39 @@ mod tests {
             assert_eq!(streamed, whole, "{fps} fps");
             assert!(most_held <= (100.0 / fps).ceil() as usize + 2, "{fps} fps: held {most_held} frames");
         }
+    }
+
+    #[test]
+    fn transcripts_on_silence_and_in_other_scripts_fall_back_to_the_plain_analysis() {
+        use crate::lipsync::align::{FallbackReason, StretchSource};
+        use crate::lipsync::transcript::Transcript;
+        let model = ModelParams::builtin();
+        let silence = vec![0.0f32; 32_000];
+        let plain = LipSyncTrack::analyze_samples(&model, &silence);
+        for text in ["Hello there, my friend, how are you today?", "Привет, как дела?", "[laughs]"] {
+            let transcript = Transcript::parse(text).unwrap();
+            let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &silence, &transcript);
+            assert!(track.to_cues(30.0).cues.iter().all(|c| c.shape == MouthShape::X), "{text}: {:?}", track.to_cues(30.0));
+            assert_eq!(track.frames.len(), plain.frames.len());
+            assert!((report.duration - 2.0).abs() < 1e-9);
+            println!("{text}: {}", report.summary());
+        }
+        // a script of other letters over speech keeps the plain analysis there
+        let speech = test_signals::vowel(0.6, 0.3, test_signals::AA);
+        let plain = LipSyncTrack::analyze_samples(&model, &speech);
+        let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("你好").unwrap());
+        let foreign: Vec<_> = report.stretches.iter().filter(|s| s.source == StretchSource::Fallback(FallbackReason::Unpronounceable)).collect();
+        assert_eq!(foreign.len(), 1, "{report:?}");
+        // inside it the frames are the plain analysis' (the pauses around it are the script's rest)
+        let (a, b) = ((foreign[0].start / 0.01).round() as usize, (foreign[0].end / 0.01).round() as usize);
+        assert!(b - a > 30, "{report:?}");
+        assert_eq!(track.frames[a..b], plain.frames[a..b]);
+        // the right word on that vowel is aligned and opens the mouth
+        let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("ah").unwrap());
+        // (the vowel's faded edges may stay unscripted speech, shown from the plain analysis)
+        assert!(report.words.len() == 1 && !report.words[0].fell_back, "{report:?}");
+        assert!(report.words[0].end - report.words[0].start > 0.45, "{report:?}");
+        assert!(track.to_cues(30.0).cues.iter().any(|c| matches!(c.shape, MouthShape::C | MouthShape::D)));
     }
 
     #[test]
