@@ -1,6 +1,9 @@
 //! Any bytes as a WAV file: decoding, mixing down, resampling and the whole lip-sync analysis
 //! must return a track (and the same playback curve) or a typed `AudioError`, never panic, and never allocate more than the
 //! bytes can back (libFuzzer's `-rss_limit_mb` catches a header that lies about its length).
+//! The same bytes through the any-format entry point (format detection, then Ogg Vorbis, FLAC or
+//! MP3 through symphonia) must give a track or a typed error too, and the WAV track when they are
+//! a WAV. Seed it with `fuzz/seeds/wav` and `tests/fixtures/voice`.
 #![no_main]
 
 use std::sync::OnceLock;
@@ -14,6 +17,11 @@ fn model() -> &'static ModelParams {
 }
 
 fuzz_target!(|data: &[u8]| {
+    let any = LipSyncTrack::analyze_reader(model(), std::io::Cursor::new(data.to_vec()));
+    if let Ok(track) = &any {
+        assert!(track.duration.is_finite() && track.duration >= 0.0);
+        assert!(track.frames.iter().all(|f| f.jaw.is_finite() && f.shapes.iter().all(|w| w.is_finite())));
+    }
     if let Ok(track) = LipSyncTrack::analyze_wav_reader(model(), std::io::Cursor::new(data)) {
         assert!(track.duration.is_finite() && track.duration >= 0.0);
         for frame in &track.frames {
@@ -26,6 +34,7 @@ fuzz_target!(|data: &[u8]| {
         assert_eq!(curve, MouthCurve::from(&track));
         let w = curve.weights_at(track.duration * 0.5);
         assert!(w.jaw.is_finite() && w.shapes.iter().all(|s| s.is_finite()));
+        assert_eq!(any.as_ref().ok(), Some(&track), "a WAV gives the same track on both entry points");
     } else {
         assert!(MouthCurve::analyze_wav_reader(model(), std::io::Cursor::new(data)).is_err());
     }

@@ -1,7 +1,16 @@
 //! Reading speech audio: WAV decoding with `hound` (PCM 8/16/24/32-bit integer and 32-bit
-//! float, any channel count mixed down to mono) and resampling with `rubato` to the analysis
-//! rate [`INTERNAL_RATE`], streamed chunk by chunk so a file of any length is read in bounded
-//! memory.
+//! float, any channel count mixed down to mono), Ogg Vorbis, FLAC and MP3 through
+//! [`super::coded`] (`symphonia`), and resampling with `rubato` to the analysis rate
+//! [`INTERNAL_RATE`], streamed chunk by chunk so a file of any length is read in bounded memory.
+//!
+//! Which decoder reads a file is decided by its first bytes ([`detect_format`]), never by its
+//! name. Entry points that take a path ([`MonoStream::open`], [`read_wav_16k`], and the
+//! `analyze_wav` / `analyze_file` functions of the track and the curve) read every format;
+//! entry points that take any `R: Read` and are named for WAV ([`MonoStream::new`],
+//! [`decode_mono_16k`], `*_wav_reader`) read WAV only, and [`MonoStream::any_format`] (with the
+//! `*_reader` functions built on it) reads every format from a `Read + Send + Sync + 'static`
+//! reader, which the compressed-format decoder needs. WAV goes through the same code on every
+//! entry point, so its results are identical whichever is used.
 //!
 //! Non-finite samples (NaN, +-inf, only possible in float files) are replaced by silence (0.0)
 //! and counted in [`MonoStream::non_finite_samples`]; they never reach the analysis. Float
@@ -10,11 +19,14 @@
 //! features' FFTs (a fuzzer found a file that made `rubato` panic that way).
 
 use std::fs::File;
-use std::io::{BufReader, Read};
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 use audioadapter_buffers::direct::InterleavedSlice;
 use rubato::{Fft, FixedSync, Indexing, Resampler};
+
+pub use super::coded::{AudioFormat, SNIFF_BYTES, SUPPORTED_FORMATS, detect_format};
+use super::coded::CodedSource;
 
 /// Sample rate of everything after decoding: 16 kHz keeps all the speech formants (up to 8 kHz)
 /// at the lowest cost.
@@ -30,8 +42,11 @@ pub const CHUNK_FRAMES: usize = 4096;
 /// What can go wrong when reading audio.
 #[derive(Debug, thiserror::Error)]
 pub enum AudioError {
-    /// The bytes are not a RIFF/WAVE file (or its header is malformed).
-    #[error("not a WAV file ({detail}); supply a RIFF/WAVE file (PCM or 32-bit float)")]
+    /// The bytes are not a RIFF/WAVE file (or its header is malformed), on a WAV-only entry point.
+    #[error(
+        "not a WAV file ({detail}); supply a RIFF/WAVE file (PCM or 32-bit float), or read Ogg Vorbis, FLAC \
+         and MP3 through the any-format entry points (`analyze_file`, `analyze_reader`)"
+    )]
     NotWav {
         /// hound's description of what was wrong.
         detail: String,
@@ -44,9 +59,47 @@ pub enum AudioError {
         /// Frames the header announced.
         frames_declared: u64,
     },
-    /// The WAV holds no samples at all.
-    #[error("the WAV file holds no audio (zero frames); record or export some speech")]
+    /// The file holds no samples at all.
+    #[error("the audio file holds no audio (zero frames); record or export some speech")]
     Empty,
+    /// The bytes are none of the formats this crate reads.
+    #[error("not a supported audio file ({detail}); supported formats: {}", SUPPORTED_FORMATS)]
+    UnknownFormat {
+        /// What the first bytes look like.
+        detail: String,
+    },
+    /// A recognised format or codec this crate does not decode (Opus, AAC, AIFF, ...).
+    #[error(
+        "unsupported audio format: {detail}; supported formats: {}; convert it first, e.g. \
+         `sox IN OUT.wav` or `ffmpeg -i IN OUT.flac`",
+        SUPPORTED_FORMATS
+    )]
+    UnsupportedFormat {
+        /// Which format or codec was found.
+        detail: String,
+    },
+    /// A compressed file (Ogg Vorbis, FLAC, MP3) whose data does not decode.
+    #[error("damaged {format} file: {detail}; re-export or re-download it")]
+    Corrupt {
+        /// The file's format.
+        format: AudioFormat,
+        /// What the decoder found wrong.
+        detail: String,
+    },
+    /// A compressed file that ends early: in the middle of a packet, or before the length its
+    /// container declares.
+    #[error(
+        "truncated {format} file: the audio ends after {frames_read} frames{}; re-export or re-download the file",
+        frames_declared.map_or(String::new(), |n| format!(" of the {n} its header declares"))
+    )]
+    StreamTruncated {
+        /// The file's format.
+        format: AudioFormat,
+        /// Frames decoded before the data ran out.
+        frames_read: u64,
+        /// Frames the container declared, when it does.
+        frames_declared: Option<u64>,
+    },
     /// A valid WAV in an encoding this reader does not decode.
     #[error("unsupported WAV encoding: {detail}; convert to PCM 8/16/24/32-bit integer or 32-bit float")]
     Unsupported {
@@ -64,22 +117,28 @@ pub enum AudioError {
     Io(#[from] std::io::Error),
 }
 
-/// The encoding of a WAV file, as found in its header.
+/// The encoding of an audio file, as found in its header.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct WavInfo {
+pub struct AudioInfo {
+    /// The file's format.
+    pub format: AudioFormat,
     /// Samples per second per channel.
     pub sample_rate: u32,
     /// Interleaved channels.
     pub channels: u16,
-    /// Bits per sample.
+    /// Bits per sample (WAV, FLAC); 0 for codecs without a bit depth (Vorbis, MP3).
     pub bits_per_sample: u16,
-    /// `true` for IEEE float samples, `false` for integer PCM.
+    /// `true` for IEEE float WAV samples, `false` otherwise.
     pub float: bool,
-    /// Frames (samples per channel) the header declares.
+    /// Frames (samples per channel) the header declares; 0 when a compressed file declares none
+    /// (the length is then known once the stream is read: [`MonoStream::duration_seconds`]).
     pub frames: u64,
 }
 
-impl WavInfo {
+/// The name [`AudioInfo`] had when only WAV was read.
+pub type WavInfo = AudioInfo;
+
+impl AudioInfo {
     /// Length of the audio in seconds.
     pub fn duration_seconds(&self) -> f64 {
         self.frames as f64 / self.sample_rate as f64
@@ -255,6 +314,8 @@ impl<R: Read> Read for HeaderRecorder<R> {
 
 /// Where samples come from once the header is parsed.
 enum SampleSource<R: Read> {
+    /// Ogg Vorbis, FLAC or MP3 through symphonia (boxed: it is large, and holds its own reader).
+    Coded(Box<CodedSource>),
     /// hound's per-sample reader (any layout hound accepts).
     Hound(hound::WavReader<HeaderRecorder<R>>),
     /// Packed little-endian samples read in bulk: the common layout where each sample takes
@@ -306,10 +367,13 @@ fn read_full<R: Read>(reader: &mut R, buf: &mut [u8]) -> std::io::Result<usize> 
     Ok(filled)
 }
 
-/// A WAV file read as mono chunks at [`INTERNAL_RATE`], in bounded memory.
+/// A reader whose first bytes were read to detect its format, put back in front of the rest.
+pub type Sniffed<R> = std::io::Chain<std::io::Cursor<Vec<u8>>, R>;
+
+/// An audio file read as mono chunks at [`INTERNAL_RATE`], in bounded memory.
 pub struct MonoStream<R: Read> {
     source: SampleSource<R>,
-    info: WavInfo,
+    info: AudioInfo,
     frames_read: u64,
     interleaved: Vec<f32>,
     mono: Vec<f32>,
@@ -319,14 +383,67 @@ pub struct MonoStream<R: Read> {
 }
 
 impl MonoStream<BufReader<File>> {
-    /// Opens a WAV file on disk.
+    /// Opens an audio file on disk in any supported format ([`SUPPORTED_FORMATS`]), chosen by
+    /// its content. A WAV is read exactly as [`MonoStream::new`] reads it.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, AudioError> {
-        MonoStream::new(BufReader::new(File::open(path)?))
+        let mut reader = BufReader::new(File::open(path)?);
+        // Peeking in the buffer consumes nothing: the chosen decoder reads from the first byte.
+        let format = detect_format(reader.fill_buf()?)?;
+        if format == AudioFormat::Wav {
+            return MonoStream::new(reader);
+        }
+        // A seekable file lets the container reader find the declared length (Ogg's last page).
+        let file = reader.into_inner();
+        MonoStream::coded(format, Box::new(file))
+    }
+}
+
+impl<R: Read + Send + Sync + 'static> MonoStream<Sniffed<R>> {
+    /// Reads audio in any supported format ([`SUPPORTED_FORMATS`]) from `reader`, chosen by its
+    /// first bytes. A WAV is read exactly as [`MonoStream::new`] reads it; the compressed
+    /// formats' decoder needs a reader it can own and send, hence the bounds.
+    pub fn any_format(mut reader: R) -> Result<Self, AudioError> {
+        let mut head = vec![0; SNIFF_BYTES];
+        let got = read_full(&mut reader, &mut head)?;
+        head.truncate(got);
+        let format = detect_format(&head)?;
+        let sniffed = std::io::Cursor::new(head).chain(reader);
+        if format == AudioFormat::Wav {
+            return MonoStream::new(sniffed);
+        }
+        MonoStream::coded(format, Box::new(symphonia::core::io::ReadOnlySource::new(sniffed)))
     }
 }
 
 impl<R: Read> MonoStream<R> {
-    /// Reads the WAV header from `reader` and checks the encoding.
+    /// A stream of a compressed format (the reader type `R` is then unused).
+    fn coded(format: AudioFormat, source: Box<dyn symphonia::core::io::MediaSource>) -> Result<Self, AudioError> {
+        let source = CodedSource::open(format, source)?;
+        let channels = u16::try_from(source.channels())
+            .map_err(|_| AudioError::InvalidFormat { detail: format!("{} channels", source.channels()) })?;
+        let info = AudioInfo {
+            format: source.format(),
+            sample_rate: source.sample_rate(),
+            channels,
+            bits_per_sample: source.bits_per_sample(),
+            float: false,
+            frames: source.declared_frames().unwrap_or(0),
+        };
+        let resampler = StreamResampler::new(info.sample_rate, INTERNAL_RATE)?;
+        Ok(MonoStream {
+            source: SampleSource::Coded(Box::new(source)),
+            info,
+            frames_read: 0,
+            interleaved: Vec::with_capacity(CHUNK_FRAMES * channels as usize),
+            mono: Vec::with_capacity(CHUNK_FRAMES),
+            resampler,
+            non_finite: 0,
+            finished: false,
+        })
+    }
+
+    /// Reads the WAV header from `reader` and checks the encoding (WAV only; see
+    /// [`MonoStream::any_format`] for the other formats).
     pub fn new(reader: R) -> Result<Self, AudioError> {
         let head = std::sync::Arc::new(std::sync::Mutex::new(Vec::with_capacity(256)));
         let reader = hound::WavReader::new(HeaderRecorder { inner: reader, head: head.clone(), recording: true })
@@ -344,7 +461,8 @@ impl<R: Read> MonoStream<R> {
         if spec.channels == 0 {
             return Err(AudioError::InvalidFormat { detail: "zero channels".into() });
         }
-        let info = WavInfo {
+        let info = AudioInfo {
+            format: AudioFormat::Wav,
             sample_rate: spec.sample_rate,
             channels: spec.channels,
             bits_per_sample: spec.bits_per_sample,
@@ -380,8 +498,17 @@ impl<R: Read> MonoStream<R> {
     }
 
     /// The header's description of the audio.
-    pub fn info(&self) -> WavInfo {
+    pub fn info(&self) -> AudioInfo {
         self.info
+    }
+
+    /// Length of the audio in seconds: the header's for WAV (a shorter file is an error), the
+    /// frames decoded so far for compressed formats (the whole length once the stream has ended).
+    pub fn duration_seconds(&self) -> f64 {
+        match &self.source {
+            SampleSource::Coded(source) => source.frames_decoded() as f64 / self.info.sample_rate as f64,
+            _ => self.info.duration_seconds(),
+        }
     }
 
     /// Samples that were NaN or infinite and were replaced by 0.0 so far.
@@ -394,6 +521,14 @@ impl<R: Read> MonoStream<R> {
     pub fn read_native_chunk(&mut self, out: &mut Vec<f32>) -> Result<usize, AudioError> {
         out.clear();
         let channels = self.info.channels as usize;
+        if let SampleSource::Coded(source) = &mut self.source {
+            self.interleaved.clear();
+            source.read_frames(CHUNK_FRAMES, &mut self.interleaved, &mut self.non_finite)?;
+            let gain = 1.0 / channels as f32;
+            out.extend(self.interleaved.chunks_exact(channels).map(|f| f.iter().sum::<f32>() * gain));
+            self.frames_read += out.len() as u64;
+            return Ok(out.len());
+        }
         let left = self.info.frames - self.frames_read;
         let frames = (CHUNK_FRAMES as u64).min(left) as usize;
         if frames == 0 {
@@ -401,7 +536,7 @@ impl<R: Read> MonoStream<R> {
         }
         self.interleaved.clear();
         let want = frames * channels;
-        let truncated = |read: u64, info: &WavInfo| AudioError::Truncated {
+        let truncated = |read: u64, info: &AudioInfo| AudioError::Truncated {
             frames_read: read,
             frames_declared: info.frames,
         };
@@ -482,9 +617,8 @@ pub fn decode_mono_native<R: Read>(reader: R) -> Result<(Vec<f32>, u32), AudioEr
     Ok((all, stream.info.sample_rate))
 }
 
-/// Decodes a whole WAV stream to mono at [`INTERNAL_RATE`].
-pub fn decode_mono_16k<R: Read>(reader: R) -> Result<Vec<f32>, AudioError> {
-    let mut stream = MonoStream::new(reader)?;
+/// Decodes a whole stream (any format) to mono at [`INTERNAL_RATE`].
+pub fn collect_16k<R: Read>(mut stream: MonoStream<R>) -> Result<Vec<f32>, AudioError> {
     let expected = (stream.info.frames as f64 * INTERNAL_RATE as f64 / stream.info.sample_rate as f64).ceil();
     let mut all = Vec::with_capacity((expected as usize).min(PREALLOCATE_LIMIT));
     let mut chunk = Vec::new();
@@ -494,9 +628,15 @@ pub fn decode_mono_16k<R: Read>(reader: R) -> Result<Vec<f32>, AudioError> {
     Ok(all)
 }
 
-/// Reads a WAV file from disk as mono at [`INTERNAL_RATE`].
+/// Decodes a whole WAV stream to mono at [`INTERNAL_RATE`].
+pub fn decode_mono_16k<R: Read>(reader: R) -> Result<Vec<f32>, AudioError> {
+    collect_16k(MonoStream::new(reader)?)
+}
+
+/// Reads an audio file from disk (any supported format; the name is from when only WAV was
+/// read) as mono at [`INTERNAL_RATE`].
 pub fn read_wav_16k(path: impl AsRef<Path>) -> Result<Vec<f32>, AudioError> {
-    decode_mono_16k(BufReader::new(File::open(path)?))
+    collect_16k(MonoStream::open(path)?)
 }
 
 /// Resamples a whole mono signal from `from` Hz to `to` Hz.

@@ -14,7 +14,8 @@ use super::audio::AudioError;
 use super::cues::{CueError, CueTrack};
 use super::features::{FRAME_SECONDS, HOP};
 use super::model::{FrameOutput, ModelParams};
-use super::track::{LipSyncTrack, MouthWeights, WavAnalysis, analyze_samples_with, weights_between_frames};
+use super::audio::{MonoStream, Sniffed};
+use super::track::{AudioAnalysis, LipSyncTrack, MouthWeights, analyze_samples_with, weights_between_frames};
 
 /// Values stored per frame: the nine shape weights, then the jaw.
 const CHANNELS: usize = MouthShape::COUNT + 1;
@@ -57,20 +58,36 @@ impl MouthCurve {
         self.frames.push(pack(&frame.shapes, frame.jaw));
     }
 
-    /// Analyses a WAV stream into a curve, decoding chunk by chunk: memory is the curve's 20
-    /// bytes a frame plus a few analysis frames.
-    pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<MouthCurve, AudioError> {
-        let analysis = WavAnalysis::new(model, reader)?;
-        let mut curve = MouthCurve::with_duration(analysis.duration());
+    /// Analyses an open audio stream (any format) into a curve, decoding chunk by chunk: memory
+    /// is the curve's 20 bytes a frame plus a few analysis frames.
+    pub fn analyze_stream<R: Read>(model: &ModelParams, stream: MonoStream<R>) -> Result<MouthCurve, AudioError> {
+        let analysis = AudioAnalysis::new(model, stream);
+        let mut curve = MouthCurve::with_duration(0.0);
         curve.frames.reserve(analysis.frames_to_reserve());
-        analysis.run(|f| curve.push(f))?;
+        curve.duration = analysis.run(|f| curve.push(f))?;
         Ok(curve)
     }
 
-    /// Analyses a WAV file into a curve.
+    /// Analyses a WAV stream into a curve (WAV only: see [`MouthCurve::analyze_reader`]).
+    pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<MouthCurve, AudioError> {
+        MouthCurve::analyze_stream(model, MonoStream::new(reader)?)
+    }
+
+    /// Analyses audio of any supported format read from `reader` into a curve.
+    pub fn analyze_reader<R: Read + Send + Sync + 'static>(model: &ModelParams, reader: R) -> Result<MouthCurve, AudioError> {
+        MouthCurve::analyze_stream(model, MonoStream::<Sniffed<R>>::any_format(reader)?)
+    }
+
+    /// Analyses an audio file of any supported format (chosen by content) into a curve: the
+    /// entry point for voice lines on disk.
+    pub fn analyze_file(model: &ModelParams, path: impl AsRef<Path>) -> Result<MouthCurve, AudioError> {
+        MouthCurve::analyze_stream(model, MonoStream::open(path)?)
+    }
+
+    /// Analyses an audio file into a curve; every supported format, like
+    /// [`MouthCurve::analyze_file`] (the name is from when only WAV was read).
     pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<MouthCurve, AudioError> {
-        let file = std::fs::File::open(path)?;
-        MouthCurve::analyze_wav_reader(model, std::io::BufReader::new(file))
+        MouthCurve::analyze_file(model, path)
     }
 
     /// Analyses 16 kHz mono samples into a curve.

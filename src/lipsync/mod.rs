@@ -3,7 +3,8 @@
 //! transcript. Free of ECS types; the Bevy layer drives a `FacePose` from a [`LipSyncTrack`].
 //!
 //! - [`audio`]: WAV decoding (PCM 8-32 bit, float 32, any channels and rate) and resampling to
-//!   16 kHz, streamed in bounded memory, with typed errors.
+//!   16 kHz, streamed in bounded memory, with typed errors; the format chosen by content.
+//! - [`coded`]: Ogg Vorbis, FLAC and MP3 decoding (`symphonia`), and format detection.
 //! - [`features`]: 10 ms frames of MFCCs, energy, zero-crossing rate and voicing.
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
 //!   co-articulation smoothing, shape weights and decision scores.
@@ -23,6 +24,7 @@
 
 pub mod audio;
 pub mod calibration;
+pub mod coded;
 pub mod cues;
 pub mod curve;
 pub mod features;
@@ -36,6 +38,7 @@ pub mod track;
 pub mod train;
 
 pub use audio::{AudioError, MonoStream};
+pub use coded::{AudioFormat, SUPPORTED_FORMATS};
 pub use calibration::SpeakerCalibration;
 #[cfg(feature = "bevy")]
 pub use calibration::SpeakerCalibrationLoader;

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use crate::face::MouthShape;
 
-use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT};
+use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT, Sniffed};
 use super::features::HOP;
 use super::cues::{CueTrack, MouthCue};
 use super::features::FRAME_SECONDS;
@@ -42,30 +42,59 @@ impl LipSyncTrack {
         LipSyncTrack { frames, duration }
     }
 
-    /// Analyses a WAV stream, decoding and resampling it chunk by chunk.
-    pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<LipSyncTrack, AudioError> {
-        let analysis = WavAnalysis::new(model, reader)?;
-        let duration = analysis.duration();
+    /// Analyses an open audio stream (any format), decoding and resampling it chunk by chunk.
+    pub fn analyze_stream<R: Read>(model: &ModelParams, stream: MonoStream<R>) -> Result<LipSyncTrack, AudioError> {
+        let analysis = AudioAnalysis::new(model, stream);
         let mut frames = Vec::with_capacity(analysis.frames_to_reserve());
-        analysis.run(|f| frames.push(*f))?;
+        let duration = analysis.run(|f| frames.push(*f))?;
         Ok(LipSyncTrack { frames, duration })
     }
 
-    /// Analyses a WAV stream straight to mouth cues at `fps`, in memory bounded whatever the
-    /// length (a 2-hour file holds a few frames and the cues, not 720,000 analysed frames). The
-    /// cues equal [`LipSyncTrack::to_cues`] of the whole track.
-    pub fn cues_from_wav_reader<R: Read>(model: &ModelParams, reader: R, fps: f64) -> Result<CueTrack, AudioError> {
-        let analysis = WavAnalysis::new(model, reader)?;
-        let duration = analysis.duration();
+    /// Analyses a WAV stream, decoding and resampling it chunk by chunk (WAV only: see
+    /// [`LipSyncTrack::analyze_reader`] for every format).
+    pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<LipSyncTrack, AudioError> {
+        LipSyncTrack::analyze_stream(model, MonoStream::new(reader)?)
+    }
+
+    /// Analyses audio of any supported format read from `reader` (format chosen by content).
+    pub fn analyze_reader<R: Read + Send + Sync + 'static>(model: &ModelParams, reader: R) -> Result<LipSyncTrack, AudioError> {
+        LipSyncTrack::analyze_stream(model, MonoStream::<Sniffed<R>>::any_format(reader)?)
+    }
+
+    /// Analyses an audio file of any supported format (format chosen by content).
+    pub fn analyze_file(model: &ModelParams, path: impl AsRef<Path>) -> Result<LipSyncTrack, AudioError> {
+        LipSyncTrack::analyze_stream(model, MonoStream::open(path)?)
+    }
+
+    /// Analyses an audio file; every supported format, like [`LipSyncTrack::analyze_file`]
+    /// (the name is from when only WAV was read).
+    pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<LipSyncTrack, AudioError> {
+        LipSyncTrack::analyze_file(model, path)
+    }
+
+    /// Analyses an open audio stream (any format) straight to mouth cues at `fps`, in memory
+    /// bounded whatever the length (a 2-hour file holds a few frames and the cues, not 720,000
+    /// analysed frames). The cues equal [`LipSyncTrack::to_cues`] of the whole track.
+    pub fn cues_from_stream<R: Read>(model: &ModelParams, stream: MonoStream<R>, fps: f64) -> Result<CueTrack, AudioError> {
+        let analysis = AudioAnalysis::new(model, stream);
         let mut cues = StreamingCues::new(fps);
-        analysis.run(|f| cues.push(f))?;
+        let duration = analysis.run(|f| cues.push(f))?;
         Ok(cues.finish(duration))
     }
 
-    /// Analyses a WAV file.
-    pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<LipSyncTrack, AudioError> {
-        let file = std::fs::File::open(path)?;
-        LipSyncTrack::analyze_wav_reader(model, std::io::BufReader::new(file))
+    /// [`LipSyncTrack::cues_from_stream`] of a WAV stream (WAV only).
+    pub fn cues_from_wav_reader<R: Read>(model: &ModelParams, reader: R, fps: f64) -> Result<CueTrack, AudioError> {
+        LipSyncTrack::cues_from_stream(model, MonoStream::new(reader)?, fps)
+    }
+
+    /// [`LipSyncTrack::cues_from_stream`] of any supported format read from `reader`.
+    pub fn cues_from_reader<R: Read + Send + Sync + 'static>(model: &ModelParams, reader: R, fps: f64) -> Result<CueTrack, AudioError> {
+        LipSyncTrack::cues_from_stream(model, MonoStream::<Sniffed<R>>::any_format(reader)?, fps)
+    }
+
+    /// [`LipSyncTrack::cues_from_stream`] of an audio file of any supported format.
+    pub fn cues_from_file(model: &ModelParams, path: impl AsRef<Path>, fps: f64) -> Result<CueTrack, AudioError> {
+        LipSyncTrack::cues_from_stream(model, MonoStream::open(path)?, fps)
     }
 
     /// Weights at `t` seconds, interpolated linearly between frame centres.
@@ -159,38 +188,34 @@ pub(crate) fn weights_between_frames(len: usize, t: f64, frame: impl Fn(usize) -
     MouthWeights { shapes, jaw: p.jaw * (1.0 - a) + q.jaw * a }
 }
 
-/// A WAV stream under analysis: decoded, resampled and analysed chunk by chunk. The one loop
-/// behind every WAV entry point (whole tracks, streamed cues, playback curves).
-pub(crate) struct WavAnalysis<R: Read> {
+/// An audio stream under analysis: decoded, resampled and analysed chunk by chunk. The one loop
+/// behind every audio entry point (whole tracks, streamed cues, playback curves).
+pub(crate) struct AudioAnalysis<R: Read> {
     stream: MonoStream<R>,
     analyzer: Analyzer,
 }
 
-impl<R: Read> WavAnalysis<R> {
-    /// Reads the header; fails on anything that is not a readable WAV.
-    pub(crate) fn new(model: &ModelParams, reader: R) -> Result<Self, AudioError> {
-        Ok(WavAnalysis { stream: MonoStream::new(reader)?, analyzer: Analyzer::new(model.clone()) })
+impl<R: Read> AudioAnalysis<R> {
+    /// Analysis of an opened stream with `model`.
+    pub(crate) fn new(model: &ModelParams, stream: MonoStream<R>) -> Self {
+        AudioAnalysis { stream, analyzer: Analyzer::new(model.clone()) }
     }
 
-    /// Length of the audio from the header, seconds.
-    pub(crate) fn duration(&self) -> f64 {
-        self.stream.info().duration_seconds()
-    }
-
-    /// Frames worth reserving up front: the header's claim, capped because a header may lie
-    /// (see [`PREALLOCATE_LIMIT`]).
+    /// Frames worth reserving up front: the header's claim (none for a compressed file that
+    /// declares no length), capped because a header may lie (see [`PREALLOCATE_LIMIT`]).
     pub(crate) fn frames_to_reserve(&self) -> usize {
-        ((self.duration() / FRAME_SECONDS) as usize + 2).min(PREALLOCATE_LIMIT / HOP)
+        ((self.stream.info().duration_seconds() / FRAME_SECONDS) as usize + 2).min(PREALLOCATE_LIMIT / HOP)
     }
 
-    /// Analyses to the end of the stream, calling `emit` for every 10 ms frame in order.
-    pub(crate) fn run(mut self, mut emit: impl FnMut(&FrameOutput)) -> Result<(), AudioError> {
+    /// Analyses to the end of the stream, calling `emit` for every 10 ms frame in order;
+    /// returns the audio's length in seconds.
+    pub(crate) fn run(mut self, mut emit: impl FnMut(&FrameOutput)) -> Result<f64, AudioError> {
         let mut chunk = Vec::new();
         while self.stream.read_chunk(&mut chunk)? {
             self.analyzer.push(&chunk, &mut emit);
         }
         self.analyzer.finish(&mut emit);
-        Ok(())
+        Ok(self.stream.duration_seconds())
     }
 }
 
