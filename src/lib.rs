@@ -26,6 +26,7 @@
 
 pub mod capture;
 pub mod face;
+pub mod gltf_tools;
 pub mod io;
 pub mod lipsync;
 pub mod rig;
