@@ -5,15 +5,14 @@
 //! Transition curves come from the paper's transition information on virtual markers of the ICT
 //! face (`--character`, default `$SKETCH_FACE_DATA/characters/ict_face`; `--weights` uses the
 //! weight-space variant instead); progress models are fitted per take, blink timing over all takes.
+//! `sketch-face transitions` (the `cli` feature) runs the same library call.
 
 use std::path::PathBuf;
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use bevy_sketch_face::capture::blink::BlinkTiming;
-use bevy_sketch_face::capture::library::{BuildOptions, MarkerSource, TransitionLibrary, build_take};
-use bevy_sketch_face::capture::livelinkface::read_live_link_face;
+use bevy_sketch_face::capture::library::{BuildOptions, MarkerSource, attribution_licence, build_from_live_link_face};
 use bevy_sketch_face::capture::virtual_markers::VirtualMarkerRig;
 
 #[derive(Parser)]
@@ -65,38 +64,29 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         Some(rig) => MarkerSource::Virtual(rig),
         None => MarkerSource::Weights,
     };
-    let attribution = std::fs::read_to_string(args.data.join("ATTRIBUTION.md")).unwrap_or_default();
-    let licence_line = attribution
-        .lines()
-        .find(|l| l.contains("License"))
-        .map(|l| {
-            let l = l.trim_start_matches(['-', ' ']);
-            l.split(" (").next().unwrap_or(l).trim_end_matches('.').to_string()
-        })
-        .unwrap_or_else(|| "see the capture's ATTRIBUTION".into());
+    let licence_line = attribution_licence(&args.data).unwrap_or_else(|| "see the capture's ATTRIBUTION".into());
     let bar = ProgressBar::new(paths.len() as u64 + 1);
     bar.set_style(ProgressStyle::with_template("{bar:40} {pos}/{len} {msg}")?);
-    let options = BuildOptions::default();
-    let mut contributions = Vec::new();
-    let mut captures = Vec::new();
-    let mut names = Vec::new();
-    for path in &paths {
-        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        bar.set_message(format!("{name}: reading, segmenting, fitting"));
-        let capture = read_live_link_face(path)?;
-        contributions.push(build_take(&name, &capture, source, &options)?);
-        captures.push(capture);
-        names.push(name);
-        bar.inc(1);
-    }
-    bar.set_message("blink timing, statistics");
-    let blink = BlinkTiming::learn(&captures.iter().collect::<Vec<_>>());
-    let source_text = format!(
-        "Derived by bevy_sketch_face's build_transitions from Live Link Face takes {} \
-         (GitHub alexdjulin/LiveLinkFace-CSV-Retarget-For-Motionbuilder; {licence_line})",
-        names.join(", ")
-    );
-    let library = TransitionLibrary::assemble(&source_text, &source.describe(), contributions, blink);
+    let mut steps = 0;
+    let library = build_from_live_link_face(
+        &paths,
+        source,
+        &BuildOptions::default(),
+        |names| {
+            format!(
+                "Derived by bevy_sketch_face's build_transitions from Live Link Face takes {} \
+                 (GitHub alexdjulin/LiveLinkFace-CSV-Retarget-For-Motionbuilder; {licence_line})",
+                names.join(", ")
+            )
+        },
+        |step| {
+            if steps > 0 {
+                bar.inc(1);
+            }
+            steps += 1;
+            bar.set_message(step.to_string());
+        },
+    )?;
     library.save(&args.out)?;
     bar.inc(1);
     bar.finish_and_clear();

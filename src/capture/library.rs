@@ -3,9 +3,11 @@
 //!
 //! [`build_take`] turns one capture into curves (the paper's transition information on virtual
 //! markers, or on the weights directly) and per-region [`ProgressModel`]s; [`TransitionLibrary::assemble`]
-//! merges takes and computes statistics. Saving is atomic (temporary file, then rename).
+//! merges takes and computes statistics; [`build_from_live_link_face`] does all of it for a set of
+//! Live Link Face takes (the `build_transitions` example and `sketch-face transitions`). Saving
+//! is atomic (temporary file, then rename).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -237,6 +239,46 @@ pub fn build_take(
         progress_models.push(ProgressModel::fit(region, name, &refs));
     }
     Ok(TakeContribution { name: name.to_string(), curves, progress_models })
+}
+
+/// The licence named in a capture folder's `ATTRIBUTION.md` (its first line mentioning a
+/// License, without list markers and trailing detail), to keep with data derived from it.
+pub fn attribution_licence(folder: &Path) -> Option<String> {
+    let attribution = std::fs::read_to_string(folder.join("ATTRIBUTION.md")).ok()?;
+    attribution.lines().find(|l| l.contains("License")).map(|l| {
+        let l = l.trim_start_matches(['-', ' ']);
+        l.split(" (").next().unwrap_or(l).trim_end_matches('.').to_string()
+    })
+}
+
+/// Builds a library from Live Link Face CSV takes: each take is read, segmented and fitted
+/// ([`build_take`]; `progress` is told what is being done before each step), blink timing is
+/// learned over all takes, and the library assembled. `source_text` gets the take names (the file
+/// stems) and returns the library's `source`.
+pub fn build_from_live_link_face(
+    takes: &[PathBuf],
+    source: MarkerSource,
+    options: &BuildOptions,
+    source_text: impl FnOnce(&[String]) -> String,
+    mut progress: impl FnMut(&str),
+) -> Result<TransitionLibrary, CaptureError> {
+    if takes.is_empty() {
+        return Err(CaptureError::Invalid("no takes given".into()));
+    }
+    let mut contributions = Vec::new();
+    let mut captures = Vec::new();
+    let mut names = Vec::new();
+    for path in takes {
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        progress(&format!("{name}: reading, segmenting, fitting"));
+        let capture = super::livelinkface::read_live_link_face(path)?;
+        contributions.push(build_take(&name, &capture, source, options)?);
+        captures.push(capture);
+        names.push(name);
+    }
+    progress("blink timing, statistics");
+    let blink = BlinkTiming::learn(&captures.iter().collect::<Vec<_>>());
+    Ok(TransitionLibrary::assemble(&source_text(&names), &source.describe(), contributions, blink))
 }
 
 /// The scoring protocol's key intervals of a capture (keys at settle points), for learning.

@@ -1,5 +1,6 @@
 //! Mouth-cue interchange with Rhubarb Lip Sync: read its TSV, JSON and XML exports, write TSV,
-//! JSON and XML in the same forms, so tracks made here and by Rhubarb can be swapped.
+//! JSON and XML in the same forms, so tracks made here and by Rhubarb can be swapped; and CSV
+//! (`start,end,shape`, this crate's own, for spreadsheets and pipeline scripts).
 //!
 //! A [`CueTrack`] is a list of cues (start time, shape), each lasting until the next one, plus
 //! the audio's duration. Rhubarb's TSV has no duration field: its last line (shape X) is at the
@@ -62,8 +63,8 @@ pub enum CueError {
     /// The file has no cues.
     #[error("the cue file holds no cues")]
     Empty,
-    /// The file's extension is not .tsv, .json or .xml.
-    #[error("unknown cue file type {0:?}; use .tsv, .json or .xml")]
+    /// The file's extension is not .tsv, .json or .xml (or, for writing, .csv).
+    #[error("unknown cue file type {0:?}; use .tsv, .json or .xml (or .csv to write)")]
     UnknownFormat(String),
     /// Reading or writing the file failed.
     #[error("cue file I/O failed: {0}")]
@@ -236,8 +237,19 @@ impl CueTrack {
         }
     }
 
+    /// CSV: a header line `start,end,shape`, then one line per cue with its start and end in
+    /// seconds (two decimals, like the other formats) and its shape letter; the last cue ends at
+    /// the audio's duration.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from("start,end,shape\n");
+        for (i, cue) in self.cues.iter().enumerate() {
+            let _ = writeln!(out, "{:.2},{:.2},{}", cue.start, self.cue_end(i), cue.shape.letter());
+        }
+        out
+    }
+
     /// Writes a cue file atomically (temporary file in the same folder, then rename), choosing
-    /// the form by extension (.tsv, .json, .xml).
+    /// the form by extension (.tsv, .json, .xml, .csv).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), CueError> {
         let path = path.as_ref();
         let sound = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
@@ -245,6 +257,7 @@ impl CueTrack {
             Some("tsv") | Some("txt") => self.to_tsv(),
             Some("json") => self.to_json(sound),
             Some("xml") => self.to_xml(sound),
+            Some("csv") => self.to_csv(),
             other => return Err(CueError::UnknownFormat(other.unwrap_or("").to_string())),
         };
         write_atomic(path, text.as_bytes())?;

@@ -5,6 +5,7 @@
 //! - [`audio`]: WAV decoding (PCM 8-32 bit, float 32, any channels and rate) and resampling to
 //!   16 kHz, streamed in bounded memory, with typed errors; the format chosen by content.
 //! - [`coded`]: Ogg Vorbis, FLAC and MP3 decoding (`symphonia`), and format detection.
+//! - [`batch`]: many files to cues on several threads (the `sketch-face lipsync` command).
 //! - [`features`]: 10 ms frames of MFCCs, energy, zero-crossing rate and voicing.
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
 //!   co-articulation smoothing, shape weights and decision scores.
@@ -23,6 +24,7 @@
 //! from espeak-ng, Flite and Festival (`tools/gen_espeak_corpus.py`, `tools/gen_festival_corpus.py`).
 
 pub mod audio;
+pub mod batch;
 pub mod calibration;
 pub mod coded;
 pub mod cues;

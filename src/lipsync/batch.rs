@@ -1,0 +1,170 @@
+//! Many voice lines at once (what `sketch-face lipsync` runs): finding the audio files under
+//! folders, and analysing them to mouth cues on several threads, each file's error reported
+//! without stopping the others. Each file is streamed in bounded memory as
+//! [`LipSyncTrack::cues_from_file`] does alone, and its cues equal that call's.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Instant;
+
+use super::audio::{AudioError, AudioFormat};
+use super::cues::CueTrack;
+use super::model::ModelParams;
+use super::track::LipSyncTrack;
+
+/// An input that could not be listed.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot read {path}: {source}")]
+pub struct ListError {
+    /// The file or folder.
+    pub path: PathBuf,
+    /// The cause.
+    pub source: std::io::Error,
+}
+
+/// The audio files of `inputs`: files as given (whatever their extension: the content decides
+/// the format), folders searched recursively for files with an audio extension
+/// ([`AudioFormat::extensions`]), in sorted order. Inputs that cannot be read are returned
+/// apart, so the rest can go on.
+pub fn find_audio_files(inputs: &[PathBuf]) -> (Vec<PathBuf>, Vec<ListError>) {
+    let mut files = Vec::new();
+    let mut errors = Vec::new();
+    for input in inputs {
+        match std::fs::metadata(input) {
+            Ok(m) if m.is_dir() => walk(input, &mut files, &mut errors),
+            Ok(_) => files.push(input.clone()),
+            Err(source) => errors.push(ListError { path: input.clone(), source }),
+        }
+    }
+    (files, errors)
+}
+
+fn walk(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<ListError>) {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(source) => return errors.push(ListError { path: dir.to_path_buf(), source }),
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    paths.sort();
+    for path in paths {
+        if path.is_dir() {
+            walk(&path, files, errors);
+        } else if path.extension().and_then(|e| e.to_str()).is_some_and(AudioFormat::is_audio_extension) {
+            files.push(path);
+        }
+    }
+}
+
+/// One analysed file.
+#[derive(Debug)]
+pub struct LineResult {
+    /// The file.
+    pub input: PathBuf,
+    /// Its cues, or why it failed.
+    pub cues: Result<CueTrack, AudioError>,
+    /// Wall-clock seconds its analysis took.
+    pub seconds: f64,
+}
+
+/// Threads to use when none are asked for: every core.
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Analyses `files` to cues at `fps` on `jobs` threads (at least one, at most one per file).
+/// `on_done` is called on the calling thread as each file finishes (for progress), with its
+/// position in `files`; the results come back in the order of `files`.
+pub fn analyze_lines(
+    model: &ModelParams,
+    files: &[PathBuf],
+    fps: f64,
+    jobs: usize,
+    mut on_done: impl FnMut(usize, &LineResult),
+) -> Vec<LineResult> {
+    let next = AtomicUsize::new(0);
+    let mut results: Vec<Option<LineResult>> = files.iter().map(|_| None).collect();
+    let workers = jobs.clamp(1, files.len().max(1));
+    std::thread::scope(|scope| {
+        let (sender, receiver) = mpsc::channel::<(usize, LineResult)>();
+        for _ in 0..workers {
+            let sender = sender.clone();
+            let next = &next;
+            scope.spawn(move || {
+                loop {
+                    let index = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(input) = files.get(index) else { break };
+                    let started = Instant::now();
+                    let cues = LipSyncTrack::cues_from_file(model, input, fps);
+                    let result = LineResult { input: input.clone(), cues, seconds: started.elapsed().as_secs_f64() };
+                    if sender.send((index, result)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(sender);
+        for (index, result) in receiver {
+            on_done(index, &result);
+            results[index] = Some(result);
+        }
+    });
+    // Every index below files.len() was taken by exactly one worker and sent back.
+    results.into_iter().flatten().collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn folders_are_searched_and_errors_kept_apart() {
+        let dir = std::env::temp_dir().join(format!("batch_find_{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("b/c")).unwrap();
+        for name in ["a.wav", "b/c/d.OGG", "b/e.flac", "b/notes.txt", "f.mp3"] {
+            std::fs::write(dir.join(name), b"x").unwrap();
+        }
+        let (files, errors) = find_audio_files(&[dir.clone(), dir.join("b/notes.txt"), dir.join("missing.wav")]);
+        let names: Vec<String> = files.iter().map(|p| p.strip_prefix(&dir).unwrap().display().to_string()).collect();
+        assert_eq!(names, ["a.wav", "b/c/d.OGG", "b/e.flac", "f.mp3", "b/notes.txt"]);
+        assert_eq!(errors.len(), 1);
+        assert!(errors[0].path.ends_with("missing.wav"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn results_keep_the_input_order_and_equal_single_file_cues() {
+        let dir = std::env::temp_dir().join(format!("batch_run_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let model = ModelParams::builtin();
+        let mut files = Vec::new();
+        for (i, tone) in [220.0f32, 330.0, 440.0].iter().enumerate() {
+            let path = dir.join(format!("{i}.wav"));
+            let spec = hound::WavSpec { channels: 1, sample_rate: 16_000, bits_per_sample: 16, sample_format: hound::SampleFormat::Int };
+            let mut w = hound::WavWriter::create(&path, spec).unwrap();
+            for k in 0..8000 {
+                let v = (2.0 * std::f32::consts::PI * tone * k as f32 / 16_000.0).sin() * 0.3 * ((k / 1600) % 2) as f32;
+                w.write_sample((v * 32767.0) as i16).unwrap();
+            }
+            w.finalize().unwrap();
+            files.push(path);
+        }
+        let broken = dir.join("broken.wav");
+        std::fs::write(&broken, b"RIFF\x10\0\0\0WAVEjunkjunk").unwrap();
+        files.insert(1, broken);
+        let mut seen = Vec::new();
+        let results = analyze_lines(&model, &files, 30.0, 3, |i, _| seen.push(i));
+        seen.sort();
+        assert_eq!(seen, [0, 1, 2, 3]);
+        assert_eq!(results.len(), 4);
+        for (result, file) in results.iter().zip(&files) {
+            assert_eq!(&result.input, file);
+            match &result.cues {
+                Ok(cues) => assert_eq!(cues, &LipSyncTrack::cues_from_file(&model, file, 30.0).unwrap()),
+                Err(_) => assert!(file.ends_with("broken.wav")),
+            }
+        }
+        assert!(results[1].cues.is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
