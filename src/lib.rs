@@ -8,6 +8,8 @@
 //! next to its `WorldAssetRoot`, and write its [`FacePose`](face::FacePose):
 //!
 //! ```no_run
+//! # // The example needs the `bevy` feature; without it (the core alone) it compiles to nothing.
+//! # #[cfg(feature = "bevy")] {
 //! use bevy::prelude::*;
 //! use bevy_sketch_face::prelude::*;
 //!
@@ -19,6 +21,7 @@
 //!     ));
 //! }
 //! App::new().add_plugins((DefaultPlugins, SketchFacePlugin::default())).add_systems(Startup, setup).run();
+//! # }
 //! ```
 //!
 //! The algorithmic core ([`face`], [`rig`]) is free of ECS types; the Bevy layer ([`runtime`])

@@ -132,9 +132,9 @@ impl Asset {
             s.values.buffer_view = Index::new(new as u32);
             s.values.byte_offset = USize64(0);
         }
-        if a.buffer_view.is_some() {
+        if let Some(view) = a.buffer_view {
             let values = self.floats(accessor);
-            let target = self.root.buffer_views[a.buffer_view.unwrap().value()].target.map(|t| t.unwrap());
+            let target = self.root.buffer_views[view.value()].target.map(|t| t.unwrap());
             let new = self.push_view(encode(&values, stride), Some(stride), target);
             self.root.accessors[accessor].buffer_view = Some(Index::new(new as u32));
             self.root.accessors[accessor].byte_offset = None;
@@ -196,7 +196,7 @@ impl Asset {
         }
         for (view, size) in element {
             let stride = self.root.buffer_views[view].byte_stride.map_or(size, |s| s.0);
-            if stride % 4 == 0 && self.views[view].len() % stride == 0 {
+            if stride.is_multiple_of(4) && self.views[view].len().is_multiple_of(stride) {
                 self.meshopt.entry(view).or_insert(("ATTRIBUTES", stride, "NONE"));
             }
         }
@@ -204,7 +204,7 @@ impl Asset {
 
     /// The GLB: compressed bytes, images and uncompressed views in buffer 0, the meshopt views
     /// in the fallback buffer 1 (no data).
-    fn to_glb(mut self, extensions: &[&str]) -> (Vec<u8>, usize) {
+    fn into_glb(mut self, extensions: &[&str]) -> (Vec<u8>, usize) {
         let mut bin = Vec::new();
         let mut fallback_len = 0u64;
         let mut compressed_views = 0;
@@ -417,7 +417,7 @@ fn morph_stress_test_decompresses_to_its_geometry_and_textures() {
     let Some(path) = character("morph_stress_test/MorphStressTest.gltf") else { return };
     let original_glb = {
         let a = Asset::load(&path);
-        let (glb, _) = Asset { meshopt: BTreeMap::new(), ..a }.to_glb(&[]);
+        let (glb, _) = Asset { meshopt: BTreeMap::new(), ..a }.into_glb(&[]);
         glb
     };
     let (_, original) = read(&original_glb);
@@ -505,7 +505,7 @@ fn morph_stress_test_decompresses_to_its_geometry_and_textures() {
         t.extensions = Some(serde_json::from_value(json!({"EXT_texture_webp": {"source": source}})).unwrap());
     }
     asset.compress_the_rest();
-    let (compressed, compressed_views) = asset.to_glb(&["EXT_meshopt_compression", "KHR_mesh_quantization", "EXT_texture_webp"]);
+    let (compressed, compressed_views) = asset.into_glb(&["EXT_meshopt_compression", "KHR_mesh_quantization", "EXT_texture_webp"]);
     assert!(
         matches!(inspect_gltf_bytes(&compressed), Err(GltfInspectError::UnsupportedExtension { .. })),
         "Bevy's loader would refuse the compressed file"
@@ -600,7 +600,7 @@ fn ict_head_decompresses_with_every_morph_target() {
         asset.quantize(accessor, ComponentType::I16, true, 6, |v| (v * 32767.0).round() as i64);
     }
     asset.compress_the_rest();
-    let (compressed, compressed_views) = asset.to_glb(&["EXT_meshopt_compression", "KHR_mesh_quantization"]);
+    let (compressed, compressed_views) = asset.into_glb(&["EXT_meshopt_compression", "KHR_mesh_quantization"]);
     println!("ICT: {} bytes compressed from {}", compressed.len(), original_bytes.len());
 
     let out = decompress_gltf(&compressed, None).expect("decompresses");
@@ -659,7 +659,7 @@ fn robot_expressive_keeps_its_skins_and_animations() {
         a.normalized = true;
     }
     asset.compress_the_rest();
-    let (compressed, _) = asset.to_glb(&["EXT_meshopt_compression", "KHR_mesh_quantization"]);
+    let (compressed, _) = asset.into_glb(&["EXT_meshopt_compression", "KHR_mesh_quantization"]);
     let out = decompress_gltf(&compressed, None).expect("decompresses");
     println!("{:?}", out.report);
     assert_eq!(out.report.meshopt_filters["QUATERNION"], rotation_outputs.len());
@@ -691,7 +691,7 @@ fn damaged_compressed_files_are_typed_errors() {
     let Some(path) = character("morph_stress_test/MorphStressTest.gltf") else { return };
     let mut asset = Asset::load(&path);
     asset.compress_the_rest();
-    let (compressed, _) = asset.to_glb(&["EXT_meshopt_compression"]);
+    let (compressed, _) = asset.into_glb(&["EXT_meshopt_compression"]);
     assert!(decompress_gltf(&compressed, None).is_ok());
     for cut in [compressed.len() / 2, compressed.len() - 7, 30] {
         let err = decompress_gltf(&compressed[..cut], None).unwrap_err();

@@ -303,7 +303,7 @@ impl Budget {
 }
 
 /// `len` bytes at `offset` in `data`.
-fn slice<'a>(data: &'a [u8], offset: u64, len: u64, what: impl Fn() -> String) -> Result<&'a [u8], DecompressError> {
+fn slice(data: &[u8], offset: u64, len: u64, what: impl Fn() -> String) -> Result<&[u8], DecompressError> {
     let end = offset.checked_add(len);
     match end {
         Some(end) if end <= data.len() as u64 => Ok(&data[offset as usize..end as usize]),
