@@ -282,3 +282,25 @@ proptest::proptest! {
         let _ = MouthCurve::analyze_reader(&ModelParams::builtin(), Cursor::new(data));
     }
 }
+
+/// A path that cannot seek (a named pipe, as a pipeline might hand over) still decodes, from
+/// the first byte, for every format.
+#[cfg(unix)]
+#[test]
+fn a_named_pipe_decodes_like_the_file() {
+    for name in ["line.wav", "line.flac", "line.ogg", "line.mp3"] {
+        let fifo = std::env::temp_dir().join(format!("audio_formats_fifo_{}_{name}", std::process::id()));
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.as_ref().is_ok_and(|s| s.success()) {
+            panic!("mkfifo failed: {made:?}");
+        }
+        let writer = {
+            let (fifo, data) = (fifo.clone(), bytes(name));
+            std::thread::spawn(move || std::fs::write(fifo, data))
+        };
+        let from_pipe = native(MonoStream::open(&fifo).unwrap_or_else(|e| panic!("{name}: {e}")));
+        writer.join().unwrap().unwrap();
+        std::fs::remove_file(&fifo).unwrap();
+        assert_eq!(from_pipe, decode_file(name), "{name}");
+    }
+}

@@ -19,7 +19,7 @@
 //! features' FFTs (a fuzzer found a file that made `rubato` panic that way).
 
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read};
+use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
 use audioadapter_buffers::direct::InterleavedSlice;
@@ -392,9 +392,13 @@ impl MonoStream<BufReader<File>> {
         if format == AudioFormat::Wav {
             return MonoStream::new(reader);
         }
-        // A seekable file lets the container reader find the declared length (Ogg's last page).
-        let file = reader.into_inner();
-        MonoStream::coded(format, Box::new(file))
+        // A seekable file lets the container reader find the declared length (Ogg's last page);
+        // seeking back also drops what the peek buffered, so the decoder starts at byte 0.
+        if reader.seek(SeekFrom::Start(0)).is_ok() {
+            return MonoStream::coded(format, Box::new(reader.into_inner()));
+        }
+        // A pipe: the failed seek left the peeked bytes in the buffer, read from there.
+        MonoStream::coded(format, Box::new(symphonia::core::io::ReadOnlySource::new(reader)))
     }
 }
 
