@@ -1,6 +1,7 @@
 //! Any bytes as a character or a capture: glTF / GLB inspection (the rig report's input), glTF
-//! morph animations, Live Link Face CSV and marker CSV / TRC. Each must parse or return its
-//! typed error, never panic; parsed animations must sample and resample.
+//! morph animations, `gltf_tools::decompress`, Live Link Face CSV and marker CSV / TRC. Each must
+//! parse or return its typed error, never panic (nor abort inside meshoptimizer); parsed
+//! animations must sample and resample, and a decompressed file must be a GLB the inspector reads.
 #![no_main]
 
 use std::path::Path;
@@ -9,6 +10,7 @@ use std::sync::Once;
 use bevy_sketch_face::capture::gltf_anim::parse_gltf_morph_animations;
 use bevy_sketch_face::capture::livelinkface::{LiveLinkFaceOptions, parse_live_link_face};
 use bevy_sketch_face::capture::markers::{parse_marker_csv, parse_trc};
+use bevy_sketch_face::gltf_tools::decompress_gltf;
 use bevy_sketch_face::rig::inspect_gltf_bytes;
 use libfuzzer_sys::fuzz_target;
 
@@ -36,6 +38,13 @@ fuzz_target!(|data: &[u8]| {
                 let _ = animation.to_capture(30.0);
             }
         }
+    }
+    if let Ok(decompressed) = decompress_gltf(data, None) {
+        assert!(decompressed.glb.starts_with(b"glTF"));
+        assert!(
+            !matches!(inspect_gltf_bytes(&decompressed.glb), Err(bevy_sketch_face::rig::GltfInspectError::Truncated { .. })),
+            "decompress writes a whole GLB"
+        );
     }
     let Ok(text) = std::str::from_utf8(data) else { return };
     let _ = parse_live_link_face(text, path, LiveLinkFaceOptions::default());

@@ -192,6 +192,7 @@ fn reject_what_gltf_panics_on(bytes: &[u8], path: &Path) -> Result<(), CaptureEr
     // `gltf` keeps an unknown animation path or interpolation as `Checked::Invalid` and panics
     // when asked for it (found by the fuzz target too).
     let animations = root.get("animations").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
+    let nodes = root.get("nodes").and_then(Value::as_array).map_or(0, Vec::len);
     for (a, animation) in animations.iter().enumerate() {
         let channels = animation.get("channels").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
         for (c, channel) in channels.iter().enumerate() {
@@ -202,6 +203,15 @@ fn reject_what_gltf_panics_on(bytes: &[u8], path: &Path) -> Result<(), CaptureEr
                 return Err(failed(format!(
                     "animation {a} channel {c}: target path {name} is not translation, rotation, scale or weights; \
                      re-export the file"
+                )));
+            }
+            // A channel aiming at a node the file lacks makes `gltf` unwrap `None` (found by the
+            // fuzz target after `decompress` joined it; the panic escaped the reader).
+            if let Some(node) = channel.get("target").and_then(|t| t.get("node")).and_then(Value::as_u64)
+                && node as usize >= nodes
+            {
+                return Err(failed(format!(
+                    "animation {a} channel {c} animates node {node}, but the file has {nodes} nodes; re-export the file"
                 )));
             }
         }
@@ -342,6 +352,20 @@ mod tests {
         let json = br#"{"asset":{"version":"2.0"},"animations":[{"channels":[{"sampler":0,"target":{"node":0,"path":"we1ghts"}}],"samplers":[{"input":0,"output":0}]}]}"#;
         match parse_gltf_morph_animations(json, Path::new("broken.gltf")) {
             Err(CaptureError::Gltf { reason, .. }) => assert!(reason.contains("we1ghts"), "{reason}"),
+            other => panic!("expected a glTF error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_channel_animating_a_missing_node_is_an_error_not_a_panic() {
+        // Found by the fuzzer (gltf_and_capture, reduced): a weights channel on node 5 of one.
+        let json = br#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":16,"uri":"data:application/octet-stream;base64,AAAAAAAAgD8AAAAAAACAPw=="}],
+            "bufferViews":[{"buffer":0,"byteLength":8},{"buffer":0,"byteOffset":8,"byteLength":8}],
+            "accessors":[{"bufferView":0,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]},
+                         {"bufferView":1,"componentType":5126,"count":2,"type":"SCALAR"}],
+            "nodes":[{}],"animations":[{"channels":[{"sampler":0,"target":{"node":5,"path":"weights"}}],"samplers":[{"input":0,"output":1}]}]}"#;
+        match parse_gltf_morph_animations(json, Path::new("broken.gltf")) {
+            Err(CaptureError::Gltf { reason, .. }) => assert!(reason.contains("node 5"), "{reason}"),
             other => panic!("expected a glTF error, got {other:?}"),
         }
     }
