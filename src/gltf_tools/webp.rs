@@ -1,6 +1,6 @@
 //! `EXT_texture_webp` images converted to PNG: decoded with `image-webp` (the image-rs project's
-//! WebP codec), encoded with `png` 0.18 (both the versions Bevy's `image` already builds, without
-//! turning on `image`'s `webp` feature, which would rebuild Bevy). Lossless WebP becomes
+//! WebP codec), encoded with `png` 0.18 (the version Bevy's `image` already builds); `image`'s
+//! `webp` feature stays off, since turning it on would rebuild Bevy. Lossless WebP becomes
 //! pixel-identical PNG; lossy WebP keeps its decoded pixels.
 
 use std::io::Cursor;
