@@ -314,8 +314,19 @@ fn replay_in_bevy(dir: &Path, file: &str, frames: &FaceFrames) -> f32 {
     let _ = root;
     let json = gltf_json(&std::fs::read(dir.join(file)).unwrap());
     let mut worst = 0.0f32;
+    let read = |app: &mut App| -> BTreeMap<String, Vec<f32>> {
+        app.world_mut()
+            .query::<(&Name, &MorphWeights)>()
+            .iter(app.world())
+            .map(|(n, w)| (n.as_str().to_string(), w.weights().to_vec()))
+            .collect()
+    };
     for (k, &t) in frames.times.iter().enumerate() {
-        for _ in 0..2 {
+        // Read each frame once two updates agree: in these headless runs Bevy 0.19 now and then
+        // leaves one update after a seek of a paused clip with the weights unwritten (zeros).
+        let mut previous: Option<BTreeMap<String, Vec<f32>>> = None;
+        let mut by_name = BTreeMap::new();
+        for _ in 0..6 {
             let player = app.world_mut().query_filtered::<Entity, With<AnimationPlayer>>().iter(app.world()).next().unwrap();
             if app.world().get::<AnimationGraphHandle>(player).is_none() {
                 app.world_mut().entity_mut(player).insert(AnimationGraphHandle(graph.clone()));
@@ -329,13 +340,13 @@ fn replay_in_bevy(dir: &Path, file: &str, frames: &FaceFrames) -> f32 {
             let end = *frames.times.last().unwrap();
             animation_player.animation_mut(node).unwrap().seek_to(t.min(end - 1e-4));
             app.update();
+            let now = read(&mut app);
+            if previous.as_ref() == Some(&now) {
+                by_name = now;
+                break;
+            }
+            previous = Some(now);
         }
-        let by_name: BTreeMap<String, Vec<f32>> = app
-            .world_mut()
-            .query::<(&Name, &MorphWeights)>()
-            .iter(app.world())
-            .map(|(n, w)| (n.as_str().to_string(), w.weights().to_vec()))
-            .collect();
         for node_frames in &frames.nodes {
             let name = json["nodes"][node_frames.node]["name"].as_str().unwrap();
             let weights = &by_name[name];
@@ -534,8 +545,17 @@ fn a_runtime_animation_clip_drives_the_weights_like_the_bake() {
     app.update();
     let mut worst = 0.0f32;
     for k in (0..frames.times.len()).step_by(7) {
-        app.world_mut().get_mut::<AnimationPlayer>(root).unwrap().animation_mut(node).unwrap().seek_to(frames.times[k]);
-        app.update();
+        // read once two updates agree (see `replay_in_bevy`)
+        let mut previous: Option<Vec<Vec<f32>>> = None;
+        for _ in 0..6 {
+            app.world_mut().get_mut::<AnimationPlayer>(root).unwrap().animation_mut(node).unwrap().seek_to(frames.times[k]);
+            app.update();
+            let now: Vec<Vec<f32>> = by_name.values().map(|e| app.world().get::<MorphWeights>(*e).unwrap().weights().to_vec()).collect();
+            if previous.as_ref() == Some(&now) {
+                break;
+            }
+            previous = Some(now);
+        }
         for node_frames in &frames.nodes {
             let name = json["nodes"][node_frames.node]["name"].as_str().unwrap();
             let got = app.world().get::<MorphWeights>(by_name[name]).unwrap().weights();

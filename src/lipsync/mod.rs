@@ -3,7 +3,9 @@
 //! alone or helped by the line's script. Free of ECS types; the Bevy layer drives a `FacePose` from a [`LipSyncTrack`].
 //!
 //! - [`audio`]: WAV decoding (PCM 8-32 bit, float 32, any channels and rate) and resampling to
-//!   16 kHz, streamed in bounded memory, with typed errors.
+//!   16 kHz, streamed in bounded memory, with typed errors; the format chosen by content.
+//! - [`coded`]: Ogg Vorbis, FLAC and MP3 decoding (`symphonia`), and format detection.
+//! - [`batch`]: many files to cues on several threads (the `sketch-face lipsync` command).
 //! - [`features`]: 10 ms frames of MFCCs, energy, zero-crossing rate and voicing.
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
 //!   co-articulation smoothing, shape weights and decision scores.
@@ -28,7 +30,9 @@
 
 pub mod align;
 pub mod audio;
+pub mod batch;
 pub mod calibration;
+pub mod coded;
 pub mod cues;
 pub mod curve;
 pub mod features;
@@ -47,6 +51,7 @@ pub mod train;
 
 pub use align::{AlignParams, AlignmentReport, FallbackReason, Stretch, StretchSource};
 pub use audio::{AudioError, MonoStream};
+pub use coded::{AudioFormat, SUPPORTED_FORMATS};
 pub use calibration::SpeakerCalibration;
 #[cfg(feature = "bevy")]
 pub use calibration::SpeakerCalibrationLoader;
