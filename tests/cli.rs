@@ -305,3 +305,77 @@ fn transitions_rebuilds_the_shipped_library() {
     assert_eq!(code(&out), 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `bake` on the bundled demo cutscene (Kiko, its line, six keys) and on a cutscene for the
+/// shared ICT head: the GLB parses with one more animation, the CSV reads back through the Live
+/// Link Face reader, the cues parse, `--json` parses.
+#[test]
+fn bake_writes_the_glb_the_csv_and_the_cues() {
+    let dir = temp_dir("bake");
+    let demo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/cutscenes/hello.cutscene.ron");
+    let (glb, csv, cues) = (dir.join("kiko_hello.glb"), dir.join("kiko_hello.csv"), dir.join("kiko_hello.tsv"));
+    let out = sketch_face(&["bake", s(&demo), "--out", s(&glb), "--csv", s(&csv), "--cues", s(&cues), "--json"]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let doc = json(&out);
+    assert_eq!(doc["frames"], 212);
+    assert_eq!(doc["morph_nodes"], 6);
+    assert!(doc["alignment"].as_str().unwrap().contains("from the script"), "{doc}");
+    let baked = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).expect("the baked GLB parses");
+    assert_eq!(baked.animations().count(), 1);
+    assert_eq!(baked.animations().next().unwrap().name(), Some("hello"));
+    let take = bevy_sketch_face::capture::livelinkface::read_live_link_face(&csv).unwrap();
+    assert_eq!(take.frame_count(), 212);
+    assert!(CueTrack::load(&cues).unwrap().cues.len() > 10);
+    // a bad frame rate is a usage error; a missing cutscene a failed input
+    assert_eq!(code(&sketch_face(&["bake", s(&demo), "--out", s(&glb), "--fps", "0"])), 2);
+    let missing = sketch_face(&["bake", s(&dir.join("none.cutscene.ron")), "--out", s(&glb)]);
+    assert_eq!(code(&missing), 1);
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("none.cutscene.ron"));
+
+    let Some(data) = data() else { return };
+    // the same keys and line on the ICT head, named by absolute paths
+    let mut cutscene = bevy_sketch_face::cutscene::Cutscene::load(&demo).unwrap();
+    cutscene.character = data.join("characters/ict_face/ict_face_arkit53.glb").display().to_string();
+    cutscene.audio = Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/audio/kiko_hello.wav").display().to_string());
+    cutscene.frame_rate = 24.0;
+    let path = dir.join("ict.cutscene.ron");
+    cutscene.save(&path).unwrap();
+    let ict = dir.join("ict.glb");
+    let out = sketch_face(&["bake", s(&path), "--out", s(&ict), "--csv", s(&dir.join("ict.csv"))]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let baked = gltf::Gltf::from_slice(&std::fs::read(&ict).unwrap()).unwrap();
+    let animation = baked.animations().next().unwrap();
+    assert_eq!(animation.channels().count(), 1, "the ICT head has one morph node");
+    assert_eq!(bevy_sketch_face::capture::livelinkface::read_live_link_face(&dir.join("ict.csv")).unwrap().frame_count(), 170);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `lipsync --dialog` aligns the line's script; a `.txt` beside a file is its script; `--dialog`
+/// with several inputs is a usage error.
+#[test]
+fn lipsync_takes_the_lines_script() {
+    let Some(data) = data() else { return };
+    let dir = temp_dir("dialog");
+    let wav = dir.join("bobby.wav");
+    std::fs::copy(data.join("speech/praatio/bobby.wav"), &wav).unwrap();
+    let script = dir.join("script.txt");
+    std::fs::write(&script, "Bobby ripped the ledger.").unwrap();
+    let out = sketch_face(&["lipsync", s(&wav), "--dialog", s(&script), "--json"]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    let doc = json(&out);
+    let entry = &doc["files"][0];
+    assert!(entry["script"].as_str().unwrap().contains("from the script"), "{entry}");
+    let transcript = bevy_sketch_face::lipsync::Transcript::parse("Bobby ripped the ledger.").unwrap();
+    let (track, _) = LipSyncTrack::analyze_file_with_transcript(&ModelParams::builtin(), &wav, &transcript).unwrap();
+    assert_eq!(std::fs::read_to_string(dir.join("bobby.tsv")).unwrap(), track.to_cues(30.0).to_tsv(), "the library's scripted cues");
+    // a .txt beside the audio
+    std::fs::remove_file(dir.join("bobby.tsv")).unwrap();
+    std::fs::write(dir.join("bobby.txt"), "Bobby ripped the ledger.").unwrap();
+    let out = sketch_face(&["lipsync", s(&dir), "--json"]);
+    assert_eq!(code(&out), 0);
+    assert!(json(&out)["files"][0]["script"].is_string());
+    // --dialog for two files
+    std::fs::copy(&wav, dir.join("again.wav")).unwrap();
+    assert_eq!(code(&sketch_face(&["lipsync", s(&dir), "--dialog", s(&script)])), 2);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -313,6 +313,14 @@ fn replay_in_bevy(dir: &Path, file: &str, frames: &FaceFrames) -> f32 {
     let graph = app.world_mut().resource_mut::<Assets<AnimationGraph>>().add(graph);
     let _ = root;
     let json = gltf_json(&std::fs::read(dir.join(file)).unwrap());
+    // Take up the graph and the clip before the first frame is read (the first updates after a
+    // graph is inserted do not apply it yet).
+    for _ in 0..5 {
+        let player = app.world_mut().query_filtered::<Entity, With<AnimationPlayer>>().iter(app.world()).next().unwrap();
+        app.world_mut().entity_mut(player).insert(AnimationGraphHandle(graph.clone()));
+        app.world_mut().get_mut::<AnimationPlayer>(player).unwrap().play(node).pause().seek_to(0.0);
+        app.update();
+    }
     let mut worst = 0.0f32;
     let read = |app: &mut App| -> BTreeMap<String, Vec<f32>> {
         app.world_mut()
@@ -493,14 +501,16 @@ fn cues_of_the_demo_equal_the_lip_sync_librarys() {
     let (prepared, _) = PreparedCutscene::load(&demo_path()).unwrap();
     let inputs = CutsceneInputs::read_from_disk(prepared.cutscene(), &demo_path()).unwrap();
     let cues = export::cutscene_cues(&prepared, &inputs, 30.0).unwrap();
-    let wav = std::fs::File::open(assets().join("audio/kiko_hello.wav")).unwrap();
-    let direct = bevy_sketch_face::lipsync::LipSyncTrack::cues_from_wav_reader(
+    // the demo holds its line's script: the cues are those of the scripted analysis
+    let script = bevy_sketch_face::lipsync::Transcript::parse(prepared.cutscene().transcript.as_deref().unwrap()).unwrap();
+    let (track, alignment) = bevy_sketch_face::lipsync::LipSyncTrack::analyze_file_with_transcript(
         &bevy_sketch_face::lipsync::ModelParams::builtin(),
-        std::io::BufReader::new(wav),
-        30.0,
+        assets().join("audio/kiko_hello.wav"),
+        &script,
     )
     .unwrap();
-    assert_eq!(cues, direct);
+    assert_eq!(cues, track.to_cues(30.0));
+    eprintln!("the demo line and its script: {}", alignment.summary());
     assert!(cues.cues.len() > 10);
     // Rhubarb TSV round trip (TSV marks the end with an X line of its own)
     let back = bevy_sketch_face::lipsync::CueTrack::from_tsv(&cues.to_tsv()).unwrap();

@@ -240,7 +240,8 @@ pub struct Cutscene {
     /// bundled one when absent.
     #[serde(default)]
     pub transitions: Option<String>,
-    /// The line's text, as the script has it.
+    /// The line's text, as the script has it: aligned to the audio when the lip-sync is
+    /// analysed, so every P, B and M of the words closes the lips (see [`crate::lipsync::align`]).
     #[serde(default)]
     pub transcript: Option<String>,
     /// The keys, sorted by time.

@@ -10,7 +10,7 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::lipsync::{CueTrack, MonoStream, ModelParams, MouthCurve, SpeakerCalibration};
+use crate::lipsync::{CueTrack, MonoStream, ModelParams, MouthCurve, SpeakerCalibration, Transcript};
 use crate::timeline::library::TransitionLibrary;
 
 use super::document::{Cutscene, CutsceneError, LipSyncSource};
@@ -51,6 +51,8 @@ pub enum InputKind {
 pub struct PrepareReport {
     /// The audio's content hash (BLAKE3), when there is audio.
     pub audio_hash: Option<[u8; 32]>,
+    /// With a transcript: how much of the line followed the script (the alignment's summary).
+    pub alignment: Option<String>,
     /// Whether the lip-sync came from a valid cache (no analysis ran).
     pub cache_hit: bool,
     /// A fresh cache to write (its path as written in the cutscene, and its bytes) when the
@@ -124,10 +126,12 @@ impl PreparedCutscene {
     pub fn from_inputs(cutscene: Cutscene, inputs: &CutsceneInputs) -> Result<(PreparedCutscene, PrepareReport), CutsceneError> {
         let mut report = PrepareReport::default();
         let audio_path = || PathBuf::from(cutscene.audio.clone().unwrap_or_default());
-        let duration = match (&cutscene.audio, &inputs.audio) {
+        // One shared copy of the audio for every reader below (any format: WAV, Ogg, FLAC, MP3).
+        let audio: Option<Arc<[u8]>> = inputs.audio.as_deref().map(Arc::from);
+        let duration = match (&cutscene.audio, &audio) {
             (Some(_), Some(bytes)) => {
                 report.audio_hash = Some(*blake3::hash(bytes).as_bytes());
-                MonoStream::new(Cursor::new(bytes.as_slice()))
+                MonoStream::any_format(Cursor::new(bytes.clone()))
                     .map_err(|e| CutsceneError::Audio { path: audio_path(), message: e.to_string() })?
                     .info()
                     .duration_seconds()
@@ -157,10 +161,18 @@ impl PreparedCutscene {
                 Some(Arc::new(curve))
             }
             LipSyncSource::Analyze { calibration, cache } => {
-                let Some(audio) = &inputs.audio else {
+                let Some(audio) = &audio else {
                     return Err(CutsceneError::LipSync("lip-sync analysis needs audio; set `audio` or `lip_sync: None`".into()));
                 };
-                let hash = report.audio_hash.unwrap_or(*blake3::hash(audio).as_bytes());
+                // The cache holds an analysis of this audio with this script and calibration:
+                // a change to any of them makes it stale.
+                let mut hasher = blake3::Hasher::new();
+                hasher.update(audio);
+                for part in [cutscene.transcript.as_deref().map(str::as_bytes), inputs.calibration.as_deref()] {
+                    hasher.update(&[0xff]);
+                    hasher.update(part.unwrap_or_default());
+                }
+                let hash = *hasher.finalize().as_bytes();
                 let cached = inputs.cache.as_deref().and_then(|bytes| MouthCurve::from_bytes(bytes).ok()).filter(|(_, h)| *h == hash);
                 match cached {
                     Some((curve, _)) => {
@@ -178,8 +190,19 @@ impl PreparedCutscene {
                                 .map_err(|e| CutsceneError::LipSync(format!("speaker calibration {path}: {e}")))?;
                             model = calibration.apply(&model);
                         }
-                        let curve = MouthCurve::analyze_wav_reader(&model, Cursor::new(audio.as_slice()))
-                            .map_err(|e| CutsceneError::Audio { path: audio_path(), message: e.to_string() })?;
+                        let audio_error = |e: crate::lipsync::AudioError| CutsceneError::Audio { path: audio_path(), message: e.to_string() };
+                        let curve = match &cutscene.transcript {
+                            Some(text) => {
+                                let transcript = Transcript::parse(text)
+                                    .map_err(|e| CutsceneError::LipSync(format!("the cutscene's transcript: {e}")))?;
+                                let (curve, alignment) =
+                                    MouthCurve::analyze_reader_with_transcript(&model, Cursor::new(audio.clone()), &transcript)
+                                        .map_err(audio_error)?;
+                                report.alignment = Some(alignment.summary());
+                                curve
+                            }
+                            None => MouthCurve::analyze_reader(&model, Cursor::new(audio.clone())).map_err(audio_error)?,
+                        };
                         if let Some(cache) = cache {
                             report.cache_update = Some((cache.clone(), curve.to_bytes(&hash)));
                         }

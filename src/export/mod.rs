@@ -179,8 +179,8 @@ pub fn sample_frames_for_nodes(
 }
 
 /// The cutscene's mouth cues at `fps`, as this crate's lip-sync writes them: for an analysed line
-/// the cues of the analysis itself (the same as `LipSyncTrack::cues_from_wav_reader`, with the
-/// speaker calibration applied), for a cue file its cues. `inputs` holds the files the cutscene
+/// the cues of the analysis itself (`LipSyncTrack::cues_from_reader`, or with the cutscene's
+/// transcript aligned, the speaker calibration applied), for a cue file its cues. `inputs` holds the files the cutscene
 /// names ([`CutsceneInputs::read_from_disk`]).
 pub fn cutscene_cues(prepared: &PreparedCutscene, inputs: &CutsceneInputs, fps: f64) -> Result<CueTrack, ExportError> {
     let cutscene = prepared.cutscene();
@@ -204,8 +204,17 @@ pub fn cutscene_cues(prepared: &PreparedCutscene, inputs: &CutsceneInputs, fps: 
                     .map_err(|e| ExportError::Unsupported(format!("speaker calibration {path}: {e}")))?;
                 model = calibration.apply(&model);
             }
-            LipSyncTrack::cues_from_wav_reader(&model, Cursor::new(audio), fps)
-                .map_err(|e| ExportError::Unsupported(format!("the cutscene's audio: {e}")))
+            let audio_error = |e: crate::lipsync::AudioError| ExportError::Unsupported(format!("the cutscene's audio: {e}"));
+            let reader = Cursor::new(audio.to_vec());
+            match &cutscene.transcript {
+                Some(text) => {
+                    let transcript = crate::lipsync::Transcript::parse(text)
+                        .map_err(|e| ExportError::Unsupported(format!("the cutscene's transcript: {e}")))?;
+                    let (track, _) = LipSyncTrack::analyze_reader_with_transcript(&model, reader, &transcript).map_err(audio_error)?;
+                    Ok(track.to_cues(fps))
+                }
+                None => LipSyncTrack::cues_from_reader(&model, reader, fps).map_err(audio_error),
+            }
         }
     }
 }

@@ -1,7 +1,9 @@
 //! Many voice lines at once (what `sketch-face lipsync` runs): finding the audio files under
 //! folders, and analysing them to mouth cues on several threads, each file's error reported
 //! without stopping the others. Each file is streamed in bounded memory as
-//! [`LipSyncTrack::cues_from_file`] does alone, and its cues equal that call's.
+//! [`LipSyncTrack::cues_from_file`] does alone, and its cues equal that call's; a line with a
+//! script is aligned to it ([`LipSyncTrack::analyze_file_with_transcript`]), which holds that
+//! line's whole analysis while it runs.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -12,6 +14,7 @@ use super::audio::{AudioError, AudioFormat};
 use super::cues::CueTrack;
 use super::model::ModelParams;
 use super::track::LipSyncTrack;
+use super::transcript::{Transcript, TranscriptError};
 
 /// An input that could not be listed.
 #[derive(Debug, thiserror::Error)]
@@ -56,15 +59,51 @@ fn walk(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<ListError>) {
     }
 }
 
+/// Why one line failed.
+#[derive(Debug, thiserror::Error)]
+pub enum LineError {
+    /// The audio could not be read.
+    #[error(transparent)]
+    Audio(#[from] AudioError),
+    /// Its script could not be read.
+    #[error("its script: {0}")]
+    Transcript(#[from] TranscriptError),
+}
+
 /// One analysed file.
 #[derive(Debug)]
 pub struct LineResult {
     /// The file.
     pub input: PathBuf,
     /// Its cues, or why it failed.
-    pub cues: Result<CueTrack, AudioError>,
+    pub cues: Result<CueTrack, LineError>,
+    /// With a script: how much of the line followed it ([`super::align::AlignmentReport::summary`]).
+    pub alignment: Option<String>,
     /// Wall-clock seconds its analysis took.
     pub seconds: f64,
+}
+
+/// The script of `audio` kept beside it as text: the file with the same name and the `.txt`
+/// extension (`line.wav` -> `line.txt`), when it exists.
+pub fn script_beside(audio: &Path) -> Option<PathBuf> {
+    let script = audio.with_extension("txt");
+    (script != audio && script.is_file()).then_some(script)
+}
+
+fn analyze_line(model: &ModelParams, input: &Path, script: Option<&str>, fps: f64) -> (Result<CueTrack, LineError>, Option<String>) {
+    match script {
+        None => (LipSyncTrack::cues_from_file(model, input, fps).map_err(LineError::from), None),
+        Some(text) => {
+            let transcript = match Transcript::parse(text) {
+                Ok(t) => t,
+                Err(e) => return (Err(e.into()), None),
+            };
+            match LipSyncTrack::analyze_file_with_transcript(model, input, &transcript) {
+                Ok((track, report)) => (Ok(track.to_cues(fps)), Some(report.summary())),
+                Err(e) => (Err(e.into()), None),
+            }
+        }
+    }
 }
 
 /// Threads to use when none are asked for: every core.
@@ -72,12 +111,14 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// Analyses `files` to cues at `fps` on `jobs` threads (at least one, at most one per file).
+/// Analyses `files` to cues at `fps` on `jobs` threads (at least one, at most one per file),
+/// each with its script when `scripts[i]` holds one (`scripts` may be shorter than `files`).
 /// `on_done` is called on the calling thread as each file finishes (for progress), with its
 /// position in `files`; the results come back in the order of `files`.
 pub fn analyze_lines(
     model: &ModelParams,
     files: &[PathBuf],
+    scripts: &[Option<String>],
     fps: f64,
     jobs: usize,
     mut on_done: impl FnMut(usize, &LineResult),
@@ -95,8 +136,9 @@ pub fn analyze_lines(
                     let index = next.fetch_add(1, Ordering::Relaxed);
                     let Some(input) = files.get(index) else { break };
                     let started = Instant::now();
-                    let cues = LipSyncTrack::cues_from_file(model, input, fps);
-                    let result = LineResult { input: input.clone(), cues, seconds: started.elapsed().as_secs_f64() };
+                    let script = scripts.get(index).and_then(|s| s.as_deref());
+                    let (cues, alignment) = analyze_line(model, input, script, fps);
+                    let result = LineResult { input: input.clone(), cues, alignment, seconds: started.elapsed().as_secs_f64() };
                     if sender.send((index, result)).is_err() {
                         break;
                     }
@@ -153,7 +195,7 @@ mod tests {
         std::fs::write(&broken, b"RIFF\x10\0\0\0WAVEjunkjunk").unwrap();
         files.insert(1, broken);
         let mut seen = Vec::new();
-        let results = analyze_lines(&model, &files, 30.0, 3, |i, _| seen.push(i));
+        let results = analyze_lines(&model, &files, &[], 30.0, 3, |i, _| seen.push(i));
         seen.sort();
         assert_eq!(seen, [0, 1, 2, 3]);
         assert_eq!(results.len(), 4);
@@ -165,6 +207,16 @@ mod tests {
             }
         }
         assert!(results[1].cues.is_err());
+        // scripts: one file with a script (a bad one is a typed error of that file alone)
+        let scripts = vec![Some("   ".to_string()), None, Some("a tone".to_string())];
+        let results = analyze_lines(&model, &files, &scripts, 30.0, 2, |_, _| {});
+        assert!(matches!(results[0].cues, Err(LineError::Transcript(_))));
+        assert!(results[2].cues.is_ok() && results[2].alignment.is_some());
+        assert!(results[3].cues.is_ok() && results[3].alignment.is_none());
+        // a script kept beside the audio
+        std::fs::write(dir.join("2.txt"), "a tone").unwrap();
+        assert_eq!(script_beside(&files[3]), Some(dir.join("2.txt")));
+        assert_eq!(script_beside(&files[0]), None);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

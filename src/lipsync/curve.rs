@@ -82,15 +82,36 @@ impl MouthCurve {
         Ok((MouthCurve::from(&track), report))
     }
 
-    /// Analyses a WAV file with its transcript into a curve; what `LipSyncAnalysis::wav_file(..)
-    /// .with_transcript(text)` runs.
+    /// Analyses an audio file of any supported format with its transcript into a curve; what
+    /// `LipSyncAnalysis::file(..).with_transcript(text)` runs.
+    pub fn analyze_file_with_transcript(
+        model: &ModelParams,
+        path: impl AsRef<Path>,
+        transcript: &Transcript,
+    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
+        let (track, report) = LipSyncTrack::analyze_file_with_transcript(model, path, transcript)?;
+        Ok((MouthCurve::from(&track), report))
+    }
+
+    /// [`MouthCurve::analyze_file_with_transcript`] for audio of any supported format read from
+    /// `reader`.
+    pub fn analyze_reader_with_transcript<R: Read + Send + Sync + 'static>(
+        model: &ModelParams,
+        reader: R,
+        transcript: &Transcript,
+    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
+        let (track, report) = LipSyncTrack::analyze_reader_with_transcript(model, reader, transcript)?;
+        Ok((MouthCurve::from(&track), report))
+    }
+
+    /// Analyses a WAV file with its transcript into a curve; every supported format, like
+    /// [`MouthCurve::analyze_file_with_transcript`].
     pub fn analyze_wav_with_transcript(
         model: &ModelParams,
         path: impl AsRef<Path>,
         transcript: &Transcript,
     ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
-        let file = std::fs::File::open(path)?;
-        MouthCurve::analyze_wav_reader_with_transcript(model, std::io::BufReader::new(file), transcript)
+        MouthCurve::analyze_file_with_transcript(model, path, transcript)
     }
 
     /// Analyses a WAV stream into a curve (WAV only: see [`MouthCurve::analyze_reader`]).

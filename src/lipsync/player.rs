@@ -61,6 +61,7 @@ use super::cues::{CueError, CueTrack};
 use super::curve::MouthCurve;
 use super::model::{FrameOutput, ModelParams};
 use super::stream::LiveLipSync;
+use super::transcript::{Transcript, TranscriptError};
 
 /// Largest tolerated gap between the lip-sync clock and the audio sink's position.
 pub const SINK_DRIFT_SECONDS: f64 = 0.05;
@@ -100,43 +101,92 @@ impl Plugin for LipSyncPlugin {
 /// Why a [`LipSyncAnalysis`] produced no curve.
 #[derive(Debug, thiserror::Error)]
 pub enum LipSyncSourceError {
-    /// The WAV could not be read.
+    /// The audio could not be read.
     #[error(transparent)]
     Audio(#[from] AudioError),
     /// The cue file could not be read or played.
     #[error(transparent)]
     Cues(#[from] CueError),
+    /// The script given with [`LipSyncAnalysis::with_transcript`] cannot be read.
+    #[error("the line's script: {0}")]
+    Transcript(#[from] TranscriptError),
 }
 
-/// An analysis running on the async compute pool. When it finishes it is replaced by a
-/// [`LipSyncPlayback`] (playing from 0 if `autoplay`) or by a [`LipSyncFailed`].
+/// What an analysis made: the curve, and with a script how the alignment went.
+type AnalysisOutput = (MouthCurve, Option<String>);
+
+/// What to analyse, kept until the first update starts it (so builder calls such as
+/// [`LipSyncAnalysis::with_transcript`] can still change it).
+enum AnalysisSource {
+    File { path: PathBuf, model: Arc<ModelParams>, transcript: Option<String> },
+    Cues(PathBuf),
+    Samples { samples: Vec<f32>, model: Arc<ModelParams> },
+}
+
+impl AnalysisSource {
+    fn run(self) -> Result<AnalysisOutput, LipSyncSourceError> {
+        match self {
+            AnalysisSource::File { path, model, transcript: None } => Ok((MouthCurve::analyze_file(&model, &path)?, None)),
+            AnalysisSource::File { path, model, transcript: Some(text) } => {
+                let transcript = Transcript::parse(&text)?;
+                let (curve, report) = MouthCurve::analyze_file_with_transcript(&model, &path, &transcript)?;
+                Ok((curve, Some(report.summary())))
+            }
+            AnalysisSource::Cues(path) => Ok((MouthCurve::from_cues(&CueTrack::load(&path)?)?, None)),
+            AnalysisSource::Samples { samples, model } => Ok((MouthCurve::analyze_samples(&model, &samples), None)),
+        }
+    }
+}
+
+enum AnalysisJob {
+    Pending(AnalysisSource),
+    Running(Task<Result<AnalysisOutput, LipSyncSourceError>>),
+    Taken,
+}
+
+/// An analysis on the async compute pool (started at the first update after it is inserted).
+/// When it finishes it is replaced by a [`LipSyncPlayback`] (playing from 0 if `autoplay`) or
+/// by a [`LipSyncFailed`].
 #[derive(Component)]
 pub struct LipSyncAnalysis {
-    task: Task<Result<MouthCurve, LipSyncSourceError>>,
+    job: AnalysisJob,
     /// Start playing as soon as the curve is ready.
     pub autoplay: bool,
 }
 
 impl LipSyncAnalysis {
-    /// Analyses a WAV file with `model`, streaming it (memory: the curve's 20 bytes per 10 ms).
+    /// Analyses an audio file (WAV, Ogg Vorbis, FLAC or MP3, by content) with `model`,
+    /// streaming it (memory: the curve's 20 bytes per 10 ms; with a script, the whole analysis).
+    pub fn file(path: impl Into<PathBuf>, model: Arc<ModelParams>) -> LipSyncAnalysis {
+        let source = AnalysisSource::File { path: path.into(), model, transcript: None };
+        LipSyncAnalysis { job: AnalysisJob::Pending(source), autoplay: true }
+    }
+
+    /// [`LipSyncAnalysis::file`], under its older name (every format is read, not only WAV).
     pub fn wav_file(path: impl Into<PathBuf>, model: Arc<ModelParams>) -> LipSyncAnalysis {
-        let path = path.into();
-        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(MouthCurve::analyze_wav(&model, &path)?) });
-        LipSyncAnalysis { task, autoplay: true }
+        LipSyncAnalysis::file(path, model)
     }
 
     /// Plays a cue file made elsewhere (Rhubarb's TSV, JSON or XML, by extension) instead of
     /// analysing audio: each cue's shape is shown fully until the next cue.
     pub fn cue_file(path: impl Into<PathBuf>) -> LipSyncAnalysis {
-        let path = path.into();
-        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(MouthCurve::from_cues(&CueTrack::load(&path)?)?) });
-        LipSyncAnalysis { task, autoplay: true }
+        LipSyncAnalysis { job: AnalysisJob::Pending(AnalysisSource::Cues(path.into())), autoplay: true }
     }
 
     /// Analyses 16 kHz mono samples with `model`.
     pub fn samples(samples: Vec<f32>, model: Arc<ModelParams>) -> LipSyncAnalysis {
-        let task = AsyncComputeTaskPool::get().spawn(async move { Ok(MouthCurve::analyze_samples(&model, &samples)) });
-        LipSyncAnalysis { task, autoplay: true }
+        LipSyncAnalysis { job: AnalysisJob::Pending(AnalysisSource::Samples { samples, model }), autoplay: true }
+    }
+
+    /// Aligns the line's script to the audio (see [`crate::lipsync::align`]): where it fits, every
+    /// P, B and M of the words closes the lips; where it does not (an ad-lib, another line), the
+    /// analysis without it stays. [`LipSyncReady::alignment`] says how it went. Applies to
+    /// [`LipSyncAnalysis::file`]; the other sources ignore it.
+    pub fn with_transcript(mut self, text: impl Into<String>) -> LipSyncAnalysis {
+        if let AnalysisJob::Pending(AnalysisSource::File { transcript, .. }) = &mut self.job {
+            *transcript = Some(text.into());
+        }
+        self
     }
 
     /// The same analysis, waiting for an explicit `playing = true` (e.g. when the audio starts).
@@ -157,6 +207,8 @@ pub struct LipSyncReady {
     pub entity: Entity,
     /// Length of the analysed audio, seconds.
     pub duration: f64,
+    /// With a script: how much of the line followed it and where the analysis fell back.
+    pub alignment: Option<String>,
 }
 
 /// Triggered on the entity when its analysis failed (it also gets a [`LipSyncFailed`]).
@@ -196,17 +248,22 @@ impl LipSyncPlayback {
     }
 }
 
-/// Replaces finished [`LipSyncAnalysis`] tasks by their playback or failure, and triggers
-/// [`LipSyncReady`] / [`LipSyncAnalysisFailed`].
+/// Starts pending [`LipSyncAnalysis`] jobs, and replaces finished ones by their playback or
+/// failure, triggering [`LipSyncReady`] / [`LipSyncAnalysisFailed`].
 pub fn poll_lip_sync_analyses(mut commands: Commands, mut analyses: Query<(Entity, &mut LipSyncAnalysis)>) {
     for (entity, mut analysis) in &mut analyses {
-        let Some(result) = block_on(poll_once(&mut analysis.task)) else { continue };
+        if matches!(analysis.job, AnalysisJob::Pending(_)) {
+            let AnalysisJob::Pending(source) = std::mem::replace(&mut analysis.job, AnalysisJob::Taken) else { continue };
+            analysis.job = AnalysisJob::Running(AsyncComputeTaskPool::get().spawn(async move { source.run() }));
+        }
+        let AnalysisJob::Running(task) = &mut analysis.job else { continue };
+        let Some(result) = block_on(poll_once(task)) else { continue };
         commands.entity(entity).remove::<LipSyncAnalysis>();
         match result {
-            Ok(curve) => {
+            Ok((curve, alignment)) => {
                 let duration = curve.duration();
                 commands.entity(entity).insert(LipSyncPlayback::new(Arc::new(curve), analysis.autoplay));
-                commands.trigger(LipSyncReady { entity, duration });
+                commands.trigger(LipSyncReady { entity, duration, alignment });
             }
             Err(error) => {
                 let message = error.to_string();
@@ -438,6 +495,48 @@ mod tests {
 
     #[derive(Resource, Default)]
     struct ReadyDurations(Vec<f64>);
+
+    #[derive(Resource, Default)]
+    struct Alignments(Vec<Option<String>>);
+
+    #[test]
+    fn a_script_is_aligned_to_the_line_and_a_bad_script_is_a_typed_failure() {
+        let line = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/voice/line.ogg");
+        let mut app = App::new();
+        app.add_plugins((MinimalPlugins, LipSyncPlugin));
+        app.init_resource::<Alignments>();
+        app.init_resource::<FailureMessages>();
+        app.add_observer(|ready: On<LipSyncReady>, mut seen: ResMut<Alignments>| seen.0.push(ready.alignment.clone()));
+        app.add_observer(|failed: On<LipSyncAnalysisFailed>, mut seen: ResMut<FailureMessages>| {
+            seen.0.push((failed.entity, failed.message.clone()))
+        });
+        let model = Arc::new(ModelParams::builtin());
+        let scripted = app
+            .world_mut()
+            .spawn(LipSyncAnalysis::file(&line, model.clone()).with_transcript("Maybe we should meet for food."))
+            .id();
+        let broken = app.world_mut().spawn(LipSyncAnalysis::file(&line, model).with_transcript("   ...  ")).id();
+        for _ in 0..2000 {
+            app.update();
+            if app.world().get::<LipSyncPlayback>(scripted).is_some() && app.world().get::<LipSyncFailed>(broken).is_some() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let alignments = &app.world().resource::<Alignments>().0;
+        assert_eq!(alignments.len(), 1, "{alignments:?}");
+        let summary = alignments[0].as_deref().expect("a scripted analysis reports its alignment");
+        assert!(summary.contains("script"), "{summary}");
+        let failures = &app.world().resource::<FailureMessages>().0;
+        assert_eq!(failures.len(), 1);
+        assert!(failures[0].1.contains("script"), "{}", failures[0].1);
+        // the scripted line (an Ogg Vorbis file) plays: its M and F close and bite the lips somewhere
+        let curve = app.world().get::<LipSyncPlayback>(scripted).unwrap().curve.clone();
+        let closed = (0..(curve.duration() * 100.0) as usize)
+            .filter(|k| curve.weights_at(*k as f64 / 100.0).shapes[crate::face::MouthShape::A.index()] > 0.5)
+            .count();
+        assert!(closed > 3, "the script's M closes the lips ({closed} frames)");
+    }
 
     #[derive(Resource, Default)]
     struct FailureMessages(Vec<(Entity, String)>);

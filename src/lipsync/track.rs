@@ -119,14 +119,38 @@ impl LipSyncTrack {
         Ok((track, report))
     }
 
-    /// Analyses a WAV file with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]).
+    /// Analyses a WAV file with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]);
+    /// every supported format, like [`LipSyncTrack::analyze_file_with_transcript`] (the name is
+    /// from when only WAV was read).
     pub fn analyze_wav_with_transcript(
         model: &ModelParams,
         path: impl AsRef<Path>,
         transcript: &Transcript,
     ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
-        let file = std::fs::File::open(path)?;
-        LipSyncTrack::analyze_wav_reader_with_transcript(model, std::io::BufReader::new(file), transcript)
+        LipSyncTrack::analyze_file_with_transcript(model, path, transcript)
+    }
+
+    /// Analyses an audio file of any supported format and aligns `transcript` to it (see
+    /// [`LipSyncTrack::analyze_samples_with_transcript`]).
+    pub fn analyze_file_with_transcript(
+        model: &ModelParams,
+        path: impl AsRef<Path>,
+        transcript: &Transcript,
+    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
+        let mut track = LipSyncTrack::analyze_file(model, path)?;
+        let report = track.apply_transcript(transcript, &AlignParams::default());
+        Ok((track, report))
+    }
+
+    /// Analyses audio of any supported format from `reader` and aligns `transcript` to it.
+    pub fn analyze_reader_with_transcript<R: Read + Send + Sync + 'static>(
+        model: &ModelParams,
+        reader: R,
+        transcript: &Transcript,
+    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
+        let mut track = LipSyncTrack::analyze_reader(model, reader)?;
+        let report = track.apply_transcript(transcript, &AlignParams::default());
+        Ok((track, report))
     }
 
     /// Aligns `transcript` to this analysis with constants `params` and rewrites the frames

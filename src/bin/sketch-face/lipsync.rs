@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
-use bevy_sketch_face::lipsync::batch::{LineResult, analyze_lines, default_jobs, find_audio_files};
+use bevy_sketch_face::lipsync::batch::{LineResult, analyze_lines, default_jobs, find_audio_files, script_beside};
 use bevy_sketch_face::lipsync::{CueTrack, ModelParams, SUPPORTED_FORMATS, SpeakerCalibration};
 use clap::Args;
 use serde_json::{Value, json};
@@ -51,6 +51,11 @@ pub struct LipsyncArgs {
     /// Threads (default: every core).
     #[arg(long)]
     jobs: Option<usize>,
+    /// The line's script (text), aligned to the audio so every P, B and M of the words closes
+    /// the lips; for a single input. Without it, a `.txt` file beside each audio file
+    /// (`line.wav` -> `line.txt`) is its script.
+    #[arg(long)]
+    dialog: Option<PathBuf>,
 }
 
 /// Where each input's cue file goes: beside it, or below `out` keeping the path relative to
@@ -134,6 +139,23 @@ pub fn run(args: &LipsyncArgs, out: &Output) -> ExitCode {
     if files.is_empty() && list_errors.is_empty() {
         out.warn(format!("no audio files ({SUPPORTED_FORMATS}) found in the inputs"));
     }
+    let scripts: Vec<Option<String>> = match &args.dialog {
+        Some(dialog) => {
+            if files.len() != 1 {
+                out.error(format!("--dialog gives one line's script, but the inputs hold {} audio files; put a .txt beside each instead", files.len()));
+                return ExitCode::from(2);
+            }
+            match std::fs::read_to_string(dialog) {
+                Ok(text) => vec![Some(text)],
+                Err(e) => {
+                    out.error(format!("{}: {e}", dialog.display()));
+                    out.document(&json!({"error": format!("{}: {e}", dialog.display())}));
+                    return exit(false);
+                }
+            }
+        }
+        None => files.iter().map(|f| script_beside(f).and_then(|p| std::fs::read_to_string(p).ok())).collect(),
+    };
     let outputs = output_paths(&args.inputs, &files, args.out.as_deref(), args.format.extension());
     let jobs = args.jobs.unwrap_or_else(default_jobs);
     let bar = out.progress(files.len() as u64, "files");
@@ -141,7 +163,7 @@ pub fn run(args: &LipsyncArgs, out: &Output) -> ExitCode {
     let mut entries: Vec<Option<Value>> = vec![None; files.len()];
     let mut audio_seconds = 0.0;
     let mut failed = list_errors.len();
-    let results: Vec<LineResult> = analyze_lines(&model, &files, args.fps, jobs, |index, result| {
+    let results: Vec<LineResult> = analyze_lines(&model, &files, &scripts, args.fps, jobs, |index, result| {
         bar.inc(1);
         let output = &outputs[index];
         let written = result.cues.as_ref().map_err(|e| e.to_string()).and_then(|cues| {
@@ -151,8 +173,11 @@ pub fn run(args: &LipsyncArgs, out: &Output) -> ExitCode {
         entries[index] = Some(match written {
             Ok(cues) => {
                 audio_seconds += cues.duration;
+                if let Some(alignment) = &result.alignment {
+                    bar.suspend(|| out.say(format!("{}: {alignment}", result.input.display())));
+                }
                 json!({"input": result.input, "output": output, "duration": cues.duration, "cues": cues.cues.len(),
-                       "seconds": result.seconds, "error": null})
+                       "seconds": result.seconds, "script": result.alignment, "error": null})
             }
             Err(e) => {
                 failed += 1;

@@ -4,6 +4,7 @@
 //!
 //! Build: `cargo build --release --no-default-features --features cli`.
 
+mod bake;
 mod decompress;
 mod inspect;
 mod lipsync;
@@ -24,7 +25,7 @@ Exit codes:
      file Bevy cannot load as it is
   2  usage error (unknown option, missing argument)";
 
-/// Lip-sync, face-rig inspection and glTF repair for build pipelines.
+/// Lip-sync, cutscene baking, face-rig inspection and glTF repair for build pipelines.
 #[derive(Parser)]
 #[command(name = "sketch-face", version, after_help = EXIT_CODES)]
 struct Cli {
@@ -68,8 +69,11 @@ enum Command {
         /// The GLB to write (replaced atomically).
         output: PathBuf,
     },
-    // `bake` (cutscene export) goes here: a variant `Bake(bake::BakeArgs)`, a `mod bake;` with
-    // `pub fn run(args: &BakeArgs, out: &Output) -> ExitCode`, and its arm in `main` below.
+    /// Bakes a cutscene into its character's glTF as one more animation (morph weights at the
+    /// cutscene's frame rate), and optionally its weights as Live Link Face CSV and its mouth
+    /// cues (Rhubarb TSV / JSON / XML).
+    #[command(after_help = EXIT_CODES)]
+    Bake(bake::BakeArgs),
 }
 
 /// Cue file formats `lipsync` writes.
@@ -105,5 +109,6 @@ fn main() -> ExitCode {
         Command::Lipsync(args) => lipsync::run(args, &out),
         Command::Transitions(args) => transitions::run(args, &out),
         Command::Decompress { input, output } => decompress::run(input, output, &out),
+        Command::Bake(args) => bake::run(args, &out),
     }
 }
