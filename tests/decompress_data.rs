@@ -20,6 +20,32 @@ use gltf::json::validation::{Checked, USize64};
 use gltf::json::{self, Index};
 use serde_json::{Value, json};
 
+mod common;
+
+/// Loads `glb` with Bevy's own glTF loader in a headless app, binds it as a face character and
+/// returns, per bound morph node, how many weights its `MorphWeights` holds (every target must
+/// reach Bevy) — the check that the decompressed file is one Bevy 0.19 accepts.
+fn loads_in_bevy(glb: &[u8], name: &str) -> Vec<usize> {
+    use bevy::prelude::*;
+    let dir = std::env::temp_dir().join(format!("bsf_decompressed_{name}_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("decompressed.glb"), glb).unwrap();
+    let mut app = common::headless_app(&dir);
+    let scene = app.world().resource::<AssetServer>().load(GltfAssetLabel::Scene(0).from_asset("decompressed.glb"));
+    let character = app.world_mut().spawn((WorldAssetRoot(scene), bevy_sketch_face::runtime::FaceCharacter::default())).id();
+    common::update_until(&mut app, "Bevy to load and bind the decompressed file", |world| {
+        world.get::<bevy_sketch_face::runtime::FaceBinding>(character).is_some()
+    });
+    let binding = app.world().get::<bevy_sketch_face::runtime::FaceBinding>(character).unwrap();
+    let counts = binding
+        .nodes
+        .iter()
+        .map(|n| app.world().get::<bevy::mesh::morph::MorphWeights>(n.entity).unwrap().weights().len())
+        .collect();
+    std::fs::remove_dir_all(&dir).unwrap();
+    counts
+}
+
 fn character(relative: &str) -> Option<PathBuf> {
     match std::env::var_os("SKETCH_FACE_DATA") {
         Some(root) => {
@@ -560,6 +586,7 @@ fn morph_stress_test_decompresses_to_its_geometry_and_textures() {
         assert_eq!(&pixels_rgba(png_bytes), &(*w, *h, rgba.clone()), "image {}", image.index());
     }
     assert!(document.textures().all(|t| t.source().index() < 3));
+    assert_eq!(loads_in_bevy(&out.glb, "morph"), vec![8], "Bevy loads it with every morph target");
 }
 
 /// The ICT head (14,062 vertices, 53 sparse morph targets): int16 positions under the face
@@ -628,6 +655,7 @@ fn ict_head_decompresses_with_every_morph_target() {
     let delta_error = worst3(&original.morph_positions[0], &decoded.morph_positions[0], |d| d);
     assert!(delta_error <= 0.5 / 32767.0 + 1e-7, "morph position deltas: {delta_error}");
     assert_eq!(original.morph_normals, decoded.morph_normals, "float normal deltas: meshopt is lossless");
+    assert_eq!(loads_in_bevy(&out.glb, "ict"), vec![53], "Bevy loads it with every morph target");
 }
 
 /// RobotExpressive (skinned, 14 animations): rotations as 16-bit quaternions through the
@@ -683,6 +711,7 @@ fn robot_expressive_keeps_its_skins_and_animations() {
     assert!(worst < 1e-3, "rotations: {worst}");
     let joints = |d: &gltf::Document| d.skins().map(|s| s.joints().map(|j| j.index()).collect::<Vec<_>>()).collect::<Vec<_>>();
     assert_eq!(joints(&document), joints(&original_document));
+    assert_eq!(loads_in_bevy(&out.glb, "robot"), vec![3, 3, 3], "Bevy loads it with every morph target");
 }
 
 /// Damaged compressed files (cut, or with the compressed bytes overwritten) are typed errors.

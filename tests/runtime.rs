@@ -259,3 +259,122 @@ fn speaker_calibrations_load_as_assets() {
     assert!(error.to_string().contains("calibration RON is malformed"), "{error}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The skinned, full-body RobotExpressive (CC0; its armature sits under a rotated, scaled
+/// converter node): `FrameFace` finds the head and looks at its front, also when the whole
+/// character is turned; the rig file poses the face while a skeletal animation plays.
+#[test]
+fn robot_expressive_is_framed_posed_and_animated_at_once() {
+    let Some(data) = data_dir() else { return };
+    const ROBOT: &str = "characters/robot_expressive/RobotExpressive.glb";
+    let mut app = headless_app(&data);
+    app.insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(std::time::Duration::from_millis(50)));
+    // Bounds as the renderer's visibility plugin computes them (a headless app has none).
+    app.add_systems(PostUpdate, bevy::camera::visibility::calculate_bounds);
+    let rig = FaceRigFile::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/rigs/robot_expressive.facerig.ron")).unwrap();
+    let rig = app.world_mut().resource_mut::<Assets<FaceRigFile>>().add(rig);
+    let server = app.world().resource::<AssetServer>().clone();
+    let gltf: Handle<bevy::gltf::Gltf> = server.load(ROBOT);
+    let scene = server.load(GltfAssetLabel::Scene(0).from_asset(ROBOT));
+    let turned = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2);
+    let mut robots = Vec::new();
+    for (x, rotation) in [(0.0, Quat::IDENTITY), (20.0, turned)] {
+        let robot = app
+            .world_mut()
+            .spawn((
+                WorldAssetRoot(scene.clone()),
+                FaceCharacter::with_rig_file(rig.clone()),
+                FacePose::uniform(Expression::Angry),
+                Transform::from_xyz(x, 0.0, 0.0).with_rotation(rotation),
+            ))
+            .id();
+        let camera = app
+            .world_mut()
+            .spawn((Transform::default(), Projection::Perspective(PerspectiveProjection::default()), FrameFace::new(robot)))
+            .id();
+        robots.push((robot, camera));
+    }
+    update_until(&mut app, "both robots bound and framed", |world| {
+        robots.iter().all(|&(_, c)| world.get::<FrameFace>(c).is_some_and(|f| f.framed))
+    });
+    let fronts: Vec<Vec3> = robots.iter().map(|&(_, c)| app.world().get::<FrameFace>(c).unwrap().front).collect();
+    eprintln!("robot fronts: {fronts:?}");
+    // This file's robot faces -Z (not the glTF convention's +Z; the rendered gallery shows its
+    // eyes from that side), so the camera must come from -Z.
+    assert!(fronts[0].dot(Vec3::NEG_Z) > 0.95, "the robot faces -Z: {}", fronts[0]);
+    assert!(fronts[1].dot(turned * fronts[0]) > 0.95, "turned a quarter, its front turns with it: {}", fronts[1]);
+    for (i, &(robot, camera)) in robots.iter().enumerate() {
+        // the camera stands in front of the face, looking at the head (high on the body)
+        let (min, max) = robots_bounds(&mut app, robot);
+        let camera_at = *app.world().get::<Transform>(camera).unwrap();
+        eprintln!("robot {i}: bounds {min} .. {max}, camera {camera_at:?}");
+        let nodes: Vec<Entity> = app.world().get::<FaceBinding>(robot).unwrap().nodes.iter().map(|n| n.entity).collect();
+        for n in nodes {
+            let name = app.world().get::<Name>(n).map(|n| n.to_string());
+            let (lo, hi) = robots_bounds_of(&mut app, n);
+            eprintln!("  morph node {name:?}: {lo} .. {hi}");
+        }
+        let looks_at = camera_at.translation + camera_at.forward() * (camera_at.translation - (min + max) / 2.0).length();
+        assert!(looks_at.y > min.y + 0.75 * (max.y - min.y), "robot {i}: the camera looks at the head, not the body: {looks_at} in {min}..{max}");
+        assert!((camera_at.translation - looks_at).normalize().dot(fronts[i]) > 0.99, "robot {i}: the camera is in front of the face");
+    }
+    // A skeletal animation plays while the face holds its pose.
+    let dance = app.world().resource::<Assets<bevy::gltf::Gltf>>().get(&gltf).unwrap().named_animations["Dance"].clone();
+    let (graph, node) = AnimationGraph::from_clip(dance);
+    let graph = app.world_mut().resource_mut::<Assets<AnimationGraph>>().add(graph);
+    let players: Vec<Entity> = app.world_mut().query_filtered::<Entity, With<AnimationPlayer>>().iter(app.world()).collect();
+    assert_eq!(players.len(), 2);
+    for player in players {
+        app.world_mut().entity_mut(player).insert(AnimationGraphHandle(graph.clone()));
+        app.world_mut().get_mut::<AnimationPlayer>(player).unwrap().play(node).repeat();
+    }
+    let bone = |app: &mut App| -> Vec<Transform> {
+        app.world_mut().query::<(&Name, &Transform)>().iter(app.world()).filter(|(n, _)| n.as_str() == "UpperArmL").map(|(_, t)| *t).collect()
+    };
+    let before = bone(&mut app);
+    let mut moved = false;
+    for _ in 0..20 {
+        app.update();
+        for &(robot, _) in &robots {
+            let weights = weights_by_name(&mut app, robot);
+            assert_eq!((weights["Angry"], weights["Surprised"], weights["Sad"]), (1.0, 0.0, 0.0), "the face holds while the body dances");
+        }
+        moved |= bone(&mut app).iter().zip(&before).any(|(a, b)| (a.rotation.dot(b.rotation)).abs() < 0.999);
+    }
+    assert!(moved, "the Dance clip moves the arm");
+}
+
+/// World bounds of every mesh of a character.
+fn robots_bounds(app: &mut App, character: Entity) -> (Vec3, Vec3) {
+    let descendants: Vec<Entity> = app.world().get::<Children>(character).map(|c| c.to_vec()).unwrap_or_default();
+    bounds_of(app, descendants)
+}
+
+/// World bounds of an entity and its descendants.
+fn robots_bounds_of(app: &mut App, entity: Entity) -> (Vec3, Vec3) {
+    bounds_of(app, vec![entity])
+}
+
+fn bounds_of(app: &mut App, roots: Vec<Entity>) -> (Vec3, Vec3) {
+    let mut min = Vec3::splat(f32::INFINITY);
+    let mut max = Vec3::splat(f32::NEG_INFINITY);
+    let mut stack = roots;
+    while let Some(e) = stack.pop() {
+        if let (Some(aabb), Some(t)) = (app.world().get::<bevy::camera::primitives::Aabb>(e), app.world().get::<GlobalTransform>(e)) {
+            for corner in 0..8 {
+                let sign = Vec3::new(
+                    if corner & 1 == 0 { -1.0 } else { 1.0 },
+                    if corner & 2 == 0 { -1.0 } else { 1.0 },
+                    if corner & 4 == 0 { -1.0 } else { 1.0 },
+                );
+                let p = t.transform_point(Vec3::from(aabb.center) + Vec3::from(aabb.half_extents) * sign);
+                min = min.min(p);
+                max = max.max(p);
+            }
+        }
+        if let Some(children) = app.world().get::<Children>(e) {
+            stack.extend(children.iter());
+        }
+    }
+    (min, max)
+}

@@ -1,13 +1,17 @@
 //! A labelled contact sheet of the bundled character, rendered headless by Bevy itself:
 //!
 //! ```text
-//! cargo run --example gallery -- --out gallery.png [--cell 320] [--character characters/kiko.glb]
+//! cargo run --example gallery -- --out gallery.png [--cell 320]
+//! cargo run --example gallery -- --out robot.png --character RobotExpressive.glb --rig assets/rigs/robot_expressive.facerig.ron
 //! ```
 //!
 //! Neutral, the six expressions, a mixed face (left eye happy, right eye angry, mouth sad) and
 //! the eight speech shapes A-H, each posed through the crate's rig (`FacePose` on a
-//! `FaceCharacter`). Needs a Vulkan adapter; without a GPU, Mesa's CPU driver works
-//! (`apt-get install mesa-vulkan-drivers libvulkan1`). `docs/gallery.png` is made with it.
+//! `FaceCharacter`). The bundled character is seen by the camera the sheet was tuned with; any
+//! other (`--character`, an asset path or a file anywhere) is framed by `FrameFace`, from its own
+//! face and front, and a caption says when its rig cannot show a cell. Needs a Vulkan adapter;
+//! without a GPU, Mesa's CPU driver works (`apt-get install mesa-vulkan-drivers libvulkan1`).
+//! `docs/gallery.png` is made with it.
 
 mod sheet;
 
@@ -15,7 +19,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use bevy_sketch_face::prelude::*;
-use sheet::{Cell, Layout};
+use bevy_sketch_face::rig::Realizable;
+use sheet::{Cell, Layout, Subject};
 
 /// What each speech shape stands for (Rhubarb Lip Sync's descriptions).
 fn shape_caption(shape: MouthShape) -> &'static str {
@@ -53,7 +58,7 @@ fn cells() -> Vec<Cell> {
 fn main() -> ExitCode {
     let mut out = PathBuf::from("gallery.png");
     let mut cell = 320u32;
-    let mut character = "characters/kiko.glb".to_string();
+    let mut subject = Subject::kiko();
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let value = |args: &mut dyn Iterator<Item = String>| args.next();
@@ -67,16 +72,38 @@ fn main() -> ExitCode {
                 _ => return usage("--cell needs a size in pixels (64-2048)"),
             },
             "--character" => match value(&mut args) {
-                Some(v) => character = v,
-                None => return usage("--character needs an asset path"),
+                Some(v) => {
+                    subject.frame_face = v != "characters/kiko.glb";
+                    subject.character = v;
+                }
+                None => return usage("--character needs an asset path or a file"),
+            },
+            "--rig" => match value(&mut args).map(|v| bevy_sketch_face::rig::FaceRigFile::load(&v).map_err(|e| format!("{v}: {e}"))) {
+                Some(Ok(rig)) => subject.rig = Some(rig),
+                Some(Err(e)) => return usage(&e),
+                None => return usage("--rig needs a rig file (*.facerig.ron)"),
             },
             other => return usage(&format!("unknown argument {other:?}")),
         }
     }
-    let cells = cells();
+    let mut cells = cells();
     let layout = Layout { columns: 4, cell, caption: (cell / 6).max(24) };
     let started = std::time::Instant::now();
-    let result = sheet::render(&character, &cells, layout).and_then(|s| sheet::save_png(&s, &out).map(|_| s));
+    // Caption what this character's rig cannot show, from the rig as it will be bound.
+    if let Ok(targets) = bevy_sketch_face::rig::inspect_gltf(
+        std::path::Path::new(&subject.character).is_file().then(|| std::path::PathBuf::from(&subject.character)).unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(&subject.character)
+        }),
+    ) {
+        let names = targets.all_names();
+        let (rig, report) = bevy_sketch_face::rig::FaceRig::build(&names, subject.rig.as_ref());
+        for cell in &mut cells {
+            if shows_nothing(&cell.pose, &rig, &report) {
+                cell.label.push_str("\n(NOT IN THIS RIG)");
+            }
+        }
+    }
+    let result = sheet::render_subject(&subject, &cells, layout).and_then(|(s, _)| sheet::save_png(&s, &out).map(|_| s));
     match result {
         Ok(s) => {
             println!(
@@ -96,7 +123,33 @@ fn main() -> ExitCode {
     }
 }
 
+/// Whether every expression and shape a cell asks for is missing from the rig: no target of
+/// it exists on the character, or the rig (a rig file) gives it no pose at all.
+fn shows_nothing(pose: &FacePose, rig: &bevy_sketch_face::rig::FaceRig, report: &bevy_sketch_face::rig::RigReport) -> bool {
+    let mut asked = false;
+    for region in FaceRegion::ALL {
+        for e in Expression::ALL.into_iter().skip(1) {
+            if pose.expression_weight(region, e) > 0.0 {
+                asked = true;
+                let r = region.index();
+                if report.expressions[r][e.index()] != Realizable::Not && !rig.regions[r][e.index()].is_empty() {
+                    return false;
+                }
+            }
+        }
+    }
+    for shape in MouthShape::ALL {
+        if pose.mouth_shapes[shape.index()] > 0.0 {
+            asked = true;
+            if report.mouth_shapes[shape.index()] != Realizable::Not && !rig.mouth_shapes[shape.index()].is_empty() {
+                return false;
+            }
+        }
+    }
+    asked
+}
+
 fn usage(problem: &str) -> ExitCode {
-    eprintln!("{problem}\nusage: gallery [--out PATH.png] [--cell PIXELS] [--character ASSET_PATH]");
+    eprintln!("{problem}\nusage: gallery [--out PATH.png] [--cell PIXELS] [--character ASSET_PATH_OR_FILE] [--rig FILE.facerig.ron]");
     ExitCode::from(2)
 }

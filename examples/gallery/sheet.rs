@@ -93,15 +93,17 @@ pub enum SheetError {
 pub const LOOK_AT: Vec3 = Vec3::new(0.0, 0.207, 0.03);
 pub const CAMERA_DISTANCE: f32 = 0.84;
 pub const FOV_Y_DEGREES: f32 = 18.5;
-/// Characters stand this far apart, so no camera sees a neighbour.
+/// Characters stand this far apart, so no camera sees a neighbour (Kiko, with the fixed camera).
 const SPACING: f32 = 2.0;
+/// The same for characters of any size framed by `FrameFace` (a 5 m robot, a body in cm).
+const FAR_SPACING: f32 = 2000.0;
 /// Background of the pictures and captions (sRGB).
 pub const BACKGROUND: [u8; 3] = [226, 231, 238];
 const CAPTION_COLOR: [u8; 3] = [40, 44, 52];
 
 /// World offset of the character in cell `i`.
-fn cell_offset(i: usize, columns: u32) -> Vec3 {
-    Vec3::new((i as u32 % columns) as f32 * SPACING, -((i as u32 / columns) as f32) * SPACING, 0.0)
+fn cell_offset(i: usize, columns: u32, spacing: f32) -> Vec3 {
+    Vec3::new((i as u32 % columns) as f32 * spacing, -((i as u32 / columns) as f32) * spacing, 0.0)
 }
 
 /// The camera transform used for every cell (relative to the character).
@@ -136,11 +138,41 @@ impl Headless {
     }
 }
 
-/// Renders `cells` of the character at `character` (an asset path under `assets/`).
+/// What a sheet shows: a character, how it is found and framed.
+#[derive(Clone, Debug)]
+pub struct Subject {
+    /// The character: an asset path under `assets/`, or a file anywhere on disk.
+    pub character: String,
+    /// A rig file for it (characters no preset describes).
+    pub rig: Option<bevy_sketch_face::rig::FaceRigFile>,
+    /// Frame each face with [`FrameFace`] (from its own bounds and front) instead of the fixed
+    /// camera tuned for Kiko.
+    pub frame_face: bool,
+}
+
+impl Subject {
+    /// The bundled character with the fixed camera the sheet was tuned with.
+    pub fn kiko() -> Subject {
+        Subject { character: "characters/kiko.glb".into(), rig: None, frame_face: false }
+    }
+}
+
+/// Renders `cells` of the character at `character` (an asset path under `assets/`) with the
+/// fixed camera tuned for Kiko.
+#[allow(dead_code)] // used by tests/render.rs
 pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, SheetError> {
+    render_subject(&Subject { character: character.to_string(), ..Subject::kiko() }, cells, layout).map(|(sheet, _)| sheet)
+}
+
+/// Renders `cells` of `subject`; also returns the character's rig report, to caption what the
+/// rig cannot show.
+pub fn render_subject(subject: &Subject, cells: &[Cell], layout: Layout) -> Result<(Sheet, RigReport), SheetError> {
+    let character = subject.character.as_str();
     let (width, height) = layout.size(cells.len());
+    // A file outside `assets/` is read through an asset source of its own folder.
+    let on_disk = std::path::Path::new(character).is_file().then(|| std::path::PathBuf::from(character));
     // Bevy panics when it finds no adapter: report that as an error instead.
-    let built = std::panic::catch_unwind(AssertUnwindSafe(build_app));
+    let built = std::panic::catch_unwind(AssertUnwindSafe(|| build_app(on_disk.as_deref())));
     let mut app = match built {
         Ok(app) => app,
         Err(panic) => {
@@ -162,7 +194,12 @@ pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, 
     );
     target.texture_descriptor.usage |= TextureUsages::RENDER_ATTACHMENT;
     let handle = world.resource_mut::<Assets<Image>>().add(target);
-    let scene = world.resource::<AssetServer>().load(GltfAssetLabel::Scene(0).from_asset(character.to_string()));
+    let asset_path = match &on_disk {
+        Some(path) => format!("character://{}", path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()),
+        None => character.to_string(),
+    };
+    let rig = subject.rig.clone().map(|file| world.resource_mut::<Assets<bevy_sketch_face::rig::FaceRigFile>>().add(file));
+    let scene = world.resource::<AssetServer>().load(GltfAssetLabel::Scene(0).from_asset(asset_path));
     let bg = Color::srgb_u8(BACKGROUND[0], BACKGROUND[1], BACKGROUND[2]);
     world.insert_resource(ClearColor(bg));
     world.insert_resource(GlobalAmbientLight { color: Color::srgb(0.85, 0.9, 1.0), brightness: 280.0, ..default() });
@@ -181,18 +218,15 @@ pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, 
     ));
     let mut characters = Vec::new();
     for (i, cell) in cells.iter().enumerate() {
-        let offset = cell_offset(i, layout.columns);
-        let character = world
-            .spawn((
-                WorldAssetRoot(scene.clone()),
-                FaceCharacter::default(),
-                cell.pose.clone(),
-                Transform::from_translation(offset),
-            ))
-            .id();
+        let offset = cell_offset(i, layout.columns, if subject.frame_face { FAR_SPACING } else { SPACING });
+        let face = match &rig {
+            Some(rig) => FaceCharacter::with_rig_file(rig.clone()),
+            None => FaceCharacter::default(),
+        };
+        let character = world.spawn((WorldAssetRoot(scene.clone()), face, cell.pose.clone(), Transform::from_translation(offset))).id();
         characters.push(character);
         let (x, y) = layout.origin(i);
-        world.spawn((
+        let mut camera = world.spawn((
             Camera3d::default(),
             Camera {
                 order: i as isize,
@@ -212,6 +246,9 @@ pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, 
             RenderTarget::Image(handle.clone().into()),
             Transform::from_translation(offset) * camera_transform(),
         ));
+        if subject.frame_face {
+            camera.insert(FrameFace::new(character));
+        }
     }
 
     // Pump frames until every character is bound (its scene loaded, its rig built).
@@ -222,11 +259,22 @@ pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, 
         frames += 1;
         let world = app.0.main.world_mut();
         let bound = characters.iter().filter(|&&c| world.get::<FaceBinding>(c).is_some()).count();
-        if bound == characters.len() {
+        let framed = !subject.frame_face
+            || world.query::<&FrameFace>().iter(world).all(|f| f.framed);
+        if bound == characters.len() && framed {
             break;
         }
         if frames >= MAX_FRAMES {
             return Err(SheetError::NotReady(character.to_string(), MAX_FRAMES));
+        }
+    }
+    // The light rig was set up for a face looking along +Z: turn it to the face's own front.
+    if subject.frame_face {
+        let world = app.0.main.world_mut();
+        let front = world.query::<&FrameFace>().iter(world).next().map_or(Vec3::Z, |f| f.front);
+        let turn = Quat::from_rotation_arc(Vec3::Z, front);
+        for mut light in world.query_filtered::<&mut Transform, With<DirectionalLight>>().iter_mut(world) {
+            light.rotation = turn * light.rotation;
         }
     }
     // A few frames for the poses to reach the morph weights and the GPU.
@@ -249,11 +297,15 @@ pub fn render(character: &str, cells: &[Cell], layout: Layout) -> Result<Sheet, 
     rgba.truncate((width * height * 4) as usize);
     let mut sheet = Sheet { width, height, rgba };
     caption(&mut sheet, cells, layout);
-    Ok(sheet)
+    let report = app.0.main.world().get::<FaceBinding>(characters[0]).map(|b| (*b.report).clone()).ok_or_else(|| SheetError::NotReady(character.to_string(), MAX_FRAMES))?;
+    Ok((sheet, report))
 }
 
-fn build_app() -> Headless {
+fn build_app(character_file: Option<&std::path::Path>) -> Headless {
     let mut app = App::new();
+    if let Some(file) = character_file {
+        bevy_sketch_face::runtime::register_character_source(&mut app, file);
+    }
     app.add_plugins(
         DefaultPlugins
             .set(WindowPlugin { primary_window: None, exit_condition: ExitCondition::DontExit, ..default() })

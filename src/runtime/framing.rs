@@ -1,7 +1,21 @@
 //! Framing a character's face with a camera, from the character's own bounds, whatever its
-//! scale and placement (metres or centimetres, centred on the origin or standing on it).
+//! scale and placement (metres or centimetres, centred on the origin or standing on it) and
+//! whichever way it faces.
+//!
+//! The face is the bounds of the character's morph meshes (a head, or the top of a tall body
+//! whose face targets live on the body mesh). Its front is found from the face itself: the
+//! vertices the morph targets move (eyes, brows, mouth) lie on the front of the head, so the
+//! horizontal direction from the face's centre to their centroid, weighted by how far the targets
+//! move them, points out of the face. That holds for files that face +Z (the glTF convention),
+//! for VRM 0.x avatars that face -Z, and for exports rotated by their converter. When the mesh
+//! data is not on the CPU (a renderer that keeps meshes in the render world only) the glTF
+//! convention, +Z, is used.
 
 use bevy::camera::primitives::Aabb;
+use bevy::ecs::system::SystemParam;
+use bevy::mesh::morph::MeshMorphWeights;
+use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
+use bevy::mesh::{Mesh, Mesh3d, VertexAttributeValues};
 use bevy::prelude::*;
 
 use super::FaceBinding;
@@ -26,11 +40,100 @@ pub fn face_focus(min: Vec3, max: Vec3) -> (Vec3, Vec3) {
 /// on the face's +Z side (glTF faces +Z), to fit a box of `size` at `center` with `margin`
 /// (1.0 = tight).
 pub fn framing_transform(center: Vec3, size: Vec3, fov_y: f32, aspect: f32, margin: f32) -> Transform {
+    framing_transform_from(center, size, Vec3::Z, fov_y, aspect, margin)
+}
+
+/// [`framing_transform`] for a face looking along `front` (a horizontal direction; anything
+/// degenerate counts as +Z): the camera stands in front of the face and looks back at it.
+pub fn framing_transform_from(center: Vec3, size: Vec3, front: Vec3, fov_y: f32, aspect: f32, margin: f32) -> Transform {
+    let front = Vec3::new(front.x, 0.0, front.z).try_normalize().unwrap_or(Vec3::Z);
+    // The box's extent across and along the view.
+    let across = (size.x * front.z).abs() + (size.z * front.x).abs();
+    let along = (size.x * front.x).abs() + (size.z * front.z).abs();
     let half_h = size.y / 2.0 * margin;
-    let half_w = size.x / 2.0 * margin;
+    let half_w = across / 2.0 * margin;
     let tan = (fov_y / 2.0).tan().max(1e-3);
-    let distance = (half_h / tan).max(half_w / (tan * aspect.max(1e-3))) + size.z / 2.0;
-    Transform::from_translation(center + Vec3::Z * distance.max(1e-3)).looking_at(center, Vec3::Y)
+    let distance = (half_h / tan).max(half_w / (tan * aspect.max(1e-3))) + along / 2.0;
+    Transform::from_translation(center + front * distance.max(1e-3)).looking_at(center, Vec3::Y)
+}
+
+/// What [`face_front`] reads: the morph meshes, their skins and the meshes' CPU data.
+#[derive(SystemParam)]
+pub struct FaceMeshes<'w, 's> {
+    children: Query<'w, 's, &'static Children>,
+    meshes: Query<'w, 's, (&'static Mesh3d, &'static GlobalTransform, Option<&'static SkinnedMesh>), With<MeshMorphWeights>>,
+    transforms: Query<'w, 's, &'static GlobalTransform>,
+    mesh_assets: Res<'w, Assets<Mesh>>,
+    bindposes: Res<'w, Assets<SkinnedMeshInverseBindposes>>,
+}
+
+/// The horizontal direction the face looks along, from where its morph targets move vertices
+/// (see the module docs), with skinned meshes in their skinned pose: `None` when the meshes'
+/// data is not on the CPU or nothing moves.
+pub fn face_front(binding: &FaceBinding, inputs: &FaceMeshes) -> Option<Vec3> {
+    let mut moved = Vec3::ZERO;
+    let mut moved_weight = 0.0f32;
+    let (mut min, mut max) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for node in &binding.nodes {
+        for entity in std::iter::once(node.entity).chain(inputs.children.iter_descendants(node.entity)) {
+            let Ok((mesh3d, transform, skin)) = inputs.meshes.get(entity) else { continue };
+            let Some(mesh) = inputs.mesh_assets.get(&mesh3d.0) else { continue };
+            let Ok(VertexAttributeValues::Float32x3(positions)) = mesh.try_attribute(Mesh::ATTRIBUTE_POSITION) else { continue };
+            let Ok(targets) = mesh.try_morph_targets() else { continue };
+            let vertices = positions.len();
+            if vertices == 0 || targets.len() % vertices != 0 {
+                continue;
+            }
+            let place = skinning(mesh, skin, inputs);
+            // Bevy stores the displacements target after target.
+            for (v, p) in positions.iter().enumerate() {
+                let world = match &place {
+                    Some((joints, indices, weights)) => {
+                        let mut m = Mat4::ZERO;
+                        for k in 0..4 {
+                            if let Some(joint) = joints.get(indices[v][k] as usize) {
+                                m += *joint * weights[v][k];
+                            }
+                        }
+                        m.transform_point3(Vec3::from(*p))
+                    }
+                    None => transform.transform_point(Vec3::from(*p)),
+                };
+                if !world.is_finite() {
+                    continue;
+                }
+                min = min.min(world);
+                max = max.max(world);
+                let w: f32 = targets.iter().skip(v).step_by(vertices).map(|d| d.position.length()).sum();
+                if w.is_finite() && w > 0.0 {
+                    moved += world * w;
+                    moved_weight += w;
+                }
+            }
+        }
+    }
+    if moved_weight <= 0.0 || !min.is_finite() {
+        return None;
+    }
+    let offset = moved / moved_weight - (min + max) / 2.0;
+    Vec3::new(offset.x, 0.0, offset.z).try_normalize()
+}
+
+/// Joint matrices (world from mesh, per joint), joint indices and weights of a skinned mesh.
+type Skinning<'m> = (Vec<Mat4>, &'m [[u16; 4]], &'m [[f32; 4]]);
+
+fn skinning<'m>(mesh: &'m Mesh, skin: Option<&SkinnedMesh>, inputs: &FaceMeshes) -> Option<Skinning<'m>> {
+    let skin = skin?;
+    let bindposes = inputs.bindposes.get(&skin.inverse_bindposes)?;
+    let Ok(VertexAttributeValues::Uint16x4(indices)) = mesh.try_attribute(Mesh::ATTRIBUTE_JOINT_INDEX) else { return None };
+    let Ok(VertexAttributeValues::Float32x4(weights)) = mesh.try_attribute(Mesh::ATTRIBUTE_JOINT_WEIGHT) else { return None };
+    let joints = skin
+        .joints
+        .iter()
+        .zip(bindposes.iter())
+        .map(|(joint, inverse_bind)| inputs.transforms.get(*joint).map_or(Mat4::IDENTITY, |g| g.to_matrix()) * *inverse_bind)
+        .collect();
+    Some((joints, indices, weights))
 }
 
 /// Put on a camera to have it frame a character's face once the character is bound and its
@@ -45,12 +148,14 @@ pub struct FrameFace {
     pub margin: f32,
     /// Set once framed.
     pub framed: bool,
+    /// The direction the face looks along, found when framed (world space, horizontal).
+    pub front: Vec3,
 }
 
 impl FrameFace {
     /// Frames `character` with a comfortable margin.
     pub fn new(character: Entity) -> Self {
-        FrameFace { character, margin: 1.35, framed: false }
+        FrameFace { character, margin: 1.35, framed: false, front: Vec3::Z }
     }
 }
 
@@ -93,19 +198,22 @@ pub fn frame_faces(
     mut cameras: Query<(&mut FrameFace, &mut Transform, &Projection)>,
     bindings: Query<&FaceBinding>,
     children: Query<&Children>,
-    meshes: Query<(&Aabb, &GlobalTransform)>,
+    bounds: Query<(&Aabb, &GlobalTransform)>,
+    face_meshes: FaceMeshes,
 ) {
     for (mut frame, mut transform, projection) in &mut cameras {
         if frame.framed || bindings.get(frame.character).is_err() {
             continue;
         }
-        let Some((min, max)) = face_bounds(frame.character, &bindings, &children, &meshes) else { continue };
+        let Some((min, max)) = face_bounds(frame.character, &bindings, &children, &bounds) else { continue };
         let (center, size) = face_focus(min, max);
         let (fov, aspect) = match projection {
             Projection::Perspective(p) => (p.fov, p.aspect_ratio),
             _ => (std::f32::consts::FRAC_PI_4, 1.0),
         };
-        *transform = framing_transform(center, size, fov, aspect, frame.margin);
+        let front = bindings.get(frame.character).ok().and_then(|b| face_front(b, &face_meshes)).unwrap_or(Vec3::Z);
+        *transform = framing_transform_from(center, size, front, fov, aspect, frame.margin);
+        frame.front = front;
         frame.framed = true;
     }
 }
@@ -132,5 +240,11 @@ mod tests {
         assert!((centimetres.translation.z / metres.translation.z - 100.0).abs() < 1e-3);
         // Looks at the face from +Z.
         assert!(metres.forward().dot(Vec3::NEG_Z) > 0.999);
+        // a face looking along -X is seen from -X, its depth (x) now along the view
+        let side = framing_transform_from(Vec3::ZERO, Vec3::new(0.3, 0.3, 0.1), Vec3::NEG_X, 0.8, 1.5, 1.3);
+        assert!(side.translation.x < -0.1 && side.translation.z.abs() < 1e-5);
+        assert!(side.forward().dot(Vec3::X) > 0.999);
+        // a degenerate front falls back to +Z
+        assert_eq!(framing_transform_from(Vec3::ZERO, Vec3::ONE, Vec3::Y, 0.8, 1.0, 1.0), framing_transform(Vec3::ZERO, Vec3::ONE, 0.8, 1.0, 1.0));
     }
 }

@@ -19,7 +19,7 @@ mod framing;
 pub mod layers;
 
 pub use blinks::{AutoBlink, drive_auto_blinks};
-pub use framing::{FrameFace, face_bounds, face_focus, frame_faces, framing_transform};
+pub use framing::{FaceMeshes, FrameFace, face_bounds, face_focus, face_front, frame_faces, framing_transform, framing_transform_from};
 pub use layers::{BlinkLayer, ComposedFacePose, CutsceneLayer, LipSyncLayer, SketchLayer, compose_face_layers};
 
 use std::path::Path;
