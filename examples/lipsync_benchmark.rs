@@ -66,6 +66,15 @@ struct Args {
     /// Write every aligned word's fit (`id<TAB>start<TAB>end<TAB>fit`) to this file.
     #[arg(long)]
     fits: Option<PathBuf>,
+    /// Write every aligned phone (`id<TAB>start<TAB>end<TAB>phone<TAB>word`) to this file.
+    #[arg(long)]
+    aligned: Option<PathBuf>,
+    /// Print where the reference's P/B/M frames are shown closed without and with the script:
+    /// hits gained and lost, and each miss with the script by where it lies (a fallback stretch,
+    /// an aligned P/B/M within one output frame but not shown, one two or three frames away,
+    /// none nearer), and vowel frames shown closed by each.
+    #[arg(long)]
+    closures: bool,
     /// Alignment constants as `name=value` (tuning on synthetic speech; see AlignParams).
     #[arg(long = "align")]
     align: Vec<String>,
@@ -95,6 +104,7 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "max_vowel" => p.max_frames.0 = v as u16,
         "max_consonant" => p.max_frames.1 = v as u16,
         "closure_cost" => p.closure_cost = v,
+        "nasal_cost" => p.nasal_cost = v,
         "max_disfluency_frames" => p.max_disfluency_frames = v as u16,
         "pause_none" => p.pause_cost[0] = v,
         "pause_weak" => p.pause_cost[1] = v,
@@ -111,7 +121,91 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "bilabial_bonus" => p.bilabial_bonus = v,
         "shape_jaw_weight" => p.shape_jaw_weight = v,
         "blend_radius" => p.blend_radius = v as usize,
+        "heard_closure_reach" => p.heard_closure_reach = v as usize,
+        "snap_closures" => p.snap_closures = v != 0.0,
+        "min_closure_frames" => p.min_closure_frames = v as usize,
+        "filled_pause_nasal_share" => p.filled_pause_nasal_share = v,
         other => fail(format!("--align: unknown constant {other:?}")),
+    }
+}
+
+/// Counts behind `--closures` (output frames at the cue rate).
+#[derive(Default)]
+struct ClosureCounts {
+    pbm: usize,
+    plain_hit: usize,
+    script_hit: usize,
+    gained: usize,
+    lost: usize,
+    /// Misses with the script: in a fallback stretch, aligned P/B/M within 1 output frame, within
+    /// 2, within 3, farther or none.
+    miss: [usize; 5],
+    /// Of the misses, how many the no-script analysis had.
+    miss_plain_hit: [usize; 5],
+    vowel: usize,
+    vowel_closed_plain: usize,
+    vowel_closed_script: usize,
+}
+
+impl ClosureCounts {
+    fn add(&mut self, fps: f64, phones: &[bevy_sketch_face::lipsync::phones::PhoneInterval], plain: &[MouthShape], script: &[MouthShape], report: &bevy_sketch_face::lipsync::AlignmentReport) {
+        use bevy_sketch_face::lipsync::phones::{is_closed, is_vowel};
+        use bevy_sketch_face::lipsync::StretchSource;
+        let n = plain.len().min(script.len());
+        let closed_near = |shown: &[MouthShape], f: usize| shown[f.saturating_sub(1)..(f + 2).min(n)].iter().any(|&s| is_closed(s));
+        for f in 0..n {
+            let t = (f as f64 + 0.5) / fps;
+            let phone = phone_at(phones, t);
+            if is_vowel(phone) {
+                self.vowel += 1;
+                self.vowel_closed_plain += is_closed(plain[f]) as usize;
+                self.vowel_closed_script += is_closed(script[f]) as usize;
+            }
+            if !matches!(phone, "P" | "B" | "M") {
+                continue;
+            }
+            self.pbm += 1;
+            let (p, s) = (closed_near(plain, f), closed_near(script, f));
+            self.plain_hit += p as usize;
+            self.script_hit += s as usize;
+            self.gained += (s && !p) as usize;
+            self.lost += (p && !s) as usize;
+            if s {
+                continue;
+            }
+            let fallback = report.stretches.iter().any(|st| st.source != StretchSource::Script && st.start <= t && t < st.end);
+            let distance = report
+                .phones
+                .iter()
+                .filter(|a| matches!(a.phone.name(), "P" | "B" | "M"))
+                .map(|a| if t < a.start { a.start - t } else if t >= a.end { t - a.end } else { 0.0 })
+                .fold(f64::INFINITY, f64::min)
+                * fps;
+            let class = if fallback {
+                0
+            } else if distance <= 1.0 {
+                1
+            } else if distance <= 2.0 {
+                2
+            } else if distance <= 3.0 {
+                3
+            } else {
+                4
+            };
+            self.miss[class] += 1;
+            self.miss_plain_hit[class] += p as usize;
+        }
+    }
+
+    fn print(&self) {
+        println!(
+            "closures: {} P/B/M frames; closed within 1 frame: {} without the script, {} with it ({} gained, {} lost)",
+            self.pbm, self.plain_hit, self.script_hit, self.gained, self.lost
+        );
+        let names = ["in a fallback stretch", "aligned P/B/M within 1 frame", "within 2 frames", "within 3 frames", "farther or none"];
+        let parts: Vec<String> = names.iter().enumerate().map(|(i, n)| format!("{n} {} ({} hit without)", self.miss[i], self.miss_plain_hit[i])).collect();
+        println!("closures missed with the script: {}", parts.join(", "));
+        println!("vowel frames shown closed: {} without the script, {} with it, of {}", self.vowel_closed_plain, self.vowel_closed_script, self.vowel);
     }
 }
 
@@ -168,6 +262,8 @@ fn main() {
     let (mut boundary_pairs, mut boundary_within) = (0usize, 0usize);
     let mut fallback_seconds = 0.0;
     let mut fit_lines = String::new();
+    let mut aligned_lines = String::new();
+    let mut closure_counts = ClosureCounts::default();
     for (index, entry) in entries.iter().enumerate() {
         let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
         let phones = parse_phones(&text).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
@@ -210,7 +306,20 @@ fn main() {
             blended.push(MouthShape::ALL.iter().map(|s| w.shapes[s.index()] * shape_openness(*s)).sum::<f32>() as f64);
         }
         if let Some(report) = &report {
+            if args.closures {
+                let shown = |c: &bevy_sketch_face::lipsync::CueTrack| -> Vec<MouthShape> {
+                    let n = (c.duration.max(phones.last().map_or(0.0, |p| p.end)) * args.fps) as usize;
+                    (0..n).map(|f| c.shape_at((f as f64 + 0.5) / args.fps)).collect()
+                };
+                closure_counts.add(args.fps, &phones, &shown(&plain_written), &shown(&written), report);
+            }
             fallback_seconds += report.fallback_seconds();
+            if let Some(script) = &transcript {
+                for a in &report.phones {
+                    let word = script.words.get(a.word).map_or("", |w| w.text.as_str());
+                    aligned_lines.push_str(&format!("{}\t{:.2}\t{:.2}\t{}\t{word}\n", entry.id, a.start, a.end, a.phone.name()));
+                }
+            }
             for w in &report.words {
                 fit_lines.push_str(&format!("{}\t{:.2}\t{:.2}\t{:.3}\n", entry.id, w.start, w.end, w.fit));
             }
@@ -230,6 +339,9 @@ fn main() {
             let summary = report.as_ref().map(|r| format!(" | {}", r.summary())).unwrap_or_default();
             println!("{} {}{summary}", entry.id, single.scores());
         }
+    }
+    if let Some(path) = &args.aligned {
+        std::fs::write(path, &aligned_lines).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
     }
     if let Some(path) = &args.fits {
         std::fs::write(path, &fit_lines).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
@@ -259,6 +371,9 @@ fn main() {
             audio_seconds / args.repeat.max(1) as f64
         );
         print_intervals("with transcript", &pooled);
+        if args.closures {
+            closure_counts.print();
+        }
         if args.boundaries {
             println!(
                 "boundaries: {boundary_within} of {boundary_pairs} matched phones start within 20 ms of the reference ({:.3})",

@@ -44,6 +44,9 @@ pub struct AlignParams {
     /// Cost per frame of a P or B taking a frame that sounds like silence (its closure); a
     /// large value turns this off.
     pub closure_cost: f32,
+    /// Cost per frame of an M taking a frame that sounds like another nasal (N, NG); a large
+    /// value turns this off.
+    pub nasal_cost: f32,
     /// Most frames of a phone of a disfluency (a hummed "mmm" may last a second).
     pub max_disfluency_frames: u16,
     /// Cost of a pause between words with no punctuation / after a comma / after a sentence.
@@ -78,6 +81,21 @@ pub struct AlignParams {
     pub shape_jaw_weight: f32,
     /// Half-width, frames, of the co-articulation blend of the script's shapes and jaw.
     pub blend_radius: usize,
+    /// Frames either side of an aligned P/B/M within which closed lips heard by the
+    /// no-transcript analysis are shown closed too (the script says a closure is there, the
+    /// audio says when); 0 turns this off.
+    pub heard_closure_reach: usize,
+    /// Whether an aligned P/B/M that the analysis hears open, with a heard closure within reach,
+    /// moves onto it (its frames give way to their neighbours) and one heard closed anywhere
+    /// keeps its aligned frames only, rather than both being shown.
+    pub snap_closures: bool,
+    /// Fewest frames an aligned P/B/M closure is shown for (widened into its neighbours, so that
+    /// it lasts at least one output frame); 0 keeps the aligned length.
+    pub min_closure_frames: usize,
+    /// Least share of an aligned filled pause ending in M (`um`, `hmm`, `erm`) that its M
+    /// takes: the hum of a filled pause is its long part and the lips are closed for it, while
+    /// a frame model trained on read speech hears the hum as a vowel; 0 keeps the alignment.
+    pub filled_pause_nasal_share: f32,
 }
 
 impl Default for AlignParams {
@@ -88,6 +106,7 @@ impl Default for AlignParams {
             min_frames: (3, 2),
             max_frames: (60, 40),
             closure_cost: 0.0,
+            nasal_cost: 0.5,
             max_disfluency_frames: 150,
             pause_cost: [4.0, 2.0, 0.5],
             unscripted_cost: 1.5,
@@ -102,6 +121,10 @@ impl Default for AlignParams {
             bilabial_bonus: 1.0,
             shape_jaw_weight: 1.0,
             blend_radius: 1,
+            heard_closure_reach: 0,
+            snap_closures: false,
+            min_closure_frames: 3,
+            filled_pause_nasal_share: 0.5,
         }
     }
 }
@@ -293,10 +316,17 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
                 // a stop's closure sounds like silence: P and B may take silent frames (at a cost),
                 // which keeps the lips closed through the whole closure
                 let stop = matches!(ph.name(), "P" | "B");
+                // the script says which nasal it is: an M may take frames the model hears as
+                // another nasal (place is a weak cue, and a hummed M sounds like N to a model
+                // trained on read speech), at a cost
+                let nasal = ph.name() == "M";
                 for f in frames {
                     let mut v = phone_score(f, ph.name());
                     if stop {
                         v = v.max(group_score(f, PhoneGroup::Silence.index()) - p.closure_cost);
+                    }
+                    if nasal {
+                        v = v.max(group_score(f, PhoneGroup::Nasal.index()) - p.nasal_cost);
                     }
                     acc += v as f64;
                     sum.push(acc);
@@ -611,7 +641,8 @@ const START: usize = 1 << (usize::BITS - 1);
 /// no-transcript values. Returns what was done.
 pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: &AlignParams) -> AlignmentReport {
     let duration = frames.len() as f64 * FRAME_SECONDS;
-    let (labels, gap, heard_silence, whole) = search(frames, transcript, p);
+    let (mut labels, gap, heard_silence, whole) = search(frames, transcript, p);
+    lengthen_filled_pause_nasals(&mut labels, transcript, p.filled_pause_nasal_share);
     let t_len = frames.len();
     let at = |t: usize| t as f64 * FRAME_SECONDS;
     let mut report = AlignmentReport { duration, ..AlignmentReport::default() };
@@ -717,6 +748,42 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
     report
 }
 
+/// Gives the final M of each aligned filled pause at least `share` of the filled pause's frames,
+/// taken from the phones before it (see [`AlignParams::filled_pause_nasal_share`]).
+fn lengthen_filled_pause_nasals(labels: &mut [Label], transcript: &Transcript, share: f32) {
+    let word_of = |l: &Label| match l {
+        Label::Phone(_, w) => Some(w & !START),
+        _ => None,
+    };
+    let mut t = 0;
+    while t < labels.len() {
+        let Some(word) = word_of(&labels[t]) else {
+            t += 1;
+            continue;
+        };
+        let mut end = t + 1;
+        while end < labels.len() && word_of(&labels[end]) == Some(word) {
+            end += 1;
+        }
+        let ends_in_m = matches!(labels[end - 1], Label::Phone(ph, _) if ph.name() == "M");
+        if share > 0.0 && ends_in_m && transcript.words.get(word).is_some_and(|w| w.kind == WordKind::Disfluency) {
+            let mut nasal = end - 1;
+            while nasal > t && matches!(labels[nasal - 1], Label::Phone(ph, _) if ph.name() == "M") {
+                nasal -= 1;
+            }
+            let wanted = ((end - t) as f32 * share.min(1.0)).ceil() as usize;
+            // the first phone keeps a frame
+            let start = end.saturating_sub(wanted).max(t + 1).min(nasal);
+            if let Label::Phone(m, _) = labels[end - 1] {
+                for (i, l) in labels.iter_mut().enumerate().take(end).skip(start) {
+                    *l = Label::Phone(m, if i == start { word | START } else { word });
+                }
+            }
+        }
+        t = end;
+    }
+}
+
 /// Shape decision scores for a known phone (`None` = pause): agreement with the shapes the
 /// phone allows, closed-lips agreement, A on bilabials, and openness closeness.
 fn phone_scores(phone: Option<&str>, p: &AlignParams) -> [f32; MouthShape::COUNT] {
@@ -778,12 +845,102 @@ fn trim_closures(labels: &[Label], trim: usize) -> Vec<Label> {
     out
 }
 
+/// Whether the no-transcript analysis shows closed lips (A or X wins the decision) on a frame.
+fn shows_closed(f: &FrameOutput) -> bool {
+    let best = MouthShape::ALL.into_iter().fold(MouthShape::X, |b, s| if f.scores[s.index()] > f.scores[b.index()] { s } else { b });
+    is_closed(best)
+}
+
+fn is_bilabial(l: &Label) -> bool {
+    matches!(l, Label::Phone(ph, _) if matches!(ph.name(), "P" | "B" | "M"))
+}
+
+/// Places the aligned P/B/M closures (see [`AlignParams::heard_closure_reach`],
+/// [`AlignParams::snap_closures`] and [`AlignParams::min_closure_frames`]): closed lips that the
+/// no-transcript analysis hears near an aligned bilabial, inside the same scripted stretch, are
+/// shown closed too (or instead); a closure still shorter than the minimum widens into its
+/// neighbours that are neither closures nor pauses.
+fn place_closures(labels: &[Label], heard_closed: &[bool], source: &[StretchSource], p: &AlignParams) -> Vec<Label> {
+    let n = labels.len();
+    let mut out = labels.to_vec();
+    let scripted = |t: usize| source[t] == StretchSource::Script;
+    let mut runs = Vec::new();
+    let mut t = 0;
+    while t < n {
+        if !(scripted(t) && is_bilabial(&labels[t])) {
+            t += 1;
+            continue;
+        }
+        let mut end = t + 1;
+        while end < n && scripted(end) && is_bilabial(&labels[end]) {
+            end += 1;
+        }
+        runs.push((t, end));
+        t = end;
+    }
+    for &(a, b) in &runs {
+        let closure = labels[a];
+        let (mut lo, mut hi) = (a, b);
+        if p.heard_closure_reach > 0 {
+            // the window stays inside the scripted stretch and stops at another word's closure
+            let mut start = a;
+            while start > 0 && a - start < p.heard_closure_reach && scripted(start - 1) && !is_bilabial(&labels[start - 1]) {
+                start -= 1;
+            }
+            let mut stop = b;
+            while stop < n && stop - b < p.heard_closure_reach && scripted(stop) && !is_bilabial(&labels[stop]) {
+                stop += 1;
+            }
+            // closed lips heard where the script shows open ones
+            let heard: Vec<usize> = (start..stop).filter(|&i| heard_closed[i] && !closes(&labels[i])).collect();
+            let heard_inside = (a..b).any(|i| heard_closed[i]);
+            if let (Some(&first), Some(&last)) = (heard.first(), heard.last()) {
+                if p.snap_closures && !heard_inside {
+                    // the aligned closure sounds open: it moves onto the heard one, its frames
+                    // going to the neighbours on their side
+                    let before = if a > 0 { labels[a - 1] } else { Label::Pause };
+                    let after = if b < n { labels[b] } else { Label::Pause };
+                    let middle = (first + last + 1) / 2;
+                    for (i, l) in out.iter_mut().enumerate().take(b).skip(a) {
+                        *l = if i < middle { before } else { after };
+                    }
+                    (lo, hi) = (first, last + 1);
+                } else if !p.snap_closures {
+                    (lo, hi) = (lo.min(first), hi.max(last + 1));
+                }
+            }
+        }
+        // at least the minimum, widened evenly into open neighbours of the scripted stretch
+        let open = |l: &Label| !closes(l) && !matches!(l, Label::Free(_));
+        while hi - lo < p.min_closure_frames {
+            let left = lo > 0 && scripted(lo - 1) && open(&out[lo - 1]);
+            let right = hi < n && scripted(hi) && open(&out[hi]);
+            if left && (!right || (hi - lo) % 2 == 0) {
+                lo -= 1;
+                out[lo] = closure;
+            } else if right {
+                out[hi] = closure;
+                hi += 1;
+            } else {
+                break;
+            }
+        }
+        for l in &mut out[lo..hi] {
+            if !closes(l) {
+                *l = closure;
+            }
+        }
+    }
+    out
+}
+
 /// What one scripted frame shows before blending: group one-hot, primary shape, jaw, decision scores.
 type FrameTarget = ([f32; PhoneGroup::COUNT], [f32; MouthShape::COUNT], f32, [f32; MouthShape::COUNT]);
 
 fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource], p: &AlignParams) {
     let t_len = frames.len();
-    let labels = &trim_closures(labels, p.closure_trim);
+    let heard_closed: Vec<bool> = frames.iter().map(shows_closed).collect();
+    let labels = &place_closures(&trim_closures(labels, p.closure_trim), &heard_closed, source, p);
     let phone_of = |t: usize| match labels[t] {
         Label::Phone(ph, _) => Some(ph.name()),
         _ => None,
@@ -925,5 +1082,83 @@ mod tests {
         let names: Vec<&str> = report.phones.iter().map(|p| p.phone.name()).collect();
         assert_eq!(names, ["M", "AA"], "{report:?}");
         assert!(!report.fell_back(), "{report:?}");
+    }
+
+    /// Frames of the aligned phone `name`, as (first, one past last), from the report.
+    fn span_of(report: &AlignmentReport, name: &str) -> (usize, usize) {
+        let p = report.phones.iter().find(|p| p.phone.name() == name).unwrap_or_else(|| panic!("no {name}: {report:?}"));
+        ((p.start / FRAME_SECONDS).round() as usize, (p.end / FRAME_SECONDS).round() as usize)
+    }
+
+    fn closed_frames(frames: &[FrameOutput]) -> usize {
+        frames.iter().filter(|f| shows_closed(f)).count()
+    }
+
+    #[test]
+    fn a_short_closure_is_shown_for_the_minimum_frames() {
+        // "pa" with a 2-frame closure between silence-free vowels: "ah pa"
+        let original = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Bilabial, 0.0, 2),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        let script = Transcript::parse("ah pa").unwrap();
+        let off = AlignParams { min_closure_frames: 0, ..AlignParams::default() };
+        let mut frames = original.clone();
+        apply_transcript(&mut frames, &script, &off);
+        let (a, b) = (10, 42);
+        assert_eq!(closed_frames(&frames[a..b]), 2);
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &script, &AlignParams::default());
+        assert_eq!(span_of(&report, "P"), (25, 27), "{report:?}");
+        assert_eq!(closed_frames(&frames[a..b]), 3);
+        assert!(frames[24..28].iter().filter(|f| shows_closed(f)).count() == 3);
+    }
+
+    #[test]
+    fn an_m_heard_as_another_nasal_is_placed_on_it() {
+        // "ah ma" where the model hears the M as N
+        let original = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Nasal, 0.3, 8),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        let script = Transcript::parse("ah ma").unwrap();
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &script, &AlignParams::default());
+        let (a, b) = span_of(&report, "M");
+        assert!(a.abs_diff(25) <= 1 && b.abs_diff(33) <= 1, "{report:?}");
+        assert!(frames[26..32].iter().all(shows_closed));
+        // without it the M lands wherever its (poor) bilabial score is least bad
+        let off = AlignParams { nasal_cost: 1e6, ..AlignParams::default() };
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &script, &off);
+        let (a, b) = span_of(&report, "M");
+        assert!(b - a < 6, "{report:?}");
+    }
+
+    #[test]
+    fn a_hummed_filled_pause_closes_the_lips_for_its_second_half() {
+        // "um" whose hum the model hears as an open vowel throughout
+        let original = frames_of(&[(PhoneGroup::Silence, 0.0, 10), (PhoneGroup::Open, 0.8, 40), (PhoneGroup::Silence, 0.0, 10)]);
+        let script = Transcript::parse("um").unwrap();
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &script, &AlignParams::default());
+        let (a, b) = span_of(&report, "M");
+        let word = &report.words[0];
+        let (wa, wb) = ((word.start / FRAME_SECONDS).round() as usize, (word.end / FRAME_SECONDS).round() as usize);
+        assert_eq!(b, wb, "{report:?}");
+        assert!(2 * (b - a) >= wb - wa, "{report:?}");
+        assert!(closed_frames(&frames[wa..wb]) * 2 >= wb - wa - 2, "{report:?}");
+        // a word that is not a filled pause keeps its alignment ("mum" is not one)
+        let off = AlignParams { filled_pause_nasal_share: 0.0, ..AlignParams::default() };
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &script, &off);
+        let (a, b) = span_of(&report, "M");
+        assert!(b - a < 10, "{report:?}");
     }
 }
