@@ -151,15 +151,24 @@ fn script_alignment_of_synthetic_speech_matches_espeak_timings() {
 }
 
 /// Real speech with the scripts: beats Rhubarb with the transcript on all five scores
-/// (0.867 / 0.775 / 0.458 / 0.078 / 0.531; measured 0.917 / 0.858 / 0.569 / 0.028 / 0.671), and
-/// with another file's script stays within 0.02 set_acc of the no-transcript result.
+/// (0.867 / 0.775 / 0.458 / 0.078 / 0.531) and the no-transcript analysis on each (measured
+/// 0.923 / 0.871 / 0.681 / 0.028 / 0.687 against 0.865 / 0.827 / 0.639 / 0.034 / 0.605; pbm_rec
+/// is 49 against 46 of 72 P/B/M frames, vow_closed 9 against 11 of 321 vowel frames), and with
+/// another file's script stays within 0.02 set_acc of the no-transcript result.
 #[test]
 fn script_alignment_of_real_speech_beats_rhubarb_and_survives_wrong_scripts() {
     let Some(dir) = speech_dir() else { return };
     let (plain, with, _) = analyse_with_scripts(&dir, "dev.manifest", 0);
     println!("dev.manifest: without {plain}\nwith {with}");
     assert!(with.set_acc > 0.867 && with.closed_f1 > 0.775 && with.pbm_rec > 0.458 && with.vow_closed < 0.078 && with.open_r > 0.531, "{with}");
-    assert!(with.set_acc > plain.set_acc && with.open_r > plain.open_r, "{with} vs {plain}");
+    assert!(
+        with.set_acc > plain.set_acc
+            && with.closed_f1 > plain.closed_f1
+            && with.pbm_rec > plain.pbm_rec
+            && with.vow_closed < plain.vow_closed
+            && with.open_r > plain.open_r,
+        "{with} vs {plain}"
+    );
     for offset in [1, 2] {
         let (plain, wrong, _) = analyse_with_scripts(&dir, "dev.manifest", offset);
         println!("scripts {offset} files later: {wrong}");
