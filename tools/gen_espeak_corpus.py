@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate a labelled lip-sync training corpus with espeak-ng (Debian package `espeak-ng`).
 
-usage: gen_espeak_corpus.py OUT_DIR [--count N] [--seed S]
+usage: gen_espeak_corpus.py OUT_DIR [--count N] [--seed S] [--fillers]
 
 Writes OUT_DIR/uNNNNN.wav (22.05 kHz mono 16-bit, as espeak-ng renders it), OUT_DIR/uNNNNN.phones.tsv
 (`start<TAB>end<TAB>PHONE`, ARPAbet without stress, `sil` for pauses; times from espeak-ng's phoneme
@@ -13,6 +13,11 @@ Sentences are random sequences of common English words drawn from the list below
 spoken by many en-us voice variants at random rates, pitches and pitch ranges, so the corpus is
 deterministic for a given seed and espeak-ng version. Only the standard library and
 libespeak-ng.so.1 (through ctypes) are needed. The audio is espeak-ng output, free to use.
+
+--fillers inserts one or two filled pauses (um, hmm, erm, uh, with a comma) into each utterance's
+script: even ids speak them as espeak-ng says them (a short nasal), odd ids hummed (a long final
+nasal, phoneme input), so an aligner's handling of filled pauses can be measured both ways. The
+script with the fillers goes to the .txt; the labels are what was spoken.
 """
 import ctypes
 import os
@@ -171,6 +176,23 @@ def write_manifest(out, lines, source, seed):
         f.write("\n".join(lines) + "\n")
 
 
+# Filled pauses as phoneme input: as espeak-ng speaks the word, and hummed (a long final nasal).
+FILLERS = {"um": "[['Vm]]", "hmm": "[[h'@m]]", "erm": "[['3:m]]", "uh": "[['V]]"}
+HUMMED = {"um": "[['Vmmmm]]", "hmm": "[[h'@mmmm]]", "erm": "[['3:mmmm]]", "uh": "[['V:]]"}
+
+
+def add_fillers(rng, text, hummed):
+    """Inserts one or two filled pauses between words: (script text, text spoken)."""
+    words = text.split()
+    script, spoken = list(words), list(words)
+    for _ in range(rng.randint(1, 2)):
+        at = rng.randint(0, len(script))
+        f = rng.choice(["um", "um", "hmm", "erm", "uh"])
+        script.insert(at, f + ",")
+        spoken.insert(at, (HUMMED if hummed else FILLERS)[f] + ",")
+    return " ".join(script), " ".join(spoken)
+
+
 def main():
     args = sys.argv[1:]
     if not args:
@@ -179,6 +201,7 @@ def main():
     out = args[0]
     count = int(args[args.index("--count") + 1]) if "--count" in args else 1200
     seed = int(args[args.index("--seed") + 1]) if "--seed" in args else 1
+    fillers = "--fillers" in args
     os.makedirs(out, exist_ok=True)
     lib = ctypes.CDLL("libespeak-ng.so.1")
     rate = lib.espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, None, INIT_PHONEME_EVENTS_DONT_EXIT)
@@ -209,8 +232,11 @@ def main():
         lib.espeak_SetParameter(PITCH, rng.randint(15, 85), 0)
         lib.espeak_SetParameter(RANGE, rng.randint(10, 90), 0)
         text = " ".join(sentence(rng) for _ in range(rng.randint(1, 3)))
+        spoken = text
+        if fillers:
+            text, spoken = add_fillers(rng, text, u % 2 == 1)
         state["samples"], state["events"] = [], []
-        data = text.encode()
+        data = spoken.encode()
         lib.espeak_Synth(data, len(data) + 1, 0, POS_CHARACTER, 0, ENDPAUSE, None, None)
         lib.espeak_Synchronize()
         samples = state["samples"]
