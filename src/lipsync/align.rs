@@ -900,7 +900,7 @@ fn place_closures(labels: &[Label], heard_closed: &[bool], source: &[StretchSour
                     // going to the neighbours on their side
                     let before = if a > 0 { labels[a - 1] } else { Label::Pause };
                     let after = if b < n { labels[b] } else { Label::Pause };
-                    let middle = (first + last + 1) / 2;
+                    let middle = (first + last).div_ceil(2);
                     for (i, l) in out.iter_mut().enumerate().take(b).skip(a) {
                         *l = if i < middle { before } else { after };
                     }
@@ -1160,5 +1160,38 @@ mod tests {
         let report = apply_transcript(&mut frames, &script, &off);
         let (a, b) = span_of(&report, "M");
         assert!(b - a < 10, "{report:?}");
+    }
+
+    #[test]
+    fn closures_heard_near_an_aligned_bilabial_are_shown_too_or_instead() {
+        // the model's groups put "pa"'s P on frames 25..28, its shape decisions hear the lips
+        // closed on 29..32 instead
+        let mut original = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Bilabial, 0.0, 3),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        for (t, f) in original.iter_mut().enumerate() {
+            let closed = t < 10 || (29..32).contains(&t) || t >= 43;
+            f.scores[MouthShape::D.index()] = if closed { 0.0 } else { 1.0 };
+            f.scores[MouthShape::A.index()] = if closed { 1.0 } else { 0.0 };
+        }
+        let script = Transcript::parse("ah pa").unwrap();
+        let shown = |params: &AlignParams| {
+            let mut frames = original.clone();
+            let report = apply_transcript(&mut frames, &script, params);
+            assert_eq!(span_of(&report, "P"), (25, 28), "{report:?}");
+            (10..43).filter(|&t| shows_closed(&frames[t])).collect::<Vec<_>>()
+        };
+        assert_eq!(shown(&AlignParams::default()), [25, 26, 27]);
+        let union = AlignParams { heard_closure_reach: 4, ..AlignParams::default() };
+        assert_eq!(shown(&union), (25..32).collect::<Vec<_>>());
+        let snap = AlignParams { heard_closure_reach: 4, snap_closures: true, ..AlignParams::default() };
+        assert_eq!(shown(&snap), [29, 30, 31]);
+        // out of reach: the aligned closure stays where it is
+        let short = AlignParams { heard_closure_reach: 1, snap_closures: true, ..AlignParams::default() };
+        assert_eq!(shown(&short), [25, 26, 27]);
     }
 }
