@@ -9,7 +9,10 @@
 //! N` takes each file's script from the file N places later in the manifest (a wrong script),
 //! `--script-edit drop` drops its last sentence (half its words when it has one sentence) and
 //! `--script-edit add` appends the next file's script: the robustness runs of the issue.
-//! `--boundaries` prints the share of aligned phones starting within 20 ms of the reference.
+//! `--boundaries` prints the share of aligned phones starting within 20 ms of the reference;
+//! `--closures` where the reference's P/B/M frames are missed with and without the script;
+//! `--aligned FILE` writes the aligned phones. With a script, the paired block-bootstrap
+//! intervals of each score's difference (with minus without) are printed too.
 //!
 //! `cargo run --release --no-default-features --features training --example lipsync_benchmark --
 //! --manifest FILE --out DIR [--transcripts FILE]`
@@ -371,6 +374,15 @@ fn main() {
             audio_seconds / args.repeat.max(1) as f64
         );
         print_intervals("with transcript", &pooled);
+        match pooled.paired_difference_intervals(&plain, block, 2000, 1) {
+            Some(d) => {
+                let names = ["set_acc", "closed_f1", "pbm_rec", "vow_closed", "open_r"];
+                let parts: Vec<String> =
+                    names.iter().zip(d).map(|(n, i)| format!("{n} [{:+.3}, {:+.3}] better in {:.3}", i.low, i.high, i.share_at_least)).collect();
+                println!("with minus without transcript, paired 95 % intervals ({block}-frame blocks, 2000 resamples; share of resamples where the script is better, ties half): {}", parts.join(" "));
+            }
+            None => println!("with minus without transcript: the two scored different frames; no paired interval"),
+        }
         if args.closures {
             closure_counts.print();
         }

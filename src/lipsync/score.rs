@@ -236,47 +236,18 @@ impl ScoreAccumulator {
     /// `share_at_least` is the share of resamples at least as good as `thresholds[i]` (for
     /// vow_closed: at most it). `None` with fewer than two blocks.
     pub fn score_intervals(&self, block_frames: usize, resamples: usize, thresholds: [f64; 5], seed: u64) -> Option<[Interval; 5]> {
-        let block_frames = block_frames.max(1);
-        let mut blocks = Vec::new();
-        for (k, &start) in self.file_starts.iter().enumerate() {
-            let end = self.file_starts.get(k + 1).copied().unwrap_or(self.flags.len());
-            let mut b = start;
-            while b < end {
-                blocks.push(b..(b + block_frames).min(end));
-                b += block_frames;
-            }
-        }
+        let blocks = self.blocks(block_frames);
         if blocks.len() < 2 {
             return None;
         }
         let mut rng = crate::rng::SplitMix64::new(seed);
         let mut values: [Vec<f64>; 5] = Default::default();
         let (mut x, mut y) = (Vec::new(), Vec::new());
+        let mut picks = Vec::with_capacity(blocks.len());
         for _ in 0..resamples {
-            let mut counts = [0usize; 8];
-            let mut frames = 0usize;
-            x.clear();
-            y.clear();
-            for _ in 0..blocks.len() {
-                let block = blocks[rng.below(blocks.len())].clone();
-                for i in block {
-                    frames += 1;
-                    for (bit, c) in counts.iter_mut().enumerate() {
-                        *c += ((self.flags[i] >> bit) & 1) as usize;
-                    }
-                    x.push(self.shown_open[i]);
-                    y.push(self.spoken_open[i]);
-                }
-            }
-            let [ok, tp, fp, fneg, pbm, pbm_ok, vow, vow_closed] = counts;
-            let f1 = if tp > 0 { 2.0 * tp as f64 / (2 * tp + fp + fneg) as f64 } else { 0.0 };
-            let scores = [
-                ok as f64 / frames.max(1) as f64,
-                f1,
-                pbm_ok as f64 / pbm.max(1) as f64,
-                vow_closed as f64 / vow.max(1) as f64,
-                pearson(&x, &y),
-            ];
+            picks.clear();
+            picks.extend((0..blocks.len()).map(|_| blocks[rng.below(blocks.len())].clone()));
+            let scores = self.scores_of_blocks(&picks, &mut x, &mut y);
             for (v, s) in values.iter_mut().zip(scores) {
                 if s.is_finite() {
                     v.push(s);
@@ -292,6 +263,91 @@ impl ScoreAccumulator {
             let quantile = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
             let good = |s: f64| if k == 3 { s <= thresholds[k] } else { s >= thresholds[k] };
             out[k] = Interval { low: quantile(0.025), high: quantile(0.975), share_at_least: v.iter().filter(|&&s| good(s)).count() as f64 / v.len() as f64 };
+        }
+        Some(out)
+    }
+}
+
+impl ScoreAccumulator {
+    /// The frames cut into blocks of `block_frames` (the last of a file shorter), never
+    /// spanning two files.
+    fn blocks(&self, block_frames: usize) -> Vec<std::ops::Range<usize>> {
+        let block_frames = block_frames.max(1);
+        let mut blocks = Vec::new();
+        for (k, &start) in self.file_starts.iter().enumerate() {
+            let end = self.file_starts.get(k + 1).copied().unwrap_or(self.flags.len());
+            let mut b = start;
+            while b < end {
+                blocks.push(b..(b + block_frames).min(end));
+                b += block_frames;
+            }
+        }
+        blocks
+    }
+
+    /// The five scores over the frames of `blocks` (with repeats), in the order of
+    /// [`ScoreAccumulator::score_intervals`]; `x`, `y` are scratch space.
+    fn scores_of_blocks(&self, blocks: &[std::ops::Range<usize>], x: &mut Vec<f64>, y: &mut Vec<f64>) -> [f64; 5] {
+        let mut counts = [0usize; 8];
+        let mut frames = 0usize;
+        x.clear();
+        y.clear();
+        for block in blocks {
+            for i in block.clone() {
+                frames += 1;
+                for (bit, c) in counts.iter_mut().enumerate() {
+                    *c += ((self.flags[i] >> bit) & 1) as usize;
+                }
+                x.push(self.shown_open[i]);
+                y.push(self.spoken_open[i]);
+            }
+        }
+        let [ok, tp, fp, fneg, pbm, pbm_ok, vow, vow_closed] = counts;
+        let f1 = if tp > 0 { 2.0 * tp as f64 / (2 * tp + fp + fneg) as f64 } else { 0.0 };
+        [ok as f64 / frames.max(1) as f64, f1, pbm_ok as f64 / pbm.max(1) as f64, vow_closed as f64 / vow.max(1) as f64, pearson(x, y)]
+    }
+
+    /// Paired 95 % block-bootstrap intervals of `self` minus `other` on each of the five scores
+    /// (the same resampled blocks for both, so what the two share does not widen the interval):
+    /// `share_at_least` is the share of resamples where `self` is better (for vow_closed: lower),
+    /// ties counting half. For two analyses of the same files; `None` when the two did not score
+    /// the same frames of the same files, or with fewer than two blocks.
+    pub fn paired_difference_intervals(&self, other: &ScoreAccumulator, block_frames: usize, resamples: usize, seed: u64) -> Option<[Interval; 5]> {
+        if self.file_starts != other.file_starts || self.flags.len() != other.flags.len() {
+            return None;
+        }
+        let blocks = self.blocks(block_frames);
+        if blocks.len() < 2 {
+            return None;
+        }
+        let mut rng = crate::rng::SplitMix64::new(seed);
+        let mut values: [Vec<f64>; 5] = Default::default();
+        let mut better = [0.0f64; 5];
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        let mut picks = Vec::with_capacity(blocks.len());
+        for _ in 0..resamples {
+            picks.clear();
+            picks.extend((0..blocks.len()).map(|_| blocks[rng.below(blocks.len())].clone()));
+            let a = self.scores_of_blocks(&picks, &mut x, &mut y);
+            let b = other.scores_of_blocks(&picks, &mut x, &mut y);
+            for k in 0..5 {
+                let d = a[k] - b[k];
+                if d.is_finite() {
+                    values[k].push(d);
+                    let gain = if k == 3 { -d } else { d };
+                    better[k] += if gain > 0.0 { 1.0 } else if gain == 0.0 { 0.5 } else { 0.0 };
+                }
+            }
+        }
+        let mut out = [Interval { low: f64::NAN, high: f64::NAN, share_at_least: 0.0 }; 5];
+        for (k, v) in values.iter_mut().enumerate() {
+            if v.is_empty() {
+                return None;
+            }
+            let share = better[k] / v.len() as f64;
+            v.sort_by(f64::total_cmp);
+            let quantile = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+            out[k] = Interval { low: quantile(0.025), high: quantile(0.975), share_at_least: share };
         }
         Some(out)
     }
@@ -465,5 +521,45 @@ mod tests {
         let mut acc = ScoreAccumulator::default();
         acc.add(&phones, &[cue(0.0, 'D'), cue(13.0 / 30.0, 'A'), cue(14.0 / 30.0, 'D'), cue(1.0, 'X')]);
         assert_eq!(acc.scores().pbm_rec, 1.0);
+    }
+
+    #[test]
+    fn paired_differences_favour_the_better_track_and_need_the_same_frames() {
+        let mut text = String::new();
+        let (mut clean, mut noisy) = (Vec::new(), Vec::new());
+        for k in 0..40 {
+            let t = k as f64 * 0.5;
+            text.push_str(&format!("{t:.2}\t{:.2}\tAA\n{:.2}\t{:.2}\tM\n", t + 0.25, t + 0.25, t + 0.5));
+            clean.push(cue(t, 'D'));
+            clean.push(cue(t + 0.25, 'A'));
+            noisy.push(cue(t, if k % 3 == 0 { 'A' } else { 'D' }));
+            noisy.push(cue(t + 0.25, if k % 4 == 1 { 'D' } else { 'A' }));
+        }
+        clean.push(cue(20.0, 'X'));
+        noisy.push(cue(20.0, 'X'));
+        let phones = parse_phones(&text).unwrap();
+        let scored = |cues: &[MouthCue]| {
+            let mut acc = ScoreAccumulator::default();
+            acc.add(&phones, cues);
+            acc
+        };
+        let (a, b) = (scored(&clean), scored(&noisy));
+        let d = a.paired_difference_intervals(&b, 30, 300, 3).unwrap();
+        // clean is better on every score in (nearly) every resample, vow_closed lower
+        for (k, i) in d.iter().enumerate() {
+            assert!(i.share_at_least > 0.95, "score {k}: {i:?}");
+            if k == 3 {
+                assert!(i.high < 0.0, "{i:?}");
+            } else {
+                assert!(i.low > 0.0, "score {k}: {i:?}");
+            }
+        }
+        // against itself: no difference, ties count half
+        let same = a.paired_difference_intervals(&a, 30, 300, 3).unwrap();
+        assert!(same.iter().all(|i| i.low == 0.0 && i.high == 0.0 && i.share_at_least == 0.5), "{same:?}");
+        // different frames: no paired interval
+        let mut shorter = ScoreAccumulator::default();
+        shorter.add(&phones[..20], &clean[..40]);
+        assert!(a.paired_difference_intervals(&shorter, 30, 300, 3).is_none());
     }
 }
