@@ -13,8 +13,14 @@
 //! A phone's frame score is its group's log probability, less `prior_weight` times the group's
 //! mean probability over the file (so frequent groups do not win by default), less
 //! `jaw_weight` times the squared gap between the model's jaw channel and the phone's openness.
-//! A word's fit is its mean per-frame gap to the best-scoring phone of each frame: a word the
-//! audio does not hold scores far below what the audio itself suggests.
+//! The script knows more than the model: a P or B may take frames that sound like silence (its
+//! closure), an M frames that sound like another nasal. A word's fit is its mean per-frame gap to
+//! a free phone loop over the same frames: a word the audio does not hold scores far below what
+//! the audio itself suggests.
+//!
+//! The shapes shown follow the aligned phones: every aligned P, B or M closure lasts at least
+//! [`AlignParams::min_closure_frames`] (so that it wins an output frame), and the M of a filled
+//! pause (`um`, `hmm`, `erm`) at least [`AlignParams::filled_pause_nasal_share`] of it.
 
 use std::collections::VecDeque;
 
