@@ -40,6 +40,8 @@ pub mod rng;
 #[cfg(feature = "bevy")]
 pub mod runtime;
 pub mod sketch;
+#[cfg(feature = "studio")]
+pub mod studio;
 pub mod timeline;
 // (modules: one line each, keep sorted)
 
@@ -91,5 +93,10 @@ pub mod prelude {
     pub use crate::sketch::{
         ActiveSketchProfile, RecognitionMode, SketchInputPlugin, SketchProfile, SketchRecognizer, SketchTarget,
         Stroke, StrokeFinished,
+    };
+    #[cfg(feature = "studio")]
+    pub use crate::studio::{
+        StudioCamera, StudioCharacter, StudioOpen, StudioPlugin, StudioSettings, StudioState, StudioSystems,
+        register_studio_file_source,
     };
 }

@@ -219,6 +219,14 @@ impl CutscenePlayer {
     pub fn set_speed(&mut self, speed: f32) {
         self.speed = if speed.is_finite() { speed.max(0.0) } else { 0.0 };
     }
+
+    /// Samples the cutscene again at the next update even if the playhead did not move: for an
+    /// editor that replaced the cutscene asset in place (the layer only follows the playhead).
+    pub fn refresh(&mut self) {
+        self.sampled = None;
+        // the keys may have moved under the playhead: find the next one again
+        self.next_key = usize::MAX;
+    }
 }
 
 /// Triggered on the character when a play-through starts.

@@ -1,0 +1,51 @@
+//! The studio (feature `studio`): the paper's whole system in one bevy_egui app. Open a character
+//! and a voice line, register your own strokes once, sketch key expressions on a timeline as long
+//! as the audio, see and hear the result at once, and save or export it.
+//!
+//! The studio edits a [`Cutscene`](crate::cutscene::Cutscene) document and reuses the crate for
+//! everything it shows: strokes are recognized by [`SketchRecognizer`](crate::sketch::SketchRecognizer)
+//! and sent on as [`StrokeFinished`](crate::sketch::StrokeFinished) messages, the face follows a
+//! [`CutscenePlayer`](crate::cutscene::CutscenePlayer) (which plays the audio in step) plus the
+//! [`SketchLayer`](crate::runtime::SketchLayer) for previews and registration, the waveform comes
+//! from [`MonoStream`](crate::lipsync::MonoStream), the curves from
+//! [`IntervalPlan`](crate::timeline::interpolate::IntervalPlan), exports from [`crate::export`],
+//! and every save goes through [`crate::io::write_atomic`].
+//!
+//! # Layout of the module
+//! Everything but [`plugin`] and [`viewport`] is free of ECS queries: [`StudioState`] is plain
+//! data with methods (the same ones the UI, the scripts and the tests call), and each panel is a
+//! function `fn(&mut egui::Ui, &mut StudioState)`, so tests drive the UI headless with
+//! `egui_kittest`. Side effects that need Bevy (spawning the character, seeking the audio,
+//! screenshots) are queued in the state as [`StudioRequest`]s that a system drains.
+//!
+//! - [`state`]: the state, its edits (each one undoable) and transport;
+//! - [`history`]: undo and redo (snapshots of the document);
+//! - [`media`]: the voice line's length, lip-sync curve and waveform peaks, read on a thread;
+//! - [`profiles`]: per-user sketch profiles, switching, recognition mode;
+//! - [`registration`]: the guided per-user registration pass and the classification table;
+//! - [`files`]: open, save, save as, autosave and recovery, recent files, export, paths;
+//! - [`dialog`]: the built-in file browser;
+//! - [`canvas`], [`timeline`], [`curves`], [`panels`]: the UI;
+//! - [`viewport`]: the 3D view (cameras, orbit, the free central rectangle);
+//! - [`plugin`]: [`StudioPlugin`], [`StudioSettings`], [`StudioSystems`];
+//! - [`script`]: scripted runs (the smoke test) and per-frame cost measurement.
+
+pub mod canvas;
+pub mod curves;
+pub mod dialog;
+pub mod files;
+pub mod history;
+pub mod media;
+pub mod panels;
+pub mod plugin;
+pub mod profiles;
+pub mod registration;
+pub mod script;
+pub mod state;
+pub mod timeline;
+pub mod viewport;
+
+pub use plugin::{StudioCharacter, StudioOpen, StudioPlugin, StudioSettings, StudioSystems, register_studio_file_source};
+pub use script::{StudioFrameCosts, StudioScript};
+pub use state::{MessageLevel, SketchMode, StudioMessage, StudioRequest, StudioState};
+pub use viewport::StudioCamera;

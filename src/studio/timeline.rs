@@ -1,0 +1,361 @@
+//! The timeline, as long as the voice line: transport controls, a time ruler, the waveform (the
+//! lowest and highest sample of each pixel column), the keys (click to select, drag to move), a
+//! lane of the lip-sync mouth shapes, the blinks, and the playhead. Clicking or dragging anywhere
+//! but on a key scrubs.
+
+use bevy_egui::egui;
+
+use crate::face::MouthShape;
+
+use super::canvas::{expression_color, topmost_at};
+use super::state::StudioState;
+
+/// Pixels around a key's centre that grab it.
+pub const KEY_GRAB_RADIUS: f32 = 7.0;
+
+/// Lane heights, logical pixels.
+const RULER: f32 = 18.0;
+const WAVE: f32 = 62.0;
+const KEYS: f32 = 30.0;
+const MOUTH: f32 = 22.0;
+const BLINKS: f32 = 14.0;
+const GAP: f32 = 3.0;
+/// Width of the lane names on the left.
+const LABELS: f32 = 56.0;
+
+/// Where the timeline was laid out (kept in the state for input mapping and tests).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimelineGeometry {
+    /// The time ruler.
+    pub ruler: egui::Rect,
+    /// The waveform lane.
+    pub wave: egui::Rect,
+    /// The keys lane.
+    pub keys: egui::Rect,
+    /// The lip-sync lane.
+    pub mouth: egui::Rect,
+    /// The blinks lane.
+    pub blinks: egui::Rect,
+    /// The timeline's length, seconds.
+    pub duration: f64,
+}
+
+impl TimelineGeometry {
+    /// The x of `t` seconds.
+    pub fn x_of(&self, t: f64) -> f32 {
+        let f = if self.duration > 0.0 { (t / self.duration) as f32 } else { 0.0 };
+        self.wave.left() + f.clamp(0.0, 1.0) * self.wave.width()
+    }
+
+    /// The time at `x`, clamped to the timeline.
+    pub fn time_at(&self, x: f32) -> f64 {
+        let f = ((x - self.wave.left()) / self.wave.width().max(1.0)).clamp(0.0, 1.0);
+        f as f64 * self.duration
+    }
+
+    /// Where the key at `t` is drawn.
+    pub fn key_pos(&self, t: f64) -> egui::Pos2 {
+        egui::pos2(self.x_of(t), self.keys.center().y)
+    }
+
+    /// Everything from the ruler to the blinks.
+    pub fn lanes(&self) -> egui::Rect {
+        self.ruler.union(self.blinks)
+    }
+}
+
+/// What a press on the timeline started.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Gesture {
+    /// Moving the playhead.
+    Scrub,
+    /// Dragging a key (the state tracks which).
+    DragKey,
+}
+
+/// The transport row above the lanes.
+fn transport_ui(ui: &mut egui::Ui, state: &mut StudioState) {
+    ui.horizontal(|ui| {
+        if ui.button("⏮").on_hover_text("to the start (Home)").clicked() {
+            state.seek(0.0);
+        }
+        let playing = state.transport.playing;
+        if ui.button(if playing { "⏸ Pause" } else { "▶ Play" }).on_hover_text("play or pause (Space)").clicked() {
+            state.toggle_play();
+        }
+        let mut looping = state.transport.looping;
+        if ui.toggle_value(&mut looping, "🔁 Loop").on_hover_text("loop playback (L)").changed() {
+            state.set_looping(looping);
+        }
+        ui.label(egui::RichText::new(format!("{:6.2} / {:.2} s", state.transport.playhead, state.duration())).monospace().size(15.0));
+        ui.separator();
+        let mut blinks = state.cutscene().blinks.enabled;
+        if ui.checkbox(&mut blinks, "Blinks").on_hover_text("the blink layer, at the rhythm learned from capture").changed() {
+            state.set_blinks(blinks);
+        }
+        ui.separator();
+        let keys = state.cutscene().keys.len();
+        ui.weak(format!("{keys} key{}", if keys == 1 { "" } else { "s" }));
+        if state.loading_media() {
+            ui.separator();
+            ui.spinner();
+            ui.weak("analysing the voice line...");
+        }
+    });
+}
+
+/// The timeline panel.
+pub fn timeline_ui(ui: &mut egui::Ui, state: &mut StudioState) {
+    transport_ui(ui, state);
+    ui.add_space(2.0);
+    let width = ui.available_width();
+    let height = RULER + WAVE + KEYS + MOUTH + BLINKS + 4.0 * GAP;
+    let (rect, _response) = ui.allocate_exact_size(egui::vec2(width, height), egui::Sense::click_and_drag());
+    let lanes_x = rect.left() + LABELS..=rect.right() - 8.0;
+    let lane = |top: f32, h: f32| egui::Rect::from_x_y_ranges(lanes_x.clone(), top..=top + h);
+    let mut y = rect.top();
+    let ruler = lane(y, RULER);
+    y += RULER + GAP;
+    let wave = lane(y, WAVE);
+    y += WAVE + GAP;
+    let keys = lane(y, KEYS);
+    y += KEYS + GAP;
+    let mouth = lane(y, MOUTH);
+    y += MOUTH + GAP;
+    let blinks = lane(y, BLINKS);
+    let geometry = TimelineGeometry { ruler, wave, keys, mouth, blinks, duration: state.duration() };
+    state.ui.timeline = Some(geometry);
+
+    handle_input(ui, state, &geometry);
+
+    let painter = ui.painter_at(rect);
+    let visuals = ui.visuals().clone();
+    let lane_fill = visuals.extreme_bg_color;
+    let weak = visuals.weak_text_color();
+    let label_font = egui::FontId::proportional(12.0);
+    for (r, name) in [(wave, "Voice"), (keys, "Keys"), (mouth, "Mouth"), (blinks, "Blinks")] {
+        painter.rect_filled(r, 3.0, lane_fill);
+        painter.text(egui::pos2(rect.left() + 4.0, r.center().y), egui::Align2::LEFT_CENTER, name, label_font.clone(), weak);
+    }
+    paint_ruler(&painter, &geometry, weak);
+    paint_waveform(&painter, state, &geometry);
+    paint_mouth_lane(&painter, state, &geometry);
+    paint_blinks(&painter, state, &geometry);
+    paint_keys(ui, &painter, state, &geometry);
+    // the playhead over every lane
+    let x = geometry.x_of(state.transport.playhead);
+    let accent = egui::Color32::from_rgb(255, 110, 90);
+    painter.line_segment([egui::pos2(x, ruler.top()), egui::pos2(x, blinks.bottom())], egui::Stroke::new(2.0, accent));
+    painter.add(egui::Shape::convex_polygon(
+        vec![egui::pos2(x - 6.0, ruler.top()), egui::pos2(x + 6.0, ruler.top()), egui::pos2(x, ruler.top() + 8.0)],
+        accent,
+        egui::Stroke::NONE,
+    ));
+}
+
+/// Presses, drags and releases on the lanes (see the module docs).
+fn handle_input(ui: &egui::Ui, state: &mut StudioState, geometry: &TimelineGeometry) {
+    let (pressed, released, origin, latest) =
+        ui.input(|i| (i.pointer.primary_pressed(), i.pointer.primary_released(), i.pointer.press_origin(), i.pointer.latest_pos()));
+    let layer = ui.layer_id();
+    if pressed
+        && state.ui.timeline_gesture.is_none()
+        && let Some(at) = origin
+        && geometry.lanes().expand2(egui::vec2(0.0, 2.0)).contains(at)
+        && topmost_at(ui, at, layer)
+    {
+        let near = nearest_key(state, geometry, at);
+        if let Some(t) = near.filter(|_| geometry.keys.contains(at)) {
+            state.begin_key_drag(t);
+            state.ui.timeline_gesture = Some(Gesture::DragKey);
+        } else {
+            if geometry.keys.contains(at) {
+                state.select_key(None);
+            }
+            state.seek(geometry.time_at(at.x));
+            state.ui.timeline_gesture = Some(Gesture::Scrub);
+        }
+    }
+    if let (Some(gesture), Some(at)) = (state.ui.timeline_gesture, latest) {
+        match gesture {
+            Gesture::Scrub => {
+                let t = geometry.time_at(at.x);
+                if (t - state.transport.playhead).abs() > 1e-9 {
+                    state.seek(t);
+                }
+            }
+            Gesture::DragKey => state.drag_key(geometry.time_at(at.x)),
+        }
+    }
+    if released || !ui.input(|i| i.pointer.primary_down()) && state.ui.timeline_gesture.is_some() {
+        if state.ui.timeline_gesture == Some(Gesture::DragKey) {
+            state.end_key_drag();
+        }
+        state.ui.timeline_gesture = None;
+    }
+}
+
+/// The key nearest to `at` within the grab radius.
+fn nearest_key(state: &StudioState, geometry: &TimelineGeometry, at: egui::Pos2) -> Option<f64> {
+    state
+        .cutscene()
+        .keys
+        .iter()
+        .map(|k| (k.time, (geometry.x_of(k.time) - at.x).abs()))
+        .filter(|(_, d)| *d <= KEY_GRAB_RADIUS)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(t, _)| t)
+}
+
+fn paint_ruler(painter: &egui::Painter, g: &TimelineGeometry, color: egui::Color32) {
+    if g.duration <= 0.0 {
+        return;
+    }
+    let px_per_second = g.wave.width() as f64 / g.duration;
+    let step = [0.1, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 30.0, 60.0].into_iter().find(|s| s * px_per_second >= 60.0).unwrap_or(120.0);
+    let minor = step / 5.0;
+    let mut k = 0;
+    loop {
+        let t = k as f64 * minor;
+        if t > g.duration + 1e-9 {
+            break;
+        }
+        let x = g.x_of(t);
+        let major = k % 5 == 0;
+        let h = if major { g.ruler.height() * 0.55 } else { g.ruler.height() * 0.25 };
+        painter.line_segment([egui::pos2(x, g.ruler.bottom() - h), egui::pos2(x, g.ruler.bottom())], egui::Stroke::new(1.0, color));
+        if major {
+            painter.text(
+                egui::pos2(x + 3.0, g.ruler.top()),
+                egui::Align2::LEFT_TOP,
+                if step < 1.0 { format!("{t:.1}") } else { format!("{t:.0} s") },
+                egui::FontId::proportional(11.0),
+                color,
+            );
+        }
+        k += 1;
+    }
+}
+
+fn paint_waveform(painter: &egui::Painter, state: &StudioState, g: &TimelineGeometry) {
+    let Some(peaks) = state.peaks() else {
+        let text = if state.cutscene().audio.is_some() { "reading the voice line..." } else { "no voice line: File > Open audio" };
+        painter.text(g.wave.center(), egui::Align2::CENTER_CENTER, text, egui::FontId::proportional(12.0), egui::Color32::GRAY);
+        return;
+    };
+    let color = egui::Color32::from_rgb(95, 175, 230);
+    let mid = g.wave.center().y;
+    let half = g.wave.height() * 0.48;
+    let mut mesh = egui::Mesh::default();
+    let columns = g.wave.width().floor() as usize;
+    for c in 0..columns {
+        let x = g.wave.left() + c as f32;
+        let (lo, hi) = peaks.range(g.time_at(x), g.time_at(x + 1.0));
+        let (lo, hi) = (lo.clamp(-1.0, 1.0), hi.clamp(-1.0, 1.0));
+        // at least one pixel, so silence still draws a line
+        let top = (mid - hi * half).min(mid - 0.5);
+        let bottom = (mid - lo * half).max(mid + 0.5);
+        mesh.add_colored_rect(egui::Rect::from_min_max(egui::pos2(x, top), egui::pos2(x + 1.0, bottom)), color);
+    }
+    painter.add(egui::Shape::mesh(mesh));
+}
+
+/// A colour per mouth shape (rest is dim).
+fn shape_color(shape: MouthShape) -> egui::Color32 {
+    let i = shape.index() as f32;
+    if shape == MouthShape::X {
+        return egui::Color32::from_gray(60);
+    }
+    egui::ecolor::Hsva::new(i / 8.0, 0.55, 0.8, 1.0).into()
+}
+
+fn paint_mouth_lane(painter: &egui::Painter, state: &StudioState, g: &TimelineGeometry) {
+    let Some(curve) = state.media().and_then(|m| m.mouth.as_ref()) else {
+        let text = if state.loading_media() { "" } else { "no lip-sync" };
+        painter.text(g.mouth.center(), egui::Align2::CENTER_CENTER, text, egui::FontId::proportional(11.0), egui::Color32::GRAY);
+        return;
+    };
+    // runs of the dominant shape, one decision per pixel column
+    let columns = g.mouth.width().floor() as usize;
+    let mut run: Option<(MouthShape, f32)> = None;
+    let flush = |shape: MouthShape, from: f32, to: f32| {
+        let r = egui::Rect::from_x_y_ranges(from..=to, g.mouth.y_range()).shrink2(egui::vec2(0.0, 2.0));
+        painter.rect_filled(r, 2.0, shape_color(shape));
+        if to - from >= 11.0 && shape != MouthShape::X {
+            painter.text(r.center(), egui::Align2::CENTER_CENTER, shape.letter(), egui::FontId::monospace(11.0), egui::Color32::BLACK);
+        }
+    };
+    for c in 0..=columns {
+        let x = g.mouth.left() + c as f32;
+        let shape = if c == columns {
+            None
+        } else {
+            let w = curve.weights_at(g.time_at(x + 0.5));
+            let (best, weight) = MouthShape::ALL
+                .into_iter()
+                .map(|s| (s, w.shapes[s.index()]))
+                .fold((MouthShape::X, 0.0f32), |a, b| if b.1 > a.1 { b } else { a });
+            Some(if weight > 0.3 { best } else { MouthShape::X })
+        };
+        match (run, shape) {
+            (Some((s, _)), Some(n)) if s == n => {}
+            (Some((s, from)), _) => {
+                flush(s, from, x);
+                run = shape.map(|n| (n, x));
+            }
+            (None, Some(n)) => run = Some((n, x)),
+            (None, None) => {}
+        }
+    }
+}
+
+fn paint_blinks(painter: &egui::Painter, state: &StudioState, g: &TimelineGeometry) {
+    if !state.cutscene().blinks.enabled {
+        painter.text(g.blinks.left_center() + egui::vec2(6.0, 0.0), egui::Align2::LEFT_CENTER, "off", egui::FontId::proportional(10.0), egui::Color32::GRAY);
+        return;
+    }
+    let Some(prepared) = state.prepared() else { return };
+    let color = egui::Color32::from_rgb(160, 200, 160);
+    for blink in prepared.blinks() {
+        let (a, b) = (g.x_of(blink.start as f64), g.x_of(blink.end() as f64));
+        let r = egui::Rect::from_x_y_ranges(a..=b.max(a + 2.0), g.blinks.y_range()).shrink2(egui::vec2(0.0, 3.0));
+        painter.rect_filled(r, 2.0, color.gamma_multiply(blink.amplitude.clamp(0.3, 1.0)));
+    }
+}
+
+fn paint_keys(ui: &egui::Ui, painter: &egui::Painter, state: &StudioState, g: &TimelineGeometry) {
+    let selected = state.selected_time();
+    let hover = ui.input(|i| i.pointer.hover_pos());
+    for key in &state.cutscene().keys {
+        let c = g.key_pos(key.time);
+        let is_selected = selected == Some(key.time);
+        let r = if is_selected { 9.0 } else { 7.0 };
+        let diamond = vec![c + egui::vec2(0.0, -r), c + egui::vec2(r, 0.0), c + egui::vec2(0.0, r), c + egui::vec2(-r, 0.0)];
+        let fill = expression_color(key.mouth.dominant());
+        let outline = if is_selected { egui::Stroke::new(2.0, egui::Color32::WHITE) } else { egui::Stroke::new(1.0, egui::Color32::from_gray(30)) };
+        painter.add(egui::Shape::convex_polygon(diamond, fill, outline));
+        // the eyes' expressions as two dots above the diamond
+        for (dx, region) in [(-4.0, &key.right_eye), (4.0, &key.left_eye)] {
+            painter.circle_filled(c + egui::vec2(dx, -r - 4.0), 2.5, expression_color(region.dominant()));
+        }
+        if let Some(h) = hover
+            && (h - c).length() <= KEY_GRAB_RADIUS + 2.0
+        {
+            let describe = |r: &crate::cutscene::RegionKey| r.dominant().name();
+            let text = format!(
+                "{:.3} s: left eye {}, right eye {}, mouth {}",
+                key.time,
+                describe(&key.left_eye),
+                describe(&key.right_eye),
+                describe(&key.mouth)
+            );
+            painter.text(
+                egui::pos2(c.x, g.keys.top() - 2.0),
+                egui::Align2::CENTER_BOTTOM,
+                text,
+                egui::FontId::proportional(11.0),
+                ui.visuals().strong_text_color(),
+            );
+        }
+    }
+}
