@@ -310,7 +310,7 @@ fn autosave_then_a_crash_restores_the_edit() {
         state.cutscene().clone()
         // the state is dropped here without saving or shutting down: a crash
     };
-    let mut state = StudioState::new(data.clone());
+    let state = StudioState::new(data.clone());
     let recovery = state.pending_recovery().expect("the next start offers the work");
     assert_eq!(recovery.document.as_deref(), Some(doc.as_path()));
     // the prompt is on screen
