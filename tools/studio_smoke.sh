@@ -20,11 +20,13 @@ export SKETCH_FACE_STUDIO_DIR="$work/data"
 
 command -v xvfb-run >/dev/null || { echo "studio_smoke: xvfb-run is not installed (apt-get install -y xvfb)" >&2; exit 1; }
 
-cargo build --features studio --example studio
+# the features to build with (CI passes --all-features to reuse the test build)
+features="${STUDIO_SMOKE_FEATURES:---features studio}"
+cargo build $features --example studio
 start=$(date +%s)
 # a generous limit: the first frames on lavapipe take seconds
 if ! timeout 900 xvfb-run -a -s "-screen 0 1280x720x24" \
-    cargo run --features studio --example studio -- --mute --script smoke --screenshot "$screenshot" --save "$saved" \
+    cargo run $features --example studio -- --mute --script smoke --screenshot "$screenshot" --save "$saved" \
     >"$work/log" 2>&1; then
   echo "studio_smoke: the app failed; its log:" >&2
   grep -v -e '^ALSA lib' -e 'XDG_RUNTIME_DIR' "$work/log" | tail -40 >&2

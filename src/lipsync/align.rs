@@ -237,7 +237,8 @@ impl AlignmentReport {
         }
         let mut text = format!(
             "{:.1} of {:.1} s from the script",
-            self.duration - self.fallback_seconds(),
+            // rounding can leave a tiny negative when all of it fell back: never print "-0.0"
+            (self.duration - self.fallback_seconds()).max(0.0),
             self.duration
         );
         for (r, t) in reasons {

@@ -37,8 +37,11 @@ pub struct CompiledRig {
     names: Vec<String>,
     index: HashMap<String, u32>,
     regions: [RegionBlend; FaceRegion::COUNT],
-    /// Targets used by at least one region, with the bit set of regions using them.
-    used: Vec<(u32, u8)>,
+    /// Targets used by exactly one region: `(target, index into the per-region values)`.
+    used_once: Vec<(u32, u32)>,
+    /// Targets used by several regions, with the bit set of regions using them (they take the
+    /// largest region value).
+    used_shared: Vec<(u32, u8)>,
 }
 
 /// Reusable buffers for [`CompiledRig::evaluate`]: make one per character, keep it. It also
@@ -125,12 +128,14 @@ impl CompiledRig {
                 blend.blink = deltas.into_iter().map(|(t, d)| (t, neutral_of(t), d)).collect();
             }
         }
-        compiled.used = masks
-            .iter()
-            .enumerate()
-            .filter(|(_, m)| **m != 0)
-            .map(|(t, &m)| (t as u32, m))
-            .collect();
+        let count = compiled.names.len();
+        for (t, &mask) in masks.iter().enumerate() {
+            match mask.count_ones() {
+                0 => {}
+                1 => compiled.used_once.push((t as u32, (mask.trailing_zeros() as usize * count + t) as u32)),
+                _ => compiled.used_shared.push((t as u32, mask)),
+            }
+        }
         compiled
     }
 
@@ -173,6 +178,14 @@ impl CompiledRig {
                 accumulate(values, &blend.deltas[blend.expressions[e].clone()], weights[e]);
             }
             match region {
+                FaceRegion::Mouth if sanitize(pose.speech) == 0.0 && sanitize(pose.jaw) == 0.0 => {
+                    // No speech strength and no jaw: the expression keeps everything and the shapes
+                    // add to it, so they go straight into the region's values (the rule below with
+                    // `strength = 0` and no jaw, without its second buffer and pass).
+                    for s in 0..MouthShape::COUNT {
+                        accumulate(values, &blend.deltas[blend.shapes[s].clone()], pose.mouth_shapes[s]);
+                    }
+                }
                 FaceRegion::Mouth => {
                     let speech = &mut scratch.speech_values;
                     for &(t, _) in &blend.neutral {
@@ -206,7 +219,10 @@ impl CompiledRig {
             }
         }
 
-        for &(t, mask) in &self.used {
+        for &(t, slot) in &self.used_once {
+            out[t as usize] = clamp_weight(scratch.region_values[slot as usize]);
+        }
+        for &(t, mask) in &self.used_shared {
             let t = t as usize;
             let mut value = f32::NEG_INFINITY;
             for r in 0..FaceRegion::COUNT {

@@ -118,6 +118,14 @@ pub fn compose_face_layers(mut faces: Query<(Ref<FacePose>, FaceLayersQuery, &mu
         }
         let state = composed.bypass_change_detection();
         state.layers = present;
+        if present == 0 {
+            // No layers: the face shows the base pose itself (no second buffer, no swap).
+            if state.pose != *base {
+                state.pose.copy_from(&base);
+                composed.set_changed();
+            }
+            continue;
+        }
         let layers = [
             cutscene.as_deref().map(|l| &l.0),
             lipsync.as_deref().map(|l| &l.0),

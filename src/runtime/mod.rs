@@ -268,8 +268,10 @@ fn bind_faces(
 
 /// Writes each bound character's [`ComposedFacePose`] into its nodes' `MorphWeights`. Evaluates
 /// only when the pose or binding changed; writes (and so marks changed) only weights that differ,
-/// which also restores them after a glTF clip overwrote them. Allocation-free after the first
-/// frame of a binding.
+/// which also restores them after a glTF clip (or anything else) changed them. A node whose
+/// weights nobody changed since this system's last run, of a character whose pose did not
+/// change, is not even compared (a writer that bypasses change detection is not seen).
+/// Allocation-free after the first frame of a binding.
 pub fn apply_face_poses(
     mut characters: Query<(Entity, Ref<ComposedFacePose>, &mut FaceBinding)>,
     mut morph_nodes: Query<&mut MorphWeights>,
@@ -279,7 +281,8 @@ pub fn apply_face_poses(
     lost.clear();
     for (entity, pose, mut binding) in &mut characters {
         let binding = &mut *binding;
-        if binding.fresh || pose.is_changed() {
+        let evaluated = binding.fresh || pose.is_changed();
+        if evaluated {
             binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
             binding.fresh = false;
         }
@@ -289,6 +292,11 @@ pub fn apply_face_poses(
                 lost.insert(entity);
                 continue;
             };
+            // Our own writes of the last run do not count as changes here (a change is newer
+            // than this system's last run), so this skips exactly the nodes nothing touched.
+            if !evaluated && !morph.is_changed() {
+                continue;
+            }
             let current = morph.bypass_change_detection().weights_mut();
             let mut differs = false;
             for &(local, target) in &node.map {
