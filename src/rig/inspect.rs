@@ -171,19 +171,22 @@ pub(crate) fn json_chunk(bytes: &[u8]) -> Result<&[u8], GltfInspectError> {
 fn extension_hint(extension: &str) -> &'static str {
     match extension {
         "EXT_meshopt_compression" | "KHR_meshopt_compression" => {
-            "Decompress it first, e.g. `gltfpack -i in.glb -o out.glb -noq` (gltfpack 0.21 or \
-             newer decodes meshopt input; -noq keeps it unquantized), or re-export without mesh \
-             compression."
+            "Decompress it first: `sketch-face decompress in.glb out.glb` (this crate's tool, or \
+             `gltf_tools::decompress_gltf_file`), or `gltfpack -i in.glb -o out.glb -noq`."
         }
         "KHR_mesh_quantization" => {
-            "Dequantize it first, e.g. `npx @gltf-transform/cli dequantize in.glb out.glb`, or \
-             re-export with quantization off (gltfpack: -noq)."
+            "Dequantize it first: `sketch-face decompress in.glb out.glb` (this crate's tool), or \
+             `npx @gltf-transform/cli dequantize in.glb out.glb`."
         }
         "KHR_draco_mesh_compression" => {
             "Decompress it first, e.g. re-export from Blender with Draco compression off, or \
              `gltfpack -i in.glb -o out.glb -noq`."
         }
-        "KHR_texture_basisu" | "EXT_texture_webp" | "EXT_texture_avif" => {
+        "EXT_texture_webp" => {
+            "Convert its textures to PNG: `sketch-face decompress in.glb out.glb` (this crate's \
+             tool), or re-export with standard textures."
+        }
+        "KHR_texture_basisu" | "EXT_texture_avif" => {
             "Convert its textures to PNG or JPEG, e.g. re-export with standard textures."
         }
         _ => "Re-export the file without this extension.",
@@ -254,6 +257,9 @@ mod tests {
             let text = err.to_string();
             assert!(text.contains(ext), "{text}");
             assert!(text.contains("gltfpack") || text.contains("gltf-transform"), "{text}");
+            if ext != "KHR_draco_mesh_compression" {
+                assert!(text.contains("sketch-face decompress"), "{text}");
+            }
         }
         // Used but not required: loadable.
         let json = r#"{"asset":{"version":"2.0"},"extensionsUsed":["KHR_mesh_quantization"]}"#;

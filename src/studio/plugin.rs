@@ -533,11 +533,16 @@ fn on_rig_bound(bound: On<FaceRigBound>, stage: Res<StudioStage>, mut state: Res
     }
     let report = &bound.report;
     let label = |p: Option<crate::rig::PresetSource>| p.map_or("none", |p| p.label());
+    let (expressions, speech) = (label(report.detection.expressions), label(report.detection.speech));
+    // One preset for both (the usual case) is named once, so the line fits over the 3D view.
+    let presets = if expressions == speech {
+        expressions.to_string()
+    } else {
+        format!("expressions: {expressions}; speech: {speech}")
+    };
     let summary = format!(
-        "{} targets; expressions: {}; speech: {}{}",
+        "{} targets; {presets}{}",
         report.target_count,
-        label(report.detection.expressions),
-        label(report.detection.speech),
         if report.from_rig_file { "; rig file" } else { "" }
     );
     if !bound.report.has_face_targets() {
