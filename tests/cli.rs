@@ -19,7 +19,9 @@ fn data() -> Option<PathBuf> {
         Some(root) => {
             let root = PathBuf::from(root);
             assert!(root.join("characters").is_dir(), "SKETCH_FACE_DATA is set but {} is missing", root.join("characters").display());
-            Some(root)
+            // Absolute: the tests write documents elsewhere that name these files (CI passes a
+            // relative path).
+            Some(root.canonicalize().unwrap_or_else(|e| panic!("SKETCH_FACE_DATA={} is unreadable: {e}", root.display())))
         }
         None => {
             println!("skipped: SKETCH_FACE_DATA not set");
