@@ -136,7 +136,9 @@ pub fn curves_ui(ui: &mut egui::Ui, state: &mut StudioState) {
         ui.label(egui::RichText::new("(bold: the key's)").small().weak());
     });
     let playhead = state.transport.playhead;
-    let height = ((ui.available_height() - 24.0) / 3.0 - 22.0).clamp(56.0, 120.0);
+    // Three plots share what is left of the panel: each has a title row (about 26 px with
+    // spacing) and the last one its time axis (about 20 px), so all three fit on a 720 px screen.
+    let height = ((ui.available_height() - 20.0) / 3.0 - 26.0).clamp(36.0, 120.0);
     for (n, curves) in cache.regions.iter().enumerate() {
         ui.horizontal(|ui| {
             ui.label(egui::RichText::new(region_title(curves.region)).strong());
