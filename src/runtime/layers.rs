@@ -97,11 +97,40 @@ pub type FaceLayersQuery<'a> = (
     Option<Ref<'a, BlinkLayer>>,
 );
 
+/// Faces with no layer component: their composed pose is their base pose.
+type PlainFaces<'w, 's> = Query<
+    'w,
+    's,
+    (Ref<'static, FacePose>, &'static mut ComposedFacePose),
+    (Without<CutsceneLayer>, Without<LipSyncLayer>, Without<SketchLayer>, Without<BlinkLayer>),
+>;
+
+/// Faces with at least one layer component.
+type LayeredFaces<'w, 's> = Query<
+    'w,
+    's,
+    (Ref<'static, FacePose>, FaceLayersQuery<'static>, &'static mut ComposedFacePose),
+    Or<(With<CutsceneLayer>, With<LipSyncLayer>, With<SketchLayer>, With<BlinkLayer>)>,
+>;
+
 /// Merges each face's base pose and layers into its [`ComposedFacePose`] when any of them
 /// changed, was added or was removed; marks the composed pose changed only when it differs.
-/// Allocation-free after the first frames.
-pub fn compose_face_layers(mut faces: Query<(Ref<FacePose>, FaceLayersQuery, &mut ComposedFacePose)>) {
-    for (base, (cutscene, lipsync, sketch, blink), mut composed) in &mut faces {
+/// Allocation-free after the first frames. Faces without layers (most of a crowd) go through a
+/// query of their own that fetches no layer at all.
+pub fn compose_face_layers(mut faces: ParamSet<(PlainFaces, LayeredFaces)>) {
+    for (base, mut composed) in &mut faces.p0() {
+        // A layer removed since the last composition leaves `layers` set: recompose then too.
+        if !(base.is_changed() || composed.layers != 0 || composed.is_added()) {
+            continue;
+        }
+        let state = composed.bypass_change_detection();
+        state.layers = 0;
+        if state.pose != *base {
+            state.pose.copy_from(&base);
+            composed.set_changed();
+        }
+    }
+    for (base, (cutscene, lipsync, sketch, blink), mut composed) in &mut faces.p1() {
         let present = [cutscene.is_some(), lipsync.is_some(), sketch.is_some(), blink.is_some()]
             .iter()
             .enumerate()
@@ -118,14 +147,6 @@ pub fn compose_face_layers(mut faces: Query<(Ref<FacePose>, FaceLayersQuery, &mu
         }
         let state = composed.bypass_change_detection();
         state.layers = present;
-        if present == 0 {
-            // No layers: the face shows the base pose itself (no second buffer, no swap).
-            if state.pose != *base {
-                state.pose.copy_from(&base);
-                composed.set_changed();
-            }
-            continue;
-        }
         let layers = [
             cutscene.as_deref().map(|l| &l.0),
             lipsync.as_deref().map(|l| &l.0),
@@ -137,5 +158,45 @@ pub fn compose_face_layers(mut faces: Query<(Ref<FacePose>, FaceLayersQuery, &mu
             std::mem::swap(&mut state.next, &mut state.pose);
             composed.set_changed();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::face::{Expression, FaceRegion, LayerWeights};
+    use bevy::ecs::schedule::Schedule;
+
+    fn composed(world: &World, face: Entity) -> FacePose {
+        world.get::<ComposedFacePose>(face).unwrap().pose().clone()
+    }
+
+    #[test]
+    fn adding_changing_and_removing_a_layer_recomposes_the_face() {
+        let mut world = World::new();
+        let mut schedule = Schedule::default();
+        schedule.add_systems(compose_face_layers);
+        let base = FacePose::uniform(Expression::Sad);
+        let face = world.spawn((base.clone(), ComposedFacePose::default())).id();
+        schedule.run(&mut world);
+        assert_eq!(composed(&world, face), base, "no layers: the base pose itself");
+
+        let mut sketch = LayerPose::claiming(LayerWeights::NONE);
+        sketch.set_region(FaceRegion::LeftEye, FacePose::uniform(Expression::Happy).expressions[0]);
+        world.entity_mut(face).insert(SketchLayer(sketch.clone()));
+        schedule.run(&mut world);
+        let shown = composed(&world, face);
+        assert_eq!(shown.expressions[0], FacePose::uniform(Expression::Happy).expressions[0]);
+        assert_eq!(shown.expressions[1], base.expressions[1], "the layer claims only the left eye");
+
+        sketch.set_region(FaceRegion::LeftEye, FacePose::uniform(Expression::Angry).expressions[0]);
+        world.entity_mut(face).insert(SketchLayer(sketch));
+        schedule.run(&mut world);
+        assert_eq!(composed(&world, face).expressions[0], FacePose::uniform(Expression::Angry).expressions[0]);
+
+        // Removing the last layer moves the face to the plain query: it must still recompose.
+        world.entity_mut(face).remove::<SketchLayer>();
+        schedule.run(&mut world);
+        assert_eq!(composed(&world, face), base, "the removed layer no longer shows");
     }
 }
