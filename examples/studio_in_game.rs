@@ -9,6 +9,8 @@
 //!
 //! ```text
 //! SKETCH_FACE_DATA=/work/shared/data cargo run --features studio --example studio_in_game
+//! # a picture of the game, then of the studio opened over it (as F2 does), then quit
+//! cargo run --features studio --example studio_in_game -- --screenshots docs/
 //! ```
 
 use std::path::PathBuf;
@@ -34,7 +36,48 @@ fn game_character() -> GameCharacter {
     GameCharacter { file: crate_asset("characters/kiko.glb"), rig: None }
 }
 
+#[derive(clap::Parser)]
+struct Args {
+    /// Save `in_game.png` (the game) and `in_game_studio.png` (the studio opened over it) into
+    /// this folder, then quit.
+    #[arg(long)]
+    screenshots: Option<PathBuf>,
+}
+
+/// The scripted pictures of `--screenshots`: frames are counted, not seconds, so a slow software
+/// renderer only takes longer.
+#[derive(Resource)]
+struct Pictures {
+    dir: PathBuf,
+    frame: u32,
+}
+
+fn take_pictures(
+    mut pictures: ResMut<Pictures>,
+    mut open: ResMut<StudioOpen>,
+    mut commands: Commands,
+    mut exit: MessageWriter<AppExit>,
+) {
+    use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+    pictures.frame += 1;
+    match pictures.frame {
+        90 => {
+            commands.spawn(Screenshot::primary_window()).observe(save_to_disk(pictures.dir.join("in_game.png")));
+        }
+        // the studio's key (F2) sets this same resource
+        100 => open.0 = true,
+        190 => {
+            commands.spawn(Screenshot::primary_window()).observe(save_to_disk(pictures.dir.join("in_game_studio.png")));
+        }
+        210 => {
+            exit.write(AppExit::Success);
+        }
+        _ => {}
+    }
+}
+
 fn main() -> AppExit {
+    let args = <Args as clap::Parser>::parse();
     let mut app = App::new();
     register_studio_file_source(&mut app);
     app.add_plugins(DefaultPlugins.set(WindowPlugin {
@@ -47,8 +90,11 @@ fn main() -> AppExit {
     })
     .insert_resource(ClearColor(Color::srgb(0.45, 0.62, 0.8)))
     .add_systems(Startup, game_scene)
-    .add_systems(Update, spin_light)
-    .run()
+    .add_systems(Update, spin_light);
+    if let Some(dir) = args.screenshots {
+        app.insert_resource(Pictures { dir, frame: 0 }).add_systems(Update, take_pictures);
+    }
+    app.run()
 }
 
 #[derive(Component)]

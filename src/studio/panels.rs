@@ -468,7 +468,7 @@ fn viewport_overlay(ctx: &egui::Context, state: &StudioState, rect: egui::Rect) 
     egui::Area::new(egui::Id::new("studio_viewport_overlay"))
         .fixed_pos(rect.left_top() + egui::vec2(10.0, 8.0))
         .interactable(false)
-        .show(ctx, |ui| {
+        .show(ctx, |ui| overlay_frame().show(ui, |ui| {
             ui.set_max_width((rect.width() * 0.45).max(120.0));
             let name = std::path::Path::new(&state.cutscene().character)
                 .file_name()
@@ -487,13 +487,21 @@ fn viewport_overlay(ctx: &egui::Context, state: &StudioState, rect: egui::Rect) 
             {
                 ui.label(egui::RichText::new(format!("showing: {} {}", region_title(region), expression.name())).size(16.0).color(expression_color(expression)));
             }
-        });
+        }));
     egui::Area::new(egui::Id::new("studio_viewport_hint"))
-        .fixed_pos(rect.left_bottom() + egui::vec2(10.0, -24.0))
+        .fixed_pos(rect.left_bottom() + egui::vec2(6.0, -30.0))
         .interactable(false)
         .show(ctx, |ui| {
-            ui.label(egui::RichText::new("drag: orbit    wheel: zoom    F: frame the face").small().color(egui::Color32::from_gray(150)));
+            overlay_frame().show(ui, |ui| {
+                ui.label(egui::RichText::new("drag: orbit    wheel: zoom    F: frame the face").small().color(egui::Color32::from_gray(190)));
+            });
         });
+}
+
+/// A dark, translucent backing for text over the 3D view, so it reads over any scene (a game's
+/// bright sky as well as the studio's grey).
+fn overlay_frame() -> egui::Frame {
+    egui::Frame::new().fill(egui::Color32::from_black_alpha(110)).corner_radius(4).inner_margin(4)
 }
 
 /// Errors stay (with a close button) at the top right of the viewport.

@@ -535,16 +535,16 @@ fn on_rig_bound(bound: On<FaceRigBound>, stage: Res<StudioStage>, mut state: Res
     let label = |p: Option<crate::rig::PresetSource>| p.map_or("none", |p| p.label());
     let (expressions, speech) = (label(report.detection.expressions), label(report.detection.speech));
     // One preset for both (the usual case) is named once, so the line fits over the 3D view.
-    let presets = if expressions == speech {
+    let presets = if expressions == speech && report.detection.expressions.is_none() {
+        // no preset: what the face can do comes from its rig file (or nowhere)
+        if report.from_rig_file { "its rig file".to_string() } else { "no face preset".to_string() }
+    } else if expressions == speech {
         expressions.to_string()
     } else {
         format!("expressions: {expressions}; speech: {speech}")
     };
-    let summary = format!(
-        "{} targets; {presets}{}",
-        report.target_count,
-        if report.from_rig_file { "; rig file" } else { "" }
-    );
+    let rig_file = report.from_rig_file && report.detection.expressions.is_some();
+    let summary = format!("{} targets; {presets}{}", report.target_count, if rig_file { "; rig file" } else { "" });
     if !bound.report.has_face_targets() {
         state.warn(format!("the character has no face targets the studio can drive: {summary}"));
     }
