@@ -16,22 +16,16 @@ use bevy::prelude::*;
 use bevy_sketch_face::cutscene::player::{advance_cutscene_players, sample_cutscenes};
 use bevy_sketch_face::cutscene::{CutsceneAsset, CutscenePlayer, PreparedCutscene};
 use bevy_sketch_face::prelude::*;
-use bevy_sketch_face::rig::{ArkitSpelling, CompiledRig, FaceRig, presets::ARKIT_52};
+use bevy_sketch_face::rig::{CompiledRig, FaceRig};
 use bevy_sketch_face::runtime::{BoundMorphNode, apply_face_poses, compose_face_layers};
 use criterion::{Criterion, criterion_group, criterion_main};
 
+mod common;
+
+use common::ict_names;
+
 const CHARACTERS: usize = 1000;
 
-/// ICT-FaceKit's 53 names: ARKit with `_L/_R`, `browInnerUp` and `cheekPuff` split, no tongue.
-fn ict_names() -> Vec<String> {
-    let mut names: Vec<String> = ARKIT_52
-        .iter()
-        .map(|n| ArkitSpelling::UnderscoreLR.spell(n))
-        .filter(|n| !matches!(n.as_str(), "browInnerUp" | "cheekPuff" | "tongueOut"))
-        .collect();
-    names.extend(["browInnerUp_L", "browInnerUp_R", "cheekPuff_L", "cheekPuff_R"].map(String::from));
-    names
-}
 
 fn bench(c: &mut Criterion) {
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/cutscenes/hello.cutscene.ron");

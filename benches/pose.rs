@@ -11,22 +11,16 @@ use bevy::ecs::schedule::Schedule;
 use bevy::mesh::morph::MorphWeights;
 use bevy::prelude::*;
 use bevy_sketch_face::prelude::*;
-use bevy_sketch_face::rig::{ArkitSpelling, CompiledRig, EvalScratch, FaceRig, presets::ARKIT_52};
+use bevy_sketch_face::rig::{CompiledRig, EvalScratch, FaceRig};
 use bevy_sketch_face::runtime::{BoundMorphNode, apply_face_poses, compose_face_layers};
 use criterion::{Criterion, criterion_group, criterion_main};
 
+mod common;
+
+use common::ict_names;
+
 const CHARACTERS: usize = 1000;
 
-/// ICT-FaceKit's 53 names: ARKit with `_L/_R`, `browInnerUp` and `cheekPuff` split, no tongue.
-fn ict_names() -> Vec<String> {
-    let mut names: Vec<String> = ARKIT_52
-        .iter()
-        .map(|n| ArkitSpelling::UnderscoreLR.spell(n))
-        .filter(|n| !matches!(n.as_str(), "browInnerUp" | "cheekPuff" | "tongueOut"))
-        .collect();
-    names.extend(["browInnerUp_L", "browInnerUp_R", "cheekPuff_L", "cheekPuff_R"].map(String::from));
-    names
-}
 
 /// A varied pose per character: three expressions and a speech shape, all changing.
 fn pose_for(i: usize, frame: usize) -> FacePose {

@@ -8,7 +8,7 @@
 //! else the bundled Kiko.
 //!
 //! ```text
-//! SKETCH_FACE_DATA=/work/shared/data cargo run --features studio --example studio_in_game
+//! SKETCH_FACE_DATA=path/to/shared/data cargo run --features studio --example studio_in_game
 //! # a picture of the game, then of the studio opened over it (as F2 does), then quit
 //! cargo run --features studio --example studio_in_game -- --screenshots docs/
 //! ```

@@ -5,7 +5,8 @@
 //!    `python3 tools/gen_espeak_corpus.py /tmp/espeak_corpus --count 1500 --seed 1`
 //!    `python3 tools/gen_festival_corpus.py /tmp/festival_corpus --count 1500 --seed 1`
 //! 2. Fit (about 6 minutes on one core):
-//!    `cargo run --release --example train_lipsync -- --manifest /tmp/espeak_corpus/train.manifest
+//!    `cargo run --release --no-default-features --features training --example train_lipsync --
+//!    --manifest /tmp/espeak_corpus/train.manifest
 //!    --manifest /tmp/festival_corpus/train.manifest --hidden 128 --epochs 8 --input-dropout 0.2
 //!    --hold-out flite:rms --hold-out festival:ked_diphone --out assets/lipsync/lipsync_model.bin`
 //!

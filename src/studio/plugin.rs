@@ -532,19 +532,20 @@ fn on_rig_bound(bound: On<FaceRigBound>, stage: Res<StudioStage>, mut state: Res
         return;
     }
     let report = &bound.report;
-    let label = |p: Option<crate::rig::PresetSource>| p.map_or("none", |p| p.label());
-    let (expressions, speech) = (label(report.detection.expressions), label(report.detection.speech));
+    let detection = &report.detection;
     // One preset for both (the usual case) is named once, so the line fits over the 3D view.
-    let presets = if expressions == speech && report.detection.expressions.is_none() {
-        // no preset: what the face can do comes from its rig file (or nowhere)
-        if report.from_rig_file { "its rig file".to_string() } else { "no face preset".to_string() }
-    } else if expressions == speech {
-        expressions.to_string()
-    } else {
-        format!("expressions: {expressions}; speech: {speech}")
+    let source = match (detection.expressions, detection.speech) {
+        (None, None) if report.from_rig_file => "its rig file".to_string(),
+        (None, None) => "no face preset".to_string(),
+        (e, s) if e == s => format!("{}{}", e.map_or("none", |p| p.label()), if report.from_rig_file { "; rig file" } else { "" }),
+        (e, s) => format!(
+            "expressions: {}; speech: {}{}",
+            e.map_or("none", |p| p.label()),
+            s.map_or("none", |p| p.label()),
+            if report.from_rig_file { "; rig file" } else { "" }
+        ),
     };
-    let rig_file = report.from_rig_file && report.detection.expressions.is_some();
-    let summary = format!("{} targets; {presets}{}", report.target_count, if rig_file { "; rig file" } else { "" });
+    let summary = format!("{} targets; {source}", report.target_count);
     if !bound.report.has_face_targets() {
         state.warn(format!("the character has no face targets the studio can drive: {summary}"));
     }
