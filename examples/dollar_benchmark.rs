@@ -24,7 +24,7 @@ use rand::{RngExt, SeedableRng, seq::SliceRandom};
 use rand_chacha::ChaCha8Rng;
 use bevy_sketch_face::sketch::dollar_log::{self, GestureLog};
 use bevy_sketch_face::sketch::matcher::{
-    BestSettings, MatchSettings, RecognitionMode, StrokeDescriptor, TemplateMatcher,
+    BestSettings, ClosedMatch, MatchSettings, RecognitionMode, StrokeDescriptor, TemplateMatcher,
 };
 use bevy_sketch_face::sketch::{Stroke, analysis, bspline, closed, detail};
 
@@ -61,9 +61,29 @@ struct Args {
     /// Best mode: weight of the paper's distance.
     #[arg(long)]
     best_paper: Option<f32>,
+    /// Best mode: how closed strokes are compared: off, canonical, shifts (default: the library's).
+    #[arg(long)]
+    best_closed: Option<String>,
+    /// Best mode: stored orientations per label that are warped (0: all).
+    #[arg(long)]
+    best_refine: Option<usize>,
+    /// Best mode: largest end gap (fraction of the path length) of a closed stroke.
+    #[arg(long)]
+    best_closed_gap: Option<f32>,
     /// Match strokes in their drawn direction only (the library accepts both by default).
     #[arg(long)]
     one_direction: bool,
+    /// The user-independent protocol instead: templates from other people (--template-subjects),
+    /// candidates from `--subjects`; a candidate subject is never among its own template subjects
+    /// (leave-one-subject-out when both lists are the same, the default).
+    #[arg(long)]
+    user_independent: bool,
+    /// User-independent: the subjects whose samples are templates (default: the same as --subjects).
+    #[arg(long, value_delimiter = ',')]
+    template_subjects: Option<Vec<String>>,
+    /// User-independent: random template draws per T (T = "all" is drawn once).
+    #[arg(long, default_value_t = 10)]
+    ui_trials: usize,
     /// Penalty of a match against a reversed template (default: the library's).
     #[arg(long)]
     reverse_penalty: Option<f32>,
@@ -410,6 +430,23 @@ fn main() {
     if let Some(v) = args.best_paper {
         best.paper_weight = v;
     }
+    if let Some(v) = &args.best_closed {
+        best.closed = match v.as_str() {
+            "off" => ClosedMatch::Off,
+            "canonical" => ClosedMatch::CanonicalStart,
+            "shifts" => ClosedMatch::AllShifts,
+            other => {
+                eprintln!("error: unknown --best-closed {other:?} (off, canonical, shifts)");
+                std::process::exit(2)
+            }
+        };
+    }
+    if let Some(v) = args.best_refine {
+        best.refine_per_label = v;
+    }
+    if let Some(v) = args.best_closed_gap {
+        best.closed_gap = v;
+    }
     let sketch_settings = |mode| {
         let mut s = MatchSettings::new(mode);
         s.either_direction = !args.one_direction;
@@ -441,6 +478,10 @@ fn main() {
         })
         .collect();
 
+    if args.user_independent {
+        user_independent(&args, &root, &recognizers, &best);
+        return;
+    }
     println!("# $1 user-dependent benchmark (scoring.md section 1)");
     println!("data: {}", root.display());
     println!(
@@ -480,11 +521,13 @@ fn main() {
         bevy_sketch_face::sketch::matcher::HISTOGRAM_WEIGHT
     );
     println!(
-        "  best: points {}, band {}, direction weight {}, paper weight {}; either direction: {}, reverse penalty {}",
+        "  best: points {}, band {}, direction weight {}, paper weight {}, closed {:?} (gap {}); either direction: {}, reverse penalty {}",
         best.points,
         best.band,
         best.direction_weight,
         best.paper_weight,
+        best.closed,
+        best.closed_gap,
         shown.either_direction,
         shown.reverse_penalty
     );
@@ -669,5 +712,214 @@ fn main() {
             print!(" {us:.1} us |");
         }
         println!();
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The user-independent protocol.
+
+/// Every sample of one subject (all speeds), grouped by gesture: `samples[g]` holds the 30
+/// samples of gesture `g` (slow, medium, fast).
+struct SubjectSet {
+    gestures: Vec<String>,
+    samples: Vec<Vec<Stroke>>,
+}
+
+fn load_subject(root: &Path, subject: &str) -> SubjectSet {
+    let mut out = SubjectSet {
+        gestures: Vec::new(),
+        samples: Vec::new(),
+    };
+    for speed in SPEEDS {
+        let set = load_set(&root.join(subject).join(speed)).unwrap_or_else(|e| {
+            eprintln!("error: {e}");
+            std::process::exit(1)
+        });
+        if out.gestures.is_empty() {
+            out.gestures = set.gestures.clone();
+            out.samples = vec![Vec::new(); set.gestures.len()];
+        }
+        if set.gestures != out.gestures {
+            eprintln!("error: {subject} {speed}: the gestures differ from the other speeds'");
+            std::process::exit(1)
+        }
+        for (g, samples) in set.samples.into_iter().enumerate() {
+            out.samples[g].extend(samples);
+        }
+    }
+    out
+}
+
+/// Templates from other people, candidates from a new user (module doc of this section in
+/// README): for each candidate subject C, the template subjects other than C give T samples per
+/// gesture each (T in 1..=9, drawn at random from their 30 samples of all speeds; `ui_trials`
+/// draws per T, seeded per C and T) or all 30 ("all", one draw); every sample of C (480: 16
+/// gestures x 10 x 3 speeds) is a candidate. Accuracy is pooled over candidate subjects, speeds
+/// and draws. Every recognizer sees the same draws.
+fn user_independent(args: &Args, root: &Path, recognizers: &[Recognizer], best: &BestSettings) {
+    let candidates = &args.subjects;
+    let template_subjects = args.template_subjects.clone().unwrap_or_else(|| candidates.clone());
+    println!("# $1 user-independent benchmark (templates from other people)");
+    println!("data: {}", root.display());
+    println!(
+        "candidate subjects: {}   template subjects: {}   draws per T: {}   seed: {}",
+        candidates.join(","),
+        template_subjects.join(","),
+        args.ui_trials,
+        args.seed
+    );
+    println!(
+        "best: points {}, band {}, direction weight {}, paper weight {}, closed {:?} (gap {}), refine {}",
+        best.points, best.band, best.direction_weight, best.paper_weight, best.closed, best.closed_gap, best.refine_per_label
+    );
+    let mut names: Vec<String> = candidates.clone();
+    for s in &template_subjects {
+        if !names.contains(s) {
+            names.push(s.clone());
+        }
+    }
+    let sets: BTreeMap<String, SubjectSet> = names.iter().map(|s| (s.clone(), load_subject(root, s))).collect();
+    let gestures = sets[&names[0]].gestures.clone();
+    for (name, set) in &sets {
+        if set.gestures != gestures {
+            eprintln!("error: {name} has other gestures than {}", names[0]);
+            std::process::exit(1)
+        }
+    }
+    let per_subject = SPEEDS.len() * SAMPLES_PER_GESTURE;
+    // prepared[recognizer][subject][gesture][k]
+    let started = Instant::now();
+    let prepared: Vec<BTreeMap<&String, Vec<Vec<Prepared>>>> = recognizers
+        .iter()
+        .map(|r| {
+            sets.iter()
+                .map(|(name, set)| {
+                    (name, set.samples.iter().map(|g| g.iter().map(|s| r.prepare(s)).collect()).collect())
+                })
+                .collect()
+        })
+        .collect();
+    // Column k: T = k + 1 for k < 9, then "all".
+    let columns: Vec<Option<usize>> = (1..=9).map(Some).chain([None]).collect();
+    // hits[recognizer][column], total[column]
+    let mut hits = vec![vec![0usize; columns.len()]; recognizers.len()];
+    let mut totals = vec![0usize; columns.len()];
+    // hits_by_subject[recognizer][subject][column]
+    let mut by_subject = vec![vec![vec![0usize; columns.len()]; candidates.len()]; recognizers.len()];
+    let mut totals_by_subject = vec![vec![0usize; columns.len()]; candidates.len()];
+    let mut confusions: Vec<BTreeMap<(String, String), usize>> = vec![BTreeMap::new(); recognizers.len()];
+    for (ci, candidate) in candidates.iter().enumerate() {
+        let others: Vec<&String> = template_subjects.iter().filter(|s| *s != candidate).collect();
+        if others.is_empty() {
+            eprintln!("error: candidate {candidate} has no other template subject");
+            std::process::exit(2)
+        }
+        for (col, t) in columns.iter().enumerate() {
+            let draws = if t.is_some() { args.ui_trials } else { 1 };
+            let mut rng = ChaCha8Rng::seed_from_u64(block_seed(args.seed, candidate, "user-independent", t.unwrap_or(0)));
+            for _ in 0..draws {
+                // (subject, gesture, sample index) of the templates
+                let mut chosen: Vec<(&String, usize, usize)> = Vec::new();
+                for s in &others {
+                    for g in 0..gestures.len() {
+                        let mut order: Vec<usize> = (0..per_subject).collect();
+                        if let Some(t) = t {
+                            order.shuffle(&mut rng);
+                            order.truncate(*t);
+                        }
+                        chosen.extend(order.into_iter().map(|k| (*s, g, k)));
+                    }
+                }
+                for (ri, r) in recognizers.iter().enumerate() {
+                    let templates: Vec<(usize, &Prepared)> =
+                        chosen.iter().map(|&(s, g, k)| (g, &prepared[ri][s][g][k])).collect();
+                    let model = r.load(&templates);
+                    for (g, samples) in prepared[ri][candidate].iter().enumerate() {
+                        for (k, c) in samples.iter().enumerate() {
+                            let got = r.classify(&model, c);
+                            let hit = (got == g) as usize;
+                            hits[ri][col] += hit;
+                            by_subject[ri][ci][col] += hit;
+                            if got != g && args.confusions && t.is_none() {
+                                *confusions[ri]
+                                    .entry((
+                                        format!("{candidate} {} {}", SPEEDS[k / SAMPLES_PER_GESTURE], gestures[g]),
+                                        gestures[got].clone(),
+                                    ))
+                                    .or_default() += 1;
+                            }
+                        }
+                    }
+                }
+                let n = gestures.len() * per_subject;
+                totals[col] += n;
+                totals_by_subject[ci][col] += n;
+            }
+        }
+        eprintln!("  candidate {candidate} done ({:.0} s)", started.elapsed().as_secs_f64());
+    }
+    let header = |what: &str| {
+        print!("| {what} |");
+        for t in &columns {
+            match t {
+                Some(t) => print!(" T={t} |"),
+                None => print!(" all |"),
+            }
+        }
+        println!();
+        print!("|---|");
+        for _ in &columns {
+            print!("---|");
+        }
+        println!();
+    };
+    println!();
+    println!("## Accuracy (%) per candidate subject");
+    for (ri, r) in recognizers.iter().enumerate() {
+        println!();
+        println!("### {}", r.name());
+        header("candidate");
+        for (ci, c) in candidates.iter().enumerate() {
+            print!("| {c} |");
+            for col in 0..columns.len() {
+                print!(" {:.2} |", 100.0 * by_subject[ri][ci][col] as f64 / totals_by_subject[ci][col] as f64);
+            }
+            println!();
+        }
+    }
+    if args.confusions {
+        println!();
+        println!("## Most frequent confusions with all templates (candidate speed gesture -> predicted)");
+        for (ri, r) in recognizers.iter().enumerate() {
+            let mut list: Vec<_> = confusions[ri].iter().collect();
+            list.sort_by(|a, b| b.1.cmp(a.1));
+            let text: Vec<String> = list.iter().take(15).map(|((a, b), n)| format!("{a}->{b} {n}")).collect();
+            println!("{}: {}", r.name(), text.join(", "));
+        }
+    }
+    println!();
+    println!("## Accuracy (%), pooled over candidate subjects, speeds and draws");
+    header("recognizer");
+    for (ri, r) in recognizers.iter().enumerate() {
+        print!("| {} |", r.name());
+        for col in 0..columns.len() {
+            print!(" {:.2} |", 100.0 * hits[ri][col] as f64 / totals[col] as f64);
+        }
+        println!();
+    }
+    println!();
+    for (ri, r) in recognizers.iter().enumerate() {
+        let cells: Vec<String> = columns
+            .iter()
+            .enumerate()
+            .map(|(col, t)| {
+                let a = 100.0 * hits[ri][col] as f64 / totals[col] as f64;
+                match t {
+                    Some(t) => format!("T={t} {a:.2} %"),
+                    None => format!("all {a:.2} %"),
+                }
+            })
+            .collect();
+        println!("user-independent {}: {}", r.name(), cells.join(" "));
     }
 }

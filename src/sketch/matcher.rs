@@ -66,6 +66,8 @@ pub const HISTOGRAM_WEIGHT: f64 = 1.0;
 pub const REVERSE_PENALTY: f32 = 0.1;
 /// Exponent of the inverse-distance soft weights.
 pub const SOFT_WEIGHT_POWER: f32 = 4.0;
+/// Default [`BestSettings::closed_gap`].
+pub const CLOSED_GAP: f32 = 0.2;
 
 /// The constants of the best mode's point cue.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,6 +83,27 @@ pub struct BestSettings {
     /// Stored orientations per label that get the warping distance, chosen by the plain point
     /// distance (0: all of them).
     pub refine_per_label: usize,
+    /// How two closed strokes are compared (see [`ClosedMatch`]).
+    pub closed: ClosedMatch,
+    /// Largest end-to-end gap, as a fraction of the path length, of a stroke that
+    /// [`BestSettings::closed`] treats as closed.
+    pub closed_gap: f32,
+}
+
+/// How the best mode compares two closed strokes (both with an end-to-end gap under
+/// [`BestSettings::closed_gap`]): a circle started at its top and one started at its left are the
+/// same circle, but their resampled points are a quarter turn apart.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ClosedMatch {
+    /// Like open strokes: point `i` against point `i`.
+    Off,
+    /// Each stroke closed into a loop and its start moved to a canonical point (the topmost,
+    /// smallest `y`), then compared like open strokes.
+    CanonicalStart,
+    /// The loops compared at every cyclic start shift of the template; the shift with the
+    /// smallest plain point distance is warped.
+    #[default]
+    AllShifts,
 }
 
 impl Default for BestSettings {
@@ -91,6 +114,8 @@ impl Default for BestSettings {
             direction_weight: 1.0,
             paper_weight: 0.0,
             refine_per_label: 2,
+            closed: ClosedMatch::AllShifts,
+            closed_gap: CLOSED_GAP,
         }
     }
 }
@@ -135,39 +160,129 @@ impl Default for MatchSettings {
 pub struct PointCue {
     /// `[x, y, dx, dy]` per point.
     pub samples: Vec<[f32; 4]>,
+    /// For a closed stroke (see [`BestSettings::closed_gap`]): the stroke closed into a loop
+    /// (its end joined to its start), resampled to `samples.len() - 1` distinct points, centred
+    /// and scaled like `samples`, directions by cyclic central differences. With
+    /// [`ClosedMatch::CanonicalStart`] the loop starts at its topmost point.
+    pub looped: Option<Vec<[f32; 4]>>,
+}
+
+/// Centred, RMS-scaled points with unit directions; `cyclic` takes the directions around the
+/// loop (the points are then the loop's distinct points).
+fn cue_samples(raw: &[Vector2<f64>], cyclic: bool) -> Vec<[f32; 4]> {
+    let n = raw.len();
+    let centroid = raw.iter().sum::<Vector2<f64>>() / n as f64;
+    let rms = (raw.iter().map(|p| (p - centroid).norm_squared()).sum::<f64>() / n as f64).sqrt();
+    let scale = if rms > 1e-12 { 1.0 / rms } else { 1.0 };
+    (0..n)
+        .map(|i| {
+            let p = (raw[i] - centroid) * scale;
+            let d = if cyclic {
+                raw[(i + 1) % n] - raw[(i + n - 1) % n]
+            } else {
+                raw[(i + 1).min(n - 1)] - raw[i.saturating_sub(1)]
+            };
+            let len = d.norm();
+            let d = if len > 1e-12 { d / len } else { Vector2::zeros() };
+            [p.x as f32, p.y as f32, d.x as f32, d.y as f32]
+        })
+        .collect()
 }
 
 impl PointCue {
-    /// The cue of a stroke resampled to `count` points (at most [`MAX_CUE_POINTS`]).
+    /// The cue of a stroke resampled to `count` points (at most [`MAX_CUE_POINTS`]), without a
+    /// loop (as with [`ClosedMatch::Off`]).
     pub fn new(stroke: &Stroke, count: usize) -> Result<PointCue, StrokeError> {
-        let raw = stroke.resample_unit(count.clamp(2, MAX_CUE_POINTS))?;
-        let n = raw.len();
-        let centroid = raw.iter().sum::<Vector2<f64>>() / n as f64;
-        let rms = (raw.iter().map(|p| (p - centroid).norm_squared()).sum::<f64>() / n as f64).sqrt();
-        let scale = if rms > 1e-12 { 1.0 / rms } else { 1.0 };
-        let samples = (0..n)
-            .map(|i| {
-                let p = (raw[i] - centroid) * scale;
-                let d = raw[(i + 1).min(n - 1)] - raw[i.saturating_sub(1)];
-                let len = d.norm();
-                let d = if len > 1e-12 { d / len } else { Vector2::zeros() };
-                [p.x as f32, p.y as f32, d.x as f32, d.y as f32]
-            })
-            .collect();
-        Ok(PointCue { samples })
+        PointCue::with_closed(stroke, count, ClosedMatch::Off, CLOSED_GAP)
+    }
+
+    /// The cue of a stroke, with its loop when it is closed and `closed` is not
+    /// [`ClosedMatch::Off`].
+    pub fn with_closed(
+        stroke: &Stroke,
+        count: usize,
+        closed: ClosedMatch,
+        closed_gap: f32,
+    ) -> Result<PointCue, StrokeError> {
+        let count = count.clamp(2, MAX_CUE_POINTS);
+        let raw = stroke.resample_unit(count)?;
+        let samples = cue_samples(&raw, false);
+        // `raw` is at unit path length, so the gap is a fraction of it.
+        let gap = (raw[raw.len() - 1] - raw[0]).norm();
+        let looped = (closed != ClosedMatch::Off && gap <= closed_gap as f64).then(|| {
+            let mut closed_stroke = stroke.clone();
+            let (first, last) = (stroke.points[0], stroke.points[stroke.points.len() - 1]);
+            closed_stroke
+                .points
+                .push(super::stroke::StrokePoint::new(first.x, first.y, last.t));
+            let mut ring = closed_stroke.resample_unit(count).expect("a valid stroke closed stays valid");
+            ring.pop(); // the last point is the first again
+            let mut loop_samples = cue_samples(&ring, true);
+            if closed == ClosedMatch::CanonicalStart {
+                let top = (0..loop_samples.len())
+                    .min_by(|&a, &b| loop_samples[a][1].total_cmp(&loop_samples[b][1]))
+                    .unwrap_or(0);
+                loop_samples.rotate_left(top);
+            }
+            loop_samples
+        });
+        Ok(PointCue { samples, looped })
     }
 
     /// The cue of the same stroke drawn backwards.
     pub fn reversed(&self) -> PointCue {
+        let flip = |&[x, y, dx, dy]: &[f32; 4]| [x, y, -dx, -dy];
         PointCue {
-            samples: self
-                .samples
-                .iter()
-                .rev()
-                .map(|&[x, y, dx, dy]| [x, y, -dx, -dy])
-                .collect(),
+            samples: self.samples.iter().rev().map(flip).collect(),
+            // Backwards from the same start point, so a canonical start stays canonical.
+            looped: self.looped.as_ref().map(|l| {
+                let m = l.len();
+                (0..m).map(|i| flip(&l[(m - i) % m])).collect()
+            }),
         }
     }
+
+    /// The loop as a cue of its own, started `shift` points later.
+    pub fn loop_cue(&self, shift: usize) -> Option<PointCue> {
+        self.looped.as_ref().map(|l| {
+            let mut samples = l.clone();
+            samples.rotate_left(shift % l.len().max(1));
+            PointCue { samples, looped: None }
+        })
+    }
+}
+
+/// The plain point distance (mean local cost, no warping) of loop `a` against loop `b` started
+/// `shift` points later, abandoned (infinity) once over `limit`.
+fn loop_plain_distance(a: &[[f32; 4]], b: &[[f32; 4]], shift: usize, direction_weight: f32, limit: f32) -> f32 {
+    let m = a.len().min(b.len());
+    if m == 0 {
+        return 0.0;
+    }
+    let total_limit = limit * m as f32;
+    let mut total = 0.0;
+    let (head, tail) = b.split_at(shift % m);
+    for (p, q) in a.iter().zip(tail.iter().chain(head)) {
+        let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
+        total += dx * dx + dy * dy + direction_weight * (1.0 - (p[2] * q[2] + p[3] * q[3]));
+        if total > total_limit {
+            return f32::INFINITY;
+        }
+    }
+    (total / m as f32).max(0.0)
+}
+
+/// The best cyclic start shift of template loop `b` against candidate loop `a` by the plain
+/// point distance: `(distance, shift)`.
+pub fn best_loop_shift(a: &[[f32; 4]], b: &[[f32; 4]], direction_weight: f32) -> (f32, usize) {
+    let mut best = (f32::INFINITY, 0);
+    for shift in 0..a.len().min(b.len()) {
+        let d = loop_plain_distance(a, b, shift, direction_weight, best.0);
+        if d < best.0 {
+            best = (d, shift);
+        }
+    }
+    best
 }
 
 /// Everything matching needs of one stroke, computed once.
@@ -193,7 +308,12 @@ impl StrokeDescriptor {
             None
         };
         let cue = if cue {
-            Some(PointCue::new(stroke, settings.best.points)?)
+            Some(PointCue::with_closed(
+                stroke,
+                settings.best.points,
+                settings.best.closed,
+                settings.best.closed_gap,
+            )?)
         } else {
             None
         };
@@ -252,11 +372,16 @@ pub const MAX_CUE_POINTS: usize = 128;
 /// infinity as soon as the result must exceed `limit` (early abandoning: every path crosses
 /// every row, and costs only grow along a path).
 pub fn warp_distance(a: &PointCue, b: &PointCue, band: usize, direction_weight: f32, limit: f32) -> f32 {
-    let n = a.samples.len().min(b.samples.len()).min(MAX_CUE_POINTS);
+    warp_samples(&a.samples, &b.samples, band, direction_weight, limit)
+}
+
+/// [`warp_distance`] of two sample sequences.
+fn warp_samples(sa: &[[f32; 4]], sb: &[[f32; 4]], band: usize, direction_weight: f32, limit: f32) -> f32 {
+    let n = sa.len().min(sb.len()).min(MAX_CUE_POINTS);
     if n == 0 {
         return 0.0;
     }
-    let (sa, sb) = (&a.samples[..n], &b.samples[..n]);
+    let (sa, sb) = (&sa[..n], &sb[..n]);
     let cost = |p: &[f32; 4], q: &[f32; 4]| {
         let (dx, dy) = (p[0] - q[0], p[1] - q[1]);
         dx * dx + dy * dy + direction_weight * (1.0 - (p[2] * q[2] + p[3] * q[3]))
@@ -385,10 +510,53 @@ pub fn descriptor_distance(
                 }
                 _ => 0.0,
             };
-            warp_distance(a, b, best.band, best.direction_weight, limit - extra) + extra
+            cue_distance(a, b, best, limit - extra, None) + extra
         }
         _ => paper().map_or(f32::INFINITY, |(a, b)| paper_distance(a, b) as f32),
     }
+}
+
+/// The best mode's point-cue distance (no paper part): two closed strokes compare their loops
+/// (see [`ClosedMatch`]; `shift` is a start shift of the template's loop already chosen, else it
+/// is searched), anything else point `i` against point `i`, warped within the band.
+pub fn cue_distance(a: &PointCue, b: &PointCue, best: &BestSettings, limit: f32, shift: Option<usize>) -> f32 {
+    match (best.closed, &a.looped, &b.looped) {
+        (ClosedMatch::Off, _, _) | (_, None, _) | (_, _, None) => {
+            warp_distance(a, b, best.band, best.direction_weight, limit)
+        }
+        (ClosedMatch::CanonicalStart, Some(la), Some(lb)) => {
+            warp_samples(la, lb, best.band, best.direction_weight, limit)
+        }
+        (ClosedMatch::AllShifts, Some(la), Some(lb)) => {
+            let shift = match shift {
+                Some(s) => s,
+                None => {
+                    let (plain, s) = best_loop_shift(la, lb, best.direction_weight);
+                    if best.band == 0 {
+                        return plain;
+                    }
+                    s
+                }
+            };
+            let m = la.len().min(lb.len()).min(MAX_CUE_POINTS);
+            if m == 0 {
+                return 0.0;
+            }
+            if best.band == 0 {
+                return loop_plain_distance(la, lb, shift, best.direction_weight, limit);
+            }
+            let mut shifted = [[0.0f32; 4]; MAX_CUE_POINTS];
+            for (i, out) in shifted[..m].iter_mut().enumerate() {
+                *out = lb[(i + shift) % m];
+            }
+            warp_samples(&la[..m], &shifted[..m], best.band, best.direction_weight, limit)
+        }
+    }
+}
+
+/// True when [`cue_distance`] compares the two cues' loops rather than their points.
+fn chosen_shift_applies(a: &PointCue, b: &PointCue, best: &BestSettings) -> bool {
+    best.closed != ClosedMatch::Off && a.looped.is_some() && b.looped.is_some()
 }
 
 /// A label's score in a ranking.
@@ -506,7 +674,12 @@ impl<L: Copy + PartialEq> TemplateMatcher<L> {
                 let mut pairs = chosen.chunks_exact(2);
                 for pair in pairs.by_ref() {
                     let ((t0, p0), (t1, p1)) = (stored(&pair[0]), stored(&pair[1]));
-                    match (paired, &candidate.cue, &t0.cue, &t1.cue) {
+                    // Loops compared at a start shift take the one-by-one path.
+                    let looped = |t: &StrokeDescriptor| match (&candidate.cue, &t.cue) {
+                        (Some(c), Some(tc)) => chosen_shift_applies(c, tc, &best_settings),
+                        _ => false,
+                    };
+                    match (paired && !looped(t0) && !looped(t1), &candidate.cue, &t0.cue, &t1.cue) {
                         (true, Some(c), Some(c0), Some(c1)) => {
                             let [d0, d1] = warp_distances(
                                 c,
