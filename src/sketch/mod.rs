@@ -5,7 +5,8 @@
 //! [`Stroke`] (validated, resampled; [`stroke`]) -> [`analysis`] (cubic fit [`bspline`], rules
 //! [`closed`], detail curve and histogram [`detail`], cell of the [`table`]) -> [`matcher`]
 //! (distances of the two modes, nearest-template ranking with soft weights) -> [`recognize`]
-//! against a per-user [`profile`]. [`dollar_log`] imports stroke sets in the $1 log format.
+//! against a per-user [`profile`], each expression's weight scaled by how far the stroke goes
+//! toward it ([`intensity`]). [`dollar_log`] imports stroke sets in the $1 log format.
 //! The thin Bevy layer is [`plugin`] (pointer input to strokes, strokes to `FacePose`).
 //!
 //! # Our reading of the paper's section 4
@@ -23,6 +24,7 @@ pub mod bspline;
 pub mod closed;
 pub mod detail;
 pub mod dollar_log;
+pub mod intensity;
 pub mod matcher;
 #[cfg(feature = "bevy")]
 pub mod plugin;
@@ -32,13 +34,13 @@ pub mod stroke;
 pub mod table;
 
 pub use analysis::{PaperFeatures, StrokeAnalysis, analyze};
-pub use matcher::{BestSettings, MatchSettings, RecognitionMode};
+pub use matcher::{BestSettings, ClosedMatch, MatchSettings, RecognitionMode};
 #[cfg(feature = "bevy")]
 pub use plugin::{
     ActiveSketchProfile, SketchInputPlugin, SketchInputSettings, SketchSystems, SketchTarget, StrokeFinished,
     StrokeRecognized,
 };
-pub use profile::{ProfileError, SketchProfile, TemplateStroke};
+pub use profile::{AddedTemplate, ProfileError, SketchProfile, TemplateStroke};
 pub use recognize::{ExpressionScore, Recognition, RecognizeError, SketchRecognizer};
 pub use stroke::{Stroke, StrokeError, StrokePoint};
 pub use table::{CLASSIFICATION_TABLE, CoarseClass, TableCell};

@@ -16,14 +16,42 @@
 //! ([`ProfileError::InvalidTemplate`]).
 //!
 //! # The default profile
-//! One canonical stroke per region and expression, drawn left to right in a 100 x 100 box
-//! (screen coordinates, y down). Eyes (the stroke stands for the eye and brow line):
-//! neutral a level line; happy an arc bowed upward; sad a line whose inner end (towards the
-//! nose) is higher; angry a line whose inner end is lower; surprised a circle (eye wide open);
-//! afraid a wavy (trembling) line; disgusted an arc bowed downward (squint). The right eye's
-//! strokes are the left eye's mirrored. Mouth: neutral a level line; happy a smile (bowed
-//! downward on screen); sad a frown (bowed upward); angry a rectangle (bared teeth); surprised a
-//! tall circle; afraid a wavy line; disgusted an S-curve (one-sided sneer).
+//! For a user who registered nothing (issue 21): several templates per region and expression,
+//! the ways people draw each one ([`default_variants`]), each stored in both drawing directions
+//! (the shape, not the hand's direction, carries the meaning: a slant's *slope* tells sad from
+//! angry, and that is kept, since matching keeps orientation). Closed shapes read the same from
+//! any start point because the matcher compares two closed strokes at every cyclic start shift
+//! ([`super::matcher::ClosedMatch`]). All are drawn in a 100 x 100 box (screen coordinates,
+//! y down); the first variant of each is the canonical stroke ([`canonical_stroke`]).
+//!
+//! Eyes (the stroke stands for the eye and brow line; the left eye's inner end, towards the nose,
+//! is on the viewer's left; the right eye's strokes are the left eye's mirrored):
+//! - neutral: a level line;
+//! - happy: an arc bowed upward (height 35), a shallow one (22), a deep one (50), a caret `^`;
+//! - sad: a line whose inner end is higher (rise 40), a steeper one (60), one curving up at its
+//!   inner end;
+//! - angry: the same three with the inner end lower;
+//! - surprised: a circle (eye wide open), an oval taller than wide, one wider than tall;
+//! - afraid: a wavy (trembling) line of 4 waves, one of 3 deeper waves, one of 5 shallow ones, a
+//!   zigzag;
+//! - disgusted: an arc bowed downward (squint; height 35), a shallow one (22), a deep one (50).
+//!
+//! Mouth:
+//! - neutral: a level line;
+//! - happy: a smile (bowed downward on screen; height 35), a shallow one (22), a deep one (50);
+//! - sad: a frown (bowed upward), shallow and deep as the smile;
+//! - angry: a rectangle (bared teeth, 80 x 30), a taller one (80 x 45);
+//! - surprised: a tall oval (50 x 80), a circle (60 x 60);
+//! - afraid: the eyes' wavy lines and zigzag;
+//! - disgusted: an S-curve (one-sided sneer) and its mirror image (the sneer on the other side).
+//!
+//! [`SketchProfile::stroke_intensity`] (on by default, also for files written before it existed)
+//! scales each expression's weight by how far the stroke goes toward it ([`super::intensity`]).
+//!
+//! # Learning from corrections
+//! [`SketchProfile::add_correction`] adds a stroke the user corrected as a template of the
+//! expression they meant (the first of its region and expression if there was none) and returns
+//! an [`AddedTemplate`]; [`SketchProfile::remove_correction`] takes it out again (undo).
 
 use std::path::{Path, PathBuf};
 
@@ -49,12 +77,37 @@ pub struct TemplateStroke {
 }
 
 /// A user's templates.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SketchProfile {
     /// Display name (the user's, or "default").
     pub name: String,
     /// Every template, in registration order.
     pub templates: Vec<TemplateStroke>,
+    /// Scale each expression's weight by the stroke's intensity ([`super::intensity`]): a
+    /// shallow smile gives a little happiness. True unless a profile turns it off; files written
+    /// before the setting existed load with it on.
+    #[serde(default = "stroke_intensity_default")]
+    pub stroke_intensity: bool,
+}
+
+fn stroke_intensity_default() -> bool {
+    true
+}
+
+impl Default for SketchProfile {
+    fn default() -> Self {
+        SketchProfile::new("")
+    }
+}
+
+/// What [`SketchProfile::add_correction`] added: what [`SketchProfile::remove_correction`] needs
+/// to undo it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AddedTemplate {
+    /// Where it was added in [`SketchProfile::templates`].
+    pub index: usize,
+    /// The template added.
+    pub template: TemplateStroke,
 }
 
 /// Why a profile cannot be loaded or saved. Each message says what to do.
@@ -138,7 +191,43 @@ impl SketchProfile {
         SketchProfile {
             name: name.into(),
             templates: Vec::new(),
+            stroke_intensity: true,
         }
+    }
+
+    /// Learns from a correction: `stroke` was meant as `expression` in `region`, so it becomes one
+    /// of its templates (the first one if the region and expression had none). Returns what undo
+    /// needs ([`SketchProfile::remove_correction`]). A recognizer built from the profile before the
+    /// call does not see the new template: build it again ([`super::SketchRecognizer::new`]).
+    pub fn add_correction(
+        &mut self,
+        region: FaceRegion,
+        expression: Expression,
+        stroke: Stroke,
+    ) -> Result<AddedTemplate, StrokeError> {
+        stroke.validate()?;
+        let template = TemplateStroke {
+            region,
+            expression,
+            stroke,
+        };
+        self.templates.push(template.clone());
+        Ok(AddedTemplate {
+            index: self.templates.len() - 1,
+            template,
+        })
+    }
+
+    /// Undoes [`SketchProfile::add_correction`]: removes the template it added and returns it.
+    /// Found at its index, else (when other templates were added or removed since) the last
+    /// template equal to it; None when it is gone already.
+    pub fn remove_correction(&mut self, added: &AddedTemplate) -> Option<TemplateStroke> {
+        let index = if self.templates.get(added.index) == Some(&added.template) {
+            added.index
+        } else {
+            self.templates.iter().rposition(|t| *t == added.template)?
+        };
+        Some(self.templates.remove(index))
     }
 
     /// Registers a template after checking that it can be analysed.
@@ -265,72 +354,164 @@ impl SketchProfile {
             .map_err(|source| ProfileError::Io { path: path.to_path_buf(), source })
     }
 
-    /// The default profile (module doc): one canonical stroke per region and expression.
+    /// The default profile (module doc): every [`default_variants`] stroke of each region and
+    /// expression, drawn both ways.
     pub fn default_profile() -> SketchProfile {
         let mut profile = SketchProfile::new("default");
         for region in FaceRegion::ALL {
             for expression in Expression::ALL {
-                profile.templates.push(TemplateStroke {
-                    region,
-                    expression,
-                    stroke: canonical_stroke(region, expression),
-                });
+                for variant in default_variants(region, expression) {
+                    let reversed = variant.stroke.reversed();
+                    for stroke in [variant.stroke, reversed] {
+                        profile.templates.push(TemplateStroke {
+                            region,
+                            expression,
+                            stroke,
+                        });
+                    }
+                }
             }
         }
         profile
     }
 }
 
+/// One way of drawing an expression in the default profile.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DefaultVariant {
+    /// What it is ("arc", "shallow arc", ...).
+    pub name: &'static str,
+    /// The stroke, in a 100 x 100 box, drawn left to right (closed shapes from their left).
+    pub stroke: Stroke,
+}
+
 /// Points of a canonical stroke.
 const CANONICAL_POINTS: usize = 121;
 
-/// The default profile's stroke for a region and expression (module doc), in a 100 x 100 box.
+/// The default profile's canonical stroke for a region and expression (module doc), in a
+/// 100 x 100 box: the first of its [`default_variants`].
 pub fn canonical_stroke(region: FaceRegion, expression: Expression) -> Stroke {
-    use Expression as E;
-    use std::f32::consts::{PI, TAU};
-    let eye = |s: f32| -> (f32, f32) {
-        match expression {
-            E::Neutral => (100.0 * s, 50.0),
-            E::Happy => (100.0 * s, 65.0 - 35.0 * (PI * s).sin()),
-            // Left eye: its inner end is on the viewer's left (the character faces the viewer).
-            E::Sad => (100.0 * s, 30.0 + 40.0 * s),
-            E::Angry => (100.0 * s, 70.0 - 40.0 * s),
-            E::Surprised => (50.0 - 35.0 * (TAU * s).cos(), 50.0 - 35.0 * (TAU * s).sin()),
-            E::Afraid => (100.0 * s, 50.0 + 6.0 * (4.0 * TAU * s).sin()),
-            E::Disgusted => (100.0 * s, 35.0 + 35.0 * (PI * s).sin()),
-        }
-    };
-    let mouth = |s: f32| -> (f32, f32) {
-        match expression {
-            E::Neutral => (100.0 * s, 50.0),
-            E::Happy => (100.0 * s, 35.0 + 35.0 * (PI * s).sin()),
-            E::Sad => (100.0 * s, 65.0 - 35.0 * (PI * s).sin()),
-            E::Angry => rectangle(s),
-            E::Surprised => (50.0 - 25.0 * (TAU * s).cos(), 50.0 - 40.0 * (TAU * s).sin()),
-            E::Afraid => (100.0 * s, 50.0 + 6.0 * (4.0 * TAU * s).sin()),
-            E::Disgusted => (100.0 * s, 50.0 - 20.0 * (TAU * s).sin()),
-        }
-    };
-    let points = (0..CANONICAL_POINTS).map(|i| {
-        let s = i as f32 / (CANONICAL_POINTS - 1) as f32;
-        match region {
-            FaceRegion::LeftEye => eye(s),
-            // Mirrored, and drawn from the mirrored start so it still runs left to right.
-            FaceRegion::RightEye => {
-                let (x, y) = eye(1.0 - s);
-                (100.0 - x, y)
-            }
-            FaceRegion::Mouth => mouth(s),
-        }
-    });
-    Stroke::from_xy(points)
+    default_variants(region, expression)
+        .into_iter()
+        .next()
+        .expect("every expression has a default variant")
+        .stroke
 }
 
-/// A 80 x 30 rectangle traced from its top-left corner, at arc-length fraction `s`.
-fn rectangle(s: f32) -> (f32, f32) {
-    let (w, h) = (80.0, 30.0);
+/// A shape as a function of the arc-length-like parameter `s` in `[0, 1]`.
+type Shape = Box<dyn Fn(f32) -> (f32, f32)>;
+
+/// The ways of drawing an expression in a region (module doc), canonical first.
+pub fn default_variants(region: FaceRegion, expression: Expression) -> Vec<DefaultVariant> {
+    use Expression as E;
+    use std::f32::consts::{PI, TAU};
+    let arc = |base: f32, height: f32| -> Shape { Box::new(move |s| (100.0 * s, base + height * (PI * s).sin())) };
+    let line = |y0: f32, y1: f32| -> Shape { Box::new(move |s| (100.0 * s, y0 + (y1 - y0) * s)) };
+    // From y0 at the inner (left) end to y1, bending near the inner end.
+    let bent = |y0: f32, y1: f32| -> Shape { Box::new(move |s| (100.0 * s, y1 + (y0 - y1) * (1.0 - s).powi(2))) };
+    // Ellipse centred in the box, started at its left, going up first (clockwise on screen).
+    let oval = |rx: f32, ry: f32| -> Shape {
+        Box::new(move |s| (50.0 - rx * (TAU * s).cos(), 50.0 - ry * (TAU * s).sin()))
+    };
+    let wave = |waves: f32, amplitude: f32| -> Shape {
+        Box::new(move |s| (100.0 * s, 50.0 + amplitude * (waves * TAU * s).sin()))
+    };
+    let zigzag = |teeth: f32, amplitude: f32| -> Shape {
+        Box::new(move |s| {
+            // A triangle wave: up and down `teeth` times.
+            let phase = (teeth * s).fract();
+            let tri = if phase < 0.5 { 4.0 * phase - 1.0 } else { 3.0 - 4.0 * phase };
+            (100.0 * s, 50.0 + amplitude * tri)
+        })
+    };
+    let caret = |height: f32| -> Shape {
+        Box::new(move |s| (100.0 * s, 65.0 - height * (1.0 - (2.0 * s - 1.0).abs())))
+    };
+    let rect = |w: f32, h: f32| -> Shape { Box::new(move |s| rectangle(s, w, h)) };
+    let sneer = |sign: f32| -> Shape { Box::new(move |s| (100.0 * s, 50.0 - sign * 20.0 * (TAU * s).sin())) };
+    let afraid = || -> Vec<(&'static str, Shape)> {
+        vec![
+            ("wavy line", wave(4.0, 6.0)),
+            ("deeper wavy line", wave(3.0, 8.0)),
+            ("shallow wavy line", wave(5.0, 5.0)),
+            ("zigzag", zigzag(4.0, 6.0)),
+        ]
+    };
+    let shapes: Vec<(&'static str, Shape)> = match (region, expression) {
+        (_, E::Neutral) => vec![("level line", line(50.0, 50.0))],
+        (FaceRegion::Mouth, E::Happy) => vec![
+            ("smile", arc(35.0, 35.0)),
+            ("shallow smile", arc(40.0, 22.0)),
+            ("deep smile", arc(25.0, 50.0)),
+        ],
+        (FaceRegion::Mouth, E::Sad) => vec![
+            ("frown", arc(65.0, -35.0)),
+            ("shallow frown", arc(60.0, -22.0)),
+            ("deep frown", arc(75.0, -50.0)),
+        ],
+        (FaceRegion::Mouth, E::Angry) => vec![
+            ("rectangle (bared teeth)", rect(80.0, 30.0)),
+            ("taller rectangle", rect(80.0, 45.0)),
+        ],
+        (FaceRegion::Mouth, E::Surprised) => vec![("tall oval", oval(25.0, 40.0)), ("circle", oval(30.0, 30.0))],
+        (FaceRegion::Mouth, E::Afraid) => afraid(),
+        (FaceRegion::Mouth, E::Disgusted) => vec![("S-curve (sneer)", sneer(1.0)), ("mirrored S-curve", sneer(-1.0))],
+        (_, E::Happy) => vec![
+            ("arc bowed upward", arc(65.0, -35.0)),
+            ("shallow arc", arc(60.0, -22.0)),
+            ("deep arc", arc(75.0, -50.0)),
+            ("caret", caret(35.0)),
+        ],
+        // Left eye: the inner end is on the viewer's left (the character faces the viewer).
+        (_, E::Sad) => vec![
+            ("slant, inner end higher", line(30.0, 70.0)),
+            ("steeper slant", line(20.0, 80.0)),
+            ("slant bending up at the inner end", bent(30.0, 70.0)),
+        ],
+        (_, E::Angry) => vec![
+            ("slant, inner end lower", line(70.0, 30.0)),
+            ("steeper slant", line(80.0, 20.0)),
+            ("slant bending down at the inner end", bent(70.0, 30.0)),
+        ],
+        (_, E::Surprised) => vec![
+            ("circle (eye wide open)", oval(35.0, 35.0)),
+            ("tall oval", oval(28.0, 40.0)),
+            ("wide oval", oval(40.0, 28.0)),
+        ],
+        (_, E::Afraid) => afraid(),
+        (_, E::Disgusted) => vec![
+            ("arc bowed downward (squint)", arc(35.0, 35.0)),
+            ("shallow arc", arc(40.0, 22.0)),
+            ("deep arc", arc(25.0, 50.0)),
+        ],
+    };
+    shapes
+        .into_iter()
+        .map(|(name, f)| {
+            let points = (0..CANONICAL_POINTS).map(|i| {
+                let s = i as f32 / (CANONICAL_POINTS - 1) as f32;
+                match region {
+                    // Mirrored, and drawn from the mirrored start so it still runs left to right.
+                    FaceRegion::RightEye => {
+                        let (x, y) = f(1.0 - s);
+                        (100.0 - x, y)
+                    }
+                    _ => f(s),
+                }
+            });
+            DefaultVariant {
+                name,
+                stroke: Stroke::from_xy(points),
+            }
+        })
+        .collect()
+}
+
+/// A `w` x `h` rectangle centred in the 100 x 100 box, traced from its top-left corner
+/// clockwise on screen, at arc-length fraction `s`.
+fn rectangle(s: f32, w: f32, h: f32) -> (f32, f32) {
     let d = s * 2.0 * (w + h);
-    let (x0, y0) = (10.0, 35.0);
+    let (x0, y0) = (50.0 - w / 2.0, 50.0 - h / 2.0);
     if d <= w {
         (x0 + d, y0)
     } else if d <= w + h {
@@ -368,7 +549,8 @@ mod tests {
         profile.save(&path).unwrap();
         let back = SketchProfile::load(&path).unwrap();
         assert_eq!(back, profile);
-        assert_eq!(back.count(FaceRegion::Mouth, Expression::Happy), 2);
+        let defaults = 2 * default_variants(FaceRegion::Mouth, Expression::Happy).len();
+        assert_eq!(back.count(FaceRegion::Mouth, Expression::Happy), defaults + 1);
         assert!(
             !dir.join(".me.sketch.ron.tmp").exists(),
             "the temporary file is renamed away"
@@ -437,9 +619,44 @@ mod tests {
         let profile = SketchProfile::default_profile();
         for region in FaceRegion::ALL {
             for expression in Expression::ALL {
-                assert_eq!(profile.count(region, expression), 1);
+                let variants = default_variants(region, expression);
+                assert_eq!(profile.count(region, expression), 2 * variants.len());
+                if expression != Expression::Neutral {
+                    assert!(variants.len() >= 2, "{region:?} {expression:?}: several ways to draw it");
+                }
             }
         }
         profile.validate().unwrap();
+        assert!(profile.stroke_intensity);
+    }
+
+    #[test]
+    fn old_profile_files_load_with_stroke_intensity_on() {
+        let mut profile = SketchProfile::new("old");
+        profile.add(FaceRegion::Mouth, Expression::Happy, canonical_stroke(FaceRegion::Mouth, Expression::Happy)).unwrap();
+        let text = profile.to_ron();
+        let old = text.replace("stroke_intensity: true,", "");
+        assert_ne!(old, text, "the field is written");
+        assert!(SketchProfile::from_ron(&old, Path::new("old.ron")).unwrap().stroke_intensity);
+        profile.stroke_intensity = false;
+        let back = SketchProfile::from_ron(&profile.to_ron(), Path::new("off.ron")).unwrap();
+        assert!(!back.stroke_intensity);
+    }
+
+    #[test]
+    fn a_correction_is_added_and_undone() {
+        let mut profile = SketchProfile::new("me");
+        let stroke = Stroke::from_xy([(0.0, 0.0), (5.0, 3.0), (9.0, 0.0)]);
+        let added = profile.add_correction(FaceRegion::LeftEye, Expression::Afraid, stroke.clone()).unwrap();
+        assert_eq!(profile.count(FaceRegion::LeftEye, Expression::Afraid), 1, "the entry is created");
+        profile.add(FaceRegion::Mouth, Expression::Sad, stroke.clone()).unwrap();
+        // Another template added before it (the index moved): still found.
+        profile.templates.insert(0, profile.templates[1].clone());
+        let removed = profile.remove_correction(&added).unwrap();
+        assert_eq!(removed, added.template);
+        assert_eq!(profile.count(FaceRegion::LeftEye, Expression::Afraid), 0);
+        assert_eq!(profile.count(FaceRegion::Mouth, Expression::Sad), 2);
+        assert_eq!(profile.remove_correction(&added), None, "undoing twice removes nothing more");
+        assert!(profile.add_correction(FaceRegion::Mouth, Expression::Sad, Stroke::default()).is_err());
     }
 }
