@@ -53,10 +53,10 @@ fn main() -> AppExit {
 struct Screenshooting(Option<PathBuf>);
 
 fn setup(mut commands: Commands, assets: Res<AssetServer>, shooting: Res<Screenshooting>) {
-    let cutscene: Handle<CutsceneAsset> = assets.load("cutscenes/hello.cutscene.ron");
+    let cutscene: Handle<CutsceneAsset> = assets.load(bevy_sketch_face::bundled::DEMO_CUTSCENE);
     let kiko = commands
         .spawn((
-            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset("characters/kiko.glb"))),
+            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset(bevy_sketch_face::bundled::KIKO))),
             FaceCharacter::default(),
             CutscenePlayer::new(cutscene.clone()).looped(),
         ))

@@ -17,7 +17,7 @@ use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::rig::inspect_gltf;
 use bevy_sketch_face::runtime::{FrameFace, register_character_source};
 
-const BUNDLED: &str = "characters/kiko.glb";
+const BUNDLED: &str = bevy_sketch_face::bundled::KIKO;
 
 fn main() -> AppExit {
     let mut app = App::new();

@@ -19,7 +19,7 @@ use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::sketch::plugin::SketchInputState;
 use bevy_sketch_face::sketch::{Recognition, SketchInputSettings, StrokeRecognized};
 
-const BUNDLED: &str = "characters/kiko.glb";
+const BUNDLED: &str = bevy_sketch_face::bundled::KIKO;
 
 fn main() -> AppExit {
     let profile = match std::env::args().nth(1) {

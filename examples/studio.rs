@@ -51,7 +51,9 @@ struct Args {
 fn main() -> AppExit {
     let args = <Args as clap::Parser>::parse();
     let mut settings = StudioSettings {
-        open: Some(args.cutscene.clone().unwrap_or_else(|| bevy_sketch_face::studio::plugin::crate_asset("cutscenes/hello.cutscene.ron"))),
+        open: args.cutscene.clone(),
+        // the demo is compiled into the binary: a copy of it moved anywhere still opens it
+        open_demo: args.cutscene.is_none(),
         character: args.character.clone(),
         audio: args.audio.clone(),
         play_audio: !args.mute,

@@ -4,8 +4,9 @@
 //! through a camera of its own while open, and gives the character back when closed.
 //!
 //! The character is the robot of the shared data with its rig file when `SKETCH_FACE_DATA` is
-//! set (`characters/robot_expressive/RobotExpressive.glb`, `assets/rigs/robot_expressive.facerig.ron`),
-//! else the bundled Kiko.
+//! set (`characters/robot_expressive/RobotExpressive.glb` and the bundled robot rig file), else
+//! the bundled Kiko. The studio works on files, so the bundled ones are written out to its data
+//! folder first (`bundled::extract_to`).
 //!
 //! ```text
 //! SKETCH_FACE_DATA=path/to/shared/data cargo run --features studio --example studio_in_game
@@ -17,7 +18,8 @@ use std::path::PathBuf;
 
 use bevy::prelude::*;
 use bevy_sketch_face::prelude::*;
-use bevy_sketch_face::studio::plugin::{crate_asset, file_asset_path};
+use bevy_sketch_face::bundled;
+use bevy_sketch_face::studio::plugin::file_asset_path;
 
 /// The game's character: its file, its rig file, and its asset path.
 struct GameCharacter {
@@ -26,14 +28,19 @@ struct GameCharacter {
 }
 
 fn game_character() -> GameCharacter {
+    let folder = StudioSettings::default_data_dir().join("bundled");
+    let bundled = bundled::extract_to(&folder).unwrap_or_else(|e| {
+        eprintln!("error: cannot write the bundled files to {}: {e}", folder.display());
+        std::process::exit(1)
+    });
     if let Some(data) = std::env::var_os("SKETCH_FACE_DATA") {
         let robot = PathBuf::from(data).join("characters/robot_expressive/RobotExpressive.glb");
         if robot.is_file() {
-            return GameCharacter { file: robot, rig: Some(crate_asset("rigs/robot_expressive.facerig.ron")) };
+            return GameCharacter { file: robot, rig: Some(bundled.join("rigs/robot_expressive.facerig.ron")) };
         }
         eprintln!("{} is missing: using Kiko", robot.display());
     }
-    GameCharacter { file: crate_asset("characters/kiko.glb"), rig: None }
+    GameCharacter { file: bundled.join("characters/kiko.glb"), rig: None }
 }
 
 #[derive(clap::Parser)]

@@ -2,7 +2,7 @@
 //! the mouth start together, and the mouth follows the audio clock.
 //!
 //! ```text
-//! cargo run --example talk                   # the bundled line (assets/audio/kiko_hello.wav)
+//! cargo run --example talk                   # the bundled line (compiled in: bundled::DEMO_VOICE_LINE_BYTES)
 //! cargo run --example talk -- speech.wav     # any WAV: PCM 8-32 bit or float, any rate
 //! cargo run --example talk -- --live [speech.wav]
 //! cargo run --example talk -- speech.wav --cues speech.tsv   # play Rhubarb's cues (TSV/JSON/XML)
@@ -23,8 +23,6 @@ use bevy_sketch_face::lipsync::audio::{INTERNAL_RATE, decode_mono_16k};
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::runtime::FrameFace;
 
-const BUNDLED_LINE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/audio/kiko_hello.wav");
-
 /// Kiko says a line, analysed ahead or streamed live.
 #[derive(clap::Parser)]
 struct Args {
@@ -40,13 +38,17 @@ struct Args {
 
 fn main() -> AppExit {
     let args = <Args as clap::Parser>::parse();
-    let path = args.wav.unwrap_or_else(|| PathBuf::from(BUNDLED_LINE));
-    let bytes = match std::fs::read(&path) {
-        Ok(bytes) => bytes,
-        Err(err) => {
-            eprintln!("error: {}: {err}", path.display());
-            return AppExit::error();
-        }
+    // The bundled line is compiled into the binary (`bundled::DEMO_VOICE_LINE_BYTES`).
+    let path = args.wav.clone().unwrap_or_else(|| PathBuf::from("kiko_hello.wav (bundled)"));
+    let bytes = match &args.wav {
+        None => bevy_sketch_face::bundled::DEMO_VOICE_LINE_BYTES.to_vec(),
+        Some(wav) => match std::fs::read(wav) {
+            Ok(bytes) => bytes,
+            Err(err) => {
+                eprintln!("error: {}: {err}", wav.display());
+                return AppExit::error();
+            }
+        },
     };
     // The live mode streams decoded samples; decoding first also checks the file for it.
     let feed = if args.live {
@@ -119,7 +121,7 @@ fn setup(
     let model = Arc::new(ModelParams::builtin());
     let kiko = commands
         .spawn((
-            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset("characters/kiko.glb"))),
+            WorldAssetRoot(assets.load(GltfAssetLabel::Scene(0).from_asset(bevy_sketch_face::bundled::KIKO))),
             FaceCharacter::default(),
             FacePose::mixed(Expression::Happy, Expression::Happy, Expression::Neutral),
         ))
@@ -133,7 +135,7 @@ fn setup(
         // paused: the mouth starts with the audio, in `start_speaking`
         let analysis = match &line.cues {
             Some(cues) => LipSyncAnalysis::cue_file(cues.clone()),
-            None => LipSyncAnalysis::wav_file(line.path.clone(), model),
+            None => LipSyncAnalysis::bytes(line.bytes.clone(), model),
         };
         commands.entity(kiko).insert(analysis.paused());
     }

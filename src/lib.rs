@@ -28,6 +28,8 @@
 //! the documents of [`cutscene`]) is free of ECS types; the Bevy layer ([`runtime`] and one
 //! plugin file per concern) stays thin.
 
+#[cfg(feature = "bundled_assets")]
+pub mod bundled;
 pub mod capture;
 pub mod cutscene;
 pub mod export;
@@ -64,7 +66,11 @@ pub struct SketchFacePlugin {
 #[cfg(feature = "bevy")]
 impl PluginGroup for SketchFacePlugin {
     fn build(self) -> PluginGroupBuilder {
-        PluginGroupBuilder::start::<Self>()
+        let group = PluginGroupBuilder::start::<Self>();
+        // First, so that anything the other plugins load may name a bundled file.
+        #[cfg(feature = "bundled_assets")]
+        let group = group.add(bundled::BundledAssetsPlugin);
+        group
             .add(runtime::FaceRuntimePlugin { settings: self.runtime })
             .add(sketch::SketchInputPlugin { settings: self.sketch_input })
             .add(lipsync::LipSyncPlugin)
@@ -76,6 +82,8 @@ impl PluginGroup for SketchFacePlugin {
 #[cfg(feature = "bevy")]
 pub mod prelude {
     pub use crate::SketchFacePlugin;
+    #[cfg(feature = "bundled_assets")]
+    pub use crate::bundled::BundledAssetsPlugin;
     pub use crate::cutscene::{
         Cutscene, CutsceneAsset, CutsceneFinished, CutsceneKey, CutsceneKeyReached, CutscenePlayer, CutsceneStarted,
         PreparedCutscene,
@@ -100,3 +108,8 @@ pub mod prelude {
         register_studio_file_source,
     };
 }
+
+/// README.md's snippets, compiled (and, where they need no window, run) by `cargo test`.
+#[cfg(all(doctest, feature = "bevy", feature = "audio", feature = "bundled_assets"))]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeSnippets;

@@ -314,7 +314,7 @@ fn build_app(character_file: Option<&std::path::Path>) -> Headless {
             .disable::<WinitPlugin>(),
     )
     .add_plugins(SketchFacePlugin {
-        runtime: bevy_sketch_face::runtime::FaceRuntimeSettings { log_reports: false },
+        runtime: bevy_sketch_face::runtime::FaceRuntimeSettings { log_reports: false, ..Default::default() },
         ..default()
     });
     app.finish();

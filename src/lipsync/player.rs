@@ -120,6 +120,7 @@ type AnalysisOutput = (MouthCurve, Option<String>);
 enum AnalysisSource {
     File { path: PathBuf, model: Arc<ModelParams>, transcript: Option<String> },
     Cues(PathBuf),
+    Bytes { bytes: Arc<[u8]>, model: Arc<ModelParams>, transcript: Option<String> },
     Samples { samples: Vec<f32>, model: Arc<ModelParams> },
 }
 
@@ -130,6 +131,14 @@ impl AnalysisSource {
             AnalysisSource::File { path, model, transcript: Some(text) } => {
                 let transcript = Transcript::parse(&text)?;
                 let (curve, report) = MouthCurve::analyze_file_with_transcript(&model, &path, &transcript)?;
+                Ok((curve, Some(report.summary())))
+            }
+            AnalysisSource::Bytes { bytes, model, transcript: None } => {
+                Ok((MouthCurve::analyze_reader(&model, std::io::Cursor::new(bytes))?, None))
+            }
+            AnalysisSource::Bytes { bytes, model, transcript: Some(text) } => {
+                let transcript = Transcript::parse(&text)?;
+                let (curve, report) = MouthCurve::analyze_reader_with_transcript(&model, std::io::Cursor::new(bytes), &transcript)?;
                 Ok((curve, Some(report.summary())))
             }
             AnalysisSource::Cues(path) => Ok((MouthCurve::from_cues(&CueTrack::load(&path)?)?, None)),
@@ -167,6 +176,14 @@ impl LipSyncAnalysis {
         LipSyncAnalysis::file(path, model)
     }
 
+    /// Analyses an audio file held in memory (WAV, Ogg Vorbis, FLAC or MP3, by content), such as
+    /// one embedded in the game's binary or read through the `AssetServer`'s readers; for
+    /// example the bundled [`DEMO_VOICE_LINE_BYTES`](crate::bundled::DEMO_VOICE_LINE_BYTES).
+    pub fn bytes(bytes: impl Into<Arc<[u8]>>, model: Arc<ModelParams>) -> LipSyncAnalysis {
+        let source = AnalysisSource::Bytes { bytes: bytes.into(), model, transcript: None };
+        LipSyncAnalysis { job: AnalysisJob::Pending(source), autoplay: true }
+    }
+
     /// Plays a cue file made elsewhere (Rhubarb's TSV, JSON or XML, by extension) instead of
     /// analysing audio: each cue's shape is shown fully until the next cue.
     pub fn cue_file(path: impl Into<PathBuf>) -> LipSyncAnalysis {
@@ -181,9 +198,11 @@ impl LipSyncAnalysis {
     /// Aligns the line's script to the audio (see [`crate::lipsync::align`]): where it fits, every
     /// P, B and M of the words closes the lips; where it does not (an ad-lib, another line), the
     /// analysis without it stays. [`LipSyncReady::alignment`] says how it went. Applies to
-    /// [`LipSyncAnalysis::file`]; the other sources ignore it.
+    /// [`LipSyncAnalysis::file`] and [`LipSyncAnalysis::bytes`]; the other sources ignore it.
     pub fn with_transcript(mut self, text: impl Into<String>) -> LipSyncAnalysis {
-        if let AnalysisJob::Pending(AnalysisSource::File { transcript, .. }) = &mut self.job {
+        if let AnalysisJob::Pending(AnalysisSource::File { transcript, .. } | AnalysisSource::Bytes { transcript, .. }) =
+            &mut self.job
+        {
             *transcript = Some(text.into());
         }
         self
@@ -286,10 +305,17 @@ fn set_layer_speech(layer: &mut Mut<LipSyncLayer>, weights: &super::MouthWeights
 
 /// Advances each playback with [`Time`] and writes the curve's weights into its [`LipSyncLayer`]
 /// (rest once the curve has ended; nothing is marked changed while the values stay the same).
-pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSyncPlayback, &mut LipSyncLayer)>) {
-    for (mut playback, mut layer) in &mut players {
+/// In parallel on Bevy's compute task pool, like the face systems
+/// ([`FaceRuntimeSettings::parallel`](crate::runtime::FaceRuntimeSettings::parallel)).
+pub fn drive_mouth_from_lip_sync(
+    time: Res<Time>,
+    mut players: Query<(&mut LipSyncPlayback, &mut LipSyncLayer)>,
+    settings: Option<Res<crate::runtime::FaceRuntimeSettings>>,
+) {
+    let delta = time.delta_secs_f64();
+    let drive = |(mut playback, mut layer): (Mut<LipSyncPlayback>, Mut<LipSyncLayer>)| {
         if playback.playing {
-            playback.time += time.delta_secs_f64();
+            playback.time += delta;
         }
         let weights = if playback.finished() {
             if playback.playing {
@@ -300,6 +326,11 @@ pub fn drive_mouth_from_lip_sync(time: Res<Time>, mut players: Query<(&mut LipSy
             playback.curve.weights_at(playback.time)
         };
         set_layer_speech(&mut layer, &weights, playback.speech_strength);
+    };
+    if crate::runtime::FaceRuntimeSettings::parallel(settings.as_deref()) {
+        players.par_iter_mut().for_each(drive);
+    } else {
+        players.iter_mut().for_each(drive);
     }
 }
 

@@ -8,6 +8,15 @@ use bevy_egui::egui;
 
 use super::files::ExportKind;
 
+/// The voice line formats the studio reads (by content; these are the names listed and recognised).
+pub const AUDIO_EXTENSIONS: &[&str] = &[".wav", ".ogg", ".oga", ".flac", ".mp3"];
+
+/// Whether `path` names a voice line by its extension.
+pub fn is_audio_path(path: &Path) -> bool {
+    let name = path.to_string_lossy().to_ascii_lowercase();
+    AUDIO_EXTENSIONS.iter().any(|e| name.ends_with(e))
+}
+
 /// What the chosen file is for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DialogPurpose {
@@ -40,7 +49,7 @@ impl DialogPurpose {
         match self {
             DialogPurpose::OpenCutscene | DialogPurpose::SaveAs => &[".cutscene.ron"],
             DialogPurpose::OpenCharacter => &[".glb", ".gltf", ".facerig.ron"],
-            DialogPurpose::OpenAudio => &[".wav"],
+            DialogPurpose::OpenAudio => AUDIO_EXTENSIONS,
             DialogPurpose::Export(kind) => match kind {
                 ExportKind::Glb => &[".glb"],
                 ExportKind::RhubarbTsv => &[".tsv"],

@@ -457,6 +457,49 @@ impl StudioState {
         true
     }
 
+    /// The folder the bundled files are written to for the studio, which works on files:
+    /// `bundled/` in the data folder (see [`crate::bundled::extract_to`]).
+    pub fn bundled_dir(&self) -> PathBuf {
+        self.data_dir.join("bundled")
+    }
+
+    /// A bundled file (`characters/kiko.glb`) as a file the studio can open, written out first
+    /// when it is missing or changed. None, with the error on screen, when it cannot be written.
+    pub fn bundled_file(&mut self, path: &str) -> Option<PathBuf> {
+        match crate::bundled::extract_to(&self.bundled_dir()) {
+            Ok(dir) => Some(dir.join(path)),
+            Err(e) => {
+                self.error(format!("cannot write the bundled files to {}: {e}", self.bundled_dir().display()));
+                None
+            }
+        }
+    }
+
+    /// Opens the bundled demo cutscene (Kiko saying its voice line) as a new, untitled document:
+    /// its character and voice line are the bundled files, and saving asks where, so the demo
+    /// itself is never overwritten.
+    pub fn open_demo(&mut self) -> bool {
+        let Some(path) = self.bundled_file("cutscenes/hello.cutscene.ron") else { return false };
+        let mut cutscene = match Cutscene::load(&path) {
+            Ok(c) => c,
+            Err(e) => {
+                self.error(format!("cannot open the demo {}: {e}", path.display()));
+                return false;
+            }
+        };
+        absolutize(&mut cutscene, &folder_of(&path));
+        if let Err(e) = preflight(&cutscene, &path) {
+            self.error(format!("cannot open the demo {}: {e}", path.display()));
+            return false;
+        }
+        self.replace_document(cutscene, None);
+        if self.recovery.is_none() {
+            Recovery::remove(&self.data_dir);
+        }
+        self.info("opened the demo cutscene (untitled: Save asks where)");
+        true
+    }
+
     /// A new, empty document for the current character.
     pub fn new_document(&mut self) {
         let doc = StudioState::empty_document(self.cutscene.character.clone(), self.cutscene.rig.clone());

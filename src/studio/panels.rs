@@ -266,7 +266,7 @@ fn open_recent(state: &mut StudioState, path: &std::path::Path) {
     let name = path.to_string_lossy().to_ascii_lowercase();
     if name.ends_with(".cutscene.ron") {
         state.ask(PendingAction::Open(Some(path.to_path_buf())));
-    } else if name.ends_with(".wav") {
+    } else if super::dialog::is_audio_path(path) {
         state.open_audio(path);
     } else {
         state.open_character(path);

@@ -68,6 +68,8 @@ pub struct StudioSettings {
     pub character: Option<PathBuf>,
     /// A voice line for the new document.
     pub audio: Option<PathBuf>,
+    /// Open the bundled demo cutscene (untitled) when nothing else is named.
+    pub open_demo: bool,
     /// The key that shows and hides the studio (in a game); `None`: always shown.
     pub toggle_key: Option<KeyCode>,
     /// Whether the studio is shown at start.
@@ -87,6 +89,7 @@ impl Default for StudioSettings {
             open: None,
             character: None,
             audio: None,
+            open_demo: false,
             toggle_key: None,
             start_open: true,
             autosave_seconds: 5.0,
@@ -243,21 +246,19 @@ fn studio_closed(open: Res<StudioOpen>) -> bool {
 /// Opens what the settings name.
 fn open_start_files(settings: Res<StudioSettings>, mut state: ResMut<StudioState>) {
     if settings.character.is_some() || settings.audio.is_some() {
-        let bundled = crate_asset("characters/kiko.glb");
-        let character = settings.character.clone().unwrap_or(bundled);
-        state.new_document_for(Some(&character), None);
+        let character = match &settings.character {
+            Some(c) => Some(c.clone()),
+            None => state.bundled_file("characters/kiko.glb"),
+        };
+        state.new_document_for(character.as_deref(), None);
         if let Some(audio) = &settings.audio {
             state.open_audio(audio);
         }
     } else if let Some(open) = &settings.open {
         state.open_cutscene(open);
+    } else if settings.open_demo {
+        state.open_demo();
     }
-}
-
-/// A file of this crate's `assets/` folder (for defaults).
-pub fn crate_asset(path: &str) -> PathBuf {
-    let root = std::env::var_os("BEVY_ASSET_ROOT").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")));
-    root.join("assets").join(path)
 }
 
 fn toggle_studio(settings: Res<StudioSettings>, keys: Res<ButtonInput<KeyCode>>, mut open: ResMut<StudioOpen>) {
