@@ -498,3 +498,97 @@ fn the_ict_head_opens_with_a_voice_line_and_exports_live_link_face_csv() {
     assert!(value > 0.5, "MouthSmileLeft {value} at the happy key");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A press and release within one frame at `at` (a quick click at a low frame rate).
+fn quick_click(harness: &mut Harness<'_, StudioState>, at: egui::Pos2) {
+    let events = &mut harness.input_mut().events;
+    events.push(egui::Event::PointerMoved(at));
+    events.push(egui::Event::PointerButton { pos: at, button: egui::PointerButton::Primary, pressed: true, modifiers: egui::Modifiers::NONE });
+    events.push(egui::Event::PointerButton { pos: at, button: egui::PointerButton::Primary, pressed: false, modifiers: egui::Modifiers::NONE });
+    harness.step();
+    harness.step();
+}
+
+#[test]
+fn a_quick_click_on_the_timeline_moves_the_playhead_and_selects_a_key() {
+    let dir = temp_dir("click");
+    let keys = vec![CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL), CutsceneKey::from_pose(4.0, &FacePose::uniform(Expression::Happy))];
+    let doc = kiko_document(&dir, keys);
+    let mut h = harness(studio_with(&dir.join("data"), &doc));
+    let geometry = h.state().ui.timeline.expect("the timeline is laid out");
+    assert!(h.state().transport.playhead < 0.01);
+    // on the waveform, away from any key: the playhead goes there
+    quick_click(&mut h, egui::pos2(geometry.x_of(2.5), geometry.wave.center().y));
+    assert!((h.state().transport.playhead - 2.5).abs() < 0.02, "playhead {}", h.state().transport.playhead);
+    assert_eq!(h.state().selected_time(), None);
+    // on a key: it is selected, and nothing moved
+    let before = h.state().cutscene().clone();
+    quick_click(&mut h, geometry.key_pos(4.0));
+    assert_eq!(h.state().selected_time(), Some(4.0));
+    assert_eq!(h.state().cutscene(), &before, "a click is not a drag");
+    assert_eq!(h.state().undo_label(), None, "nothing to undo after clicks");
+    assert!(h.state().ui.timeline_gesture.is_none(), "the click ended its gesture");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_correction_adds_the_stroke_to_a_new_profile_that_then_reads_it_and_undo_takes_it_back() {
+    let dir = temp_dir("correct");
+    let doc = kiko_document(&dir, Vec::new());
+    let data = dir.join("data");
+    let mut h = harness(studio_with(&data, &doc));
+    assert_eq!(h.state().profiles().active_name(), "default");
+    // a smile on the mouth, which the default profile reads as happy; the user meant disgusted
+    let stroke = draw_in_slot(&mut h, FaceRegion::Mouth, Expression::Happy);
+    assert_eq!(h.state().cutscene().keys[0].mouth.dominant(), Expression::Happy);
+    let after_stroke = h.state().cutscene().clone();
+    assert!(h.state_mut().correct_slot(FaceRegion::Mouth, Expression::Disgusted));
+    h.step();
+    let state = h.state();
+    assert_eq!(state.profiles().active_name(), "my strokes", "a profile was created for the correction");
+    let defaults = SketchProfile::default_profile().templates.len();
+    assert_eq!(state.profiles().active().templates.len(), defaults + 1);
+    let learned = state.profiles().active().templates.last().unwrap();
+    assert_eq!((learned.region, learned.expression), (FaceRegion::Mouth, Expression::Disgusted));
+    let file = data.join("profiles/my strokes.sketch.ron");
+    assert_eq!(SketchProfile::load(&file).unwrap().templates.len(), defaults + 1, "saved");
+    // the profile now reads the same stroke as the correction, and the key shows it
+    let read = state.profiles().recognizer().recognize(FaceRegion::Mouth, &stroke).unwrap();
+    assert_eq!(read.best(), Expression::Disgusted);
+    assert_eq!(state.cutscene().keys[0].mouth.dominant(), Expression::Disgusted);
+    assert_eq!(state.undo_label(), Some("correct mouth to disgusted"));
+    // one undo: the template, the profile it created and the key's weights are gone
+    h.state_mut().undo();
+    h.step();
+    let state = h.state();
+    assert_eq!(state.profiles().active_name(), "default");
+    assert!(!file.exists(), "the created profile file is removed");
+    assert_eq!(state.cutscene(), &after_stroke);
+    let read = state.profiles().recognizer().recognize(FaceRegion::Mouth, &stroke).unwrap();
+    assert_eq!(read.best(), Expression::Happy);
+    // redo brings them back; a second correction goes into the same profile
+    h.state_mut().redo();
+    assert_eq!(h.state().profiles().active_name(), "my strokes");
+    assert_eq!(SketchProfile::load(&file).unwrap().templates.len(), defaults + 1);
+    assert!(h.state_mut().correct_slot(FaceRegion::Mouth, Expression::Disgusted));
+    assert_eq!(h.state().profiles().active().templates.len(), defaults + 2);
+    assert_eq!(h.state().profiles().names().filter(|n| n.starts_with("my strokes")).count(), 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_demo_opens_from_the_bundled_files_untitled() {
+    let dir = temp_dir("demo");
+    let data = dir.join("data");
+    let mut state = StudioState::new(data.clone());
+    assert!(state.open_demo(), "{:?}", state.errors().collect::<Vec<_>>());
+    state.wait_for_jobs();
+    assert!(state.document_path().is_none(), "untitled: saving asks where, the demo itself is never overwritten");
+    assert_eq!(state.cutscene().keys.len(), 6);
+    let kiko = data.join("bundled/characters/kiko.glb");
+    assert_eq!(Path::new(&state.cutscene().character), kiko.as_path());
+    assert_eq!(std::fs::read(&kiko).unwrap().len(), bevy_sketch_face::bundled::file("characters/kiko.glb").unwrap().bytes.len());
+    assert!(state.media().is_some_and(|m| m.mouth.is_some()), "the bundled voice line was read and analysed");
+    assert!((state.duration() - 7.004).abs() < 0.01);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

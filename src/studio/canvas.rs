@@ -338,15 +338,49 @@ fn slot_ui(ui: &mut egui::Ui, state: &mut StudioState, region: FaceRegion, size:
         Some(f) => format!("the paper's analysis: {} ({} x {})", table_cell(f.coarse, f.detail).label, f.coarse.name(), f.detail.name()),
         None => "no stroke here".to_string(),
     };
-    if slot.stroke.is_some() || slot.from_key {
-        let (first, runner_up) = recognition_text(&slot);
-        let held = if slot.stroke.is_none() { " (held)" } else { "" };
-        ui.label(egui::RichText::new(format!("{first}{held}")).strong().color(expression_color(dominant))).on_hover_text(hover);
-        if let Some(r) = runner_up {
-            ui.label(egui::RichText::new(r).small().weak());
+    // The text under a slot always takes two rows, whatever it says, so drawing in one slot
+    // never moves the others (a stroke in progress would slide off its canvas).
+    let rows = 2.0 * ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
+    ui.allocate_ui_with_layout(egui::vec2(size.x, rows), egui::Layout::top_down(egui::Align::Min), |ui| {
+        ui.set_min_height(rows);
+        if slot.stroke.is_some() || slot.from_key {
+            let (first, runner_up) = recognition_text(&slot);
+            let held = if slot.stroke.is_none() { " (held)" } else { "" };
+            ui.label(egui::RichText::new(format!("{first}{held}")).strong().color(expression_color(dominant))).on_hover_text(hover);
+            ui.horizontal(|ui| {
+                if slot.stroke.is_some() {
+                    correction_ui(ui, state, region, &slot);
+                }
+                if let Some(r) = runner_up {
+                    ui.label(egui::RichText::new(r).small().weak());
+                }
+            });
+        } else {
+            ui.weak("draw here");
         }
-    } else {
-        ui.weak("draw here");
+    });
+}
+
+/// The slot's result list: every expression with its weight; picking one says what the stroke
+/// meant, and it is learned ([`StudioState::correct_slot`]).
+fn correction_ui(ui: &mut egui::Ui, state: &mut StudioState, region: FaceRegion, slot: &SketchSlot) {
+    let mut chosen = None;
+    egui::ComboBox::from_id_salt(("studio_correct", region.index()))
+        .selected_text("not right?")
+        .width(90.0)
+        .show_ui(ui, |ui| {
+            for expression in Expression::ALL {
+                let label = format!("{} {}", expression.name(), percent(slot.weights[expression.index()]));
+                let text = egui::RichText::new(label).color(expression_color(expression));
+                if ui.selectable_label(false, text).on_hover_text("this stroke means this: add it to your profile").clicked() {
+                    chosen = Some(expression);
+                }
+            }
+        })
+        .response
+        .on_hover_text("the stroke was read wrong? pick what it means, and your profile learns it (undo takes it back)");
+    if let Some(expression) = chosen {
+        state.correct_slot(region, expression);
     }
 }
 

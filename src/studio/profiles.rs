@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 
 use crate::sketch::{ProfileError, RecognitionMode, SketchProfile, SketchRecognizer};
 
+use super::history::ProfileState;
+
 /// Name of the built-in profile (never a file).
 pub const DEFAULT_PROFILE: &str = "default";
 /// File name ending of a profile.
@@ -121,5 +123,45 @@ impl Profiles {
         self.use_profile(name.trim(), profile)?;
         self.rescan();
         Ok(path)
+    }
+
+    /// The profile file `file` and the active profile as they are now (for undo).
+    pub fn state_of(&self, file: &str) -> ProfileState {
+        let contents = if file == self.active_name && file != DEFAULT_PROFILE {
+            Some(self.active.clone())
+        } else {
+            SketchProfile::load(&self.path_of(file)).ok()
+        };
+        ProfileState { active: self.active_name.clone(), file: file.to_string(), contents }
+    }
+
+    /// Puts `state` back: the file gets its contents (atomically; removed when it had none) and
+    /// its active profile is used again. Returns the state it replaced.
+    pub fn restore(&mut self, state: ProfileState) -> Result<ProfileState, ProfileError> {
+        let replaced = self.state_of(&state.file);
+        let path = self.path_of(&state.file);
+        match &state.contents {
+            Some(profile) => {
+                std::fs::create_dir_all(&self.dir).map_err(|source| ProfileError::Io { path: self.dir.clone(), source })?;
+                profile.save(&path)?;
+            }
+            None => match std::fs::remove_file(&path) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(source) => return Err(ProfileError::Io { path, source }),
+            },
+        }
+        self.rescan();
+        self.switch(&state.active)?;
+        Ok(replaced)
+    }
+
+    /// A name for a new profile that no file has yet: `base`, else `base 2`, `base 3`, ...
+    pub fn unused_name(&self, base: &str) -> String {
+        let taken = |n: &str| self.available.iter().any(|a| a == n);
+        if !taken(base) {
+            return base.to_string();
+        }
+        (2..).map(|i| format!("{base} {i}")).find(|n| !taken(n)).expect("an unused name")
     }
 }

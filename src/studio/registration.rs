@@ -18,6 +18,9 @@ use super::canvas::{self, CanvasTarget};
 use super::profiles::valid_profile_name;
 use super::state::StudioState;
 
+/// The name of the profile a first correction creates (when the built-in profile is in use).
+pub const CORRECTIONS_PROFILE: &str = "my strokes";
+
 /// What became of one step of the pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StepOutcome {
@@ -186,6 +189,64 @@ impl StudioState {
                 self.error(format!("the profile could not be saved: {e}"));
             }
         }
+    }
+
+    /// Learning from corrections: the stroke in `region`'s slot means `expression` (the user
+    /// picked it from the slot's result list). The stroke becomes a template of the active
+    /// profile, saved atomically; with the built-in profile active, a new profile ("my strokes")
+    /// starts as a copy of it and becomes the active one, so registering can be done by correcting.
+    /// The slot, and in keyframe mode the key at the playhead, then read the stroke again. One
+    /// undo takes back the template (and a profile it created) with the key's weights.
+    pub fn correct_slot(&mut self, region: FaceRegion, expression: Expression) -> bool {
+        let Some(stroke) = self.slots[region.index()].stroke.clone() else {
+            self.error("draw a stroke first: a correction adds the slot's stroke to your profile");
+            return false;
+        };
+        let creating = self.profiles.active_name() == super::profiles::DEFAULT_PROFILE;
+        let file = if creating { self.profiles.unused_name(CORRECTIONS_PROFILE) } else { self.profiles.active_name().to_string() };
+        let before = self.profiles.state_of(&file);
+        let mut profile = self.profiles.active().clone();
+        if creating {
+            profile.name = file.clone();
+        }
+        if let Err(e) = profile.add(region, expression, stroke.clone()) {
+            self.error(format!("this stroke cannot be a template: {e}"));
+            return false;
+        }
+        if let Err(e) = self.profiles.save_as_active(&file, profile) {
+            self.error(format!("the profile could not be saved: {e}"));
+            return false;
+        }
+        self.config.profile = file.clone();
+        self.save_config();
+        let weights = match self.profiles.recognizer().recognize(region, &stroke) {
+            Ok(r) => r.weights(),
+            Err(e) => {
+                self.error(e.to_string());
+                return false;
+            }
+        };
+        let label = format!("correct {} to {}", region.name().replace('_', " "), expression.name());
+        let before_edit = self.cutscene.clone();
+        let slot = &mut self.slots[region.index()];
+        slot.weights = weights;
+        let t = super::state::snap_time(self.transport.playhead);
+        let on_key = slot.from_key || self.sketch_mode == super::state::SketchMode::Keyframe;
+        let changed = on_key
+            && self.cutscene.key_at(t).is_some()
+            && self.edit(&label, |c| {
+                let i = c.key_at(t).ok_or("no key at the playhead")?;
+                c.keys[i].region_mut(region).set_row(&weights);
+                Ok(())
+            });
+        if changed {
+            self.history.attach_profile(before);
+        } else {
+            self.history.record_with_profile(&label, before_edit, before);
+        }
+        let verb = if creating { "created" } else { "added to" };
+        self.info(format!("this stroke now means {} on the {}: {verb} profile \"{file}\"", expression.name(), region.name().replace('_', " ")));
+        true
     }
 
     /// Switches the active sketch profile (remembered in the settings).

@@ -250,8 +250,8 @@ pub struct StudioState {
     pub transport: Transport,
     selected: Option<f64>,
     drag: Option<KeyDrag>,
-    sketch_mode: SketchMode,
-    slots: [SketchSlot; FaceRegion::COUNT],
+    pub(crate) sketch_mode: SketchMode,
+    pub(crate) slots: [SketchSlot; FaceRegion::COUNT],
     slots_source: Option<(u64, Option<f64>)>,
     pub(crate) profiles: Profiles,
     pub(crate) registration: Option<Registration>,
@@ -770,8 +770,22 @@ impl StudioState {
     pub fn undo(&mut self) {
         self.end_key_drag();
         let before = self.cutscene.clone();
-        match self.history.undo(&mut self.cutscene) {
+        let (profiles, mut restored, mut failed) = (&mut self.profiles, false, None);
+        let done = self.history.undo(&mut self.cutscene, &mut |state| {
+            restored = true;
+            profiles.restore(state.clone()).unwrap_or_else(|e| {
+                failed = Some(e);
+                state
+            })
+        });
+        if let Some(e) = failed {
+            self.error(format!("the profile could not be restored: {e}"));
+        }
+        match done {
             Some(label) => {
+                if restored {
+                    self.after_profile_history();
+                }
                 self.after_history(&before);
                 self.info(format!("undid {label}"));
             }
@@ -783,13 +797,43 @@ impl StudioState {
     pub fn redo(&mut self) {
         self.end_key_drag();
         let before = self.cutscene.clone();
-        match self.history.redo(&mut self.cutscene) {
+        let (profiles, mut restored, mut failed) = (&mut self.profiles, false, None);
+        let done = self.history.redo(&mut self.cutscene, &mut |state| {
+            restored = true;
+            profiles.restore(state.clone()).unwrap_or_else(|e| {
+                failed = Some(e);
+                state
+            })
+        });
+        if let Some(e) = failed {
+            self.error(format!("the profile could not be restored: {e}"));
+        }
+        match done {
             Some(label) => {
+                if restored {
+                    self.after_profile_history();
+                }
                 self.after_history(&before);
                 self.info(format!("redid {label}"));
             }
             None => self.info("nothing to redo"),
         }
+    }
+
+    /// After an undo or redo restored a sketch profile: the settings name the active one, and
+    /// strokes shown outside keys are read with it.
+    fn after_profile_history(&mut self) {
+        self.config.profile = self.profiles.active_name().to_string();
+        self.save_config();
+        for region in FaceRegion::ALL {
+            let slot = &self.slots[region.index()];
+            if let (Some(stroke), false) = (slot.stroke.clone(), slot.from_key)
+                && let Ok(r) = self.profiles.recognizer().recognize(region, &stroke)
+            {
+                self.slots[region.index()].weights = r.weights();
+            }
+        }
+        self.slots_source = None;
     }
 
     fn after_history(&mut self, before: &Cutscene) {

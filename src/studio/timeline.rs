@@ -153,46 +153,78 @@ pub fn timeline_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     ));
 }
 
-/// Presses, drags and releases on the lanes (see the module docs).
+/// Presses, drags and releases on the lanes (see the module docs), read from the frame's pointer
+/// events in order, as the sketch canvas reads strokes: a click whose press and release fall in
+/// one frame (a quick click at a low frame rate) still scrubs or selects, and a drag still ends
+/// where it was released.
 fn handle_input(ui: &egui::Ui, state: &mut StudioState, geometry: &TimelineGeometry) {
-    let (pressed, released, origin, latest) =
-        ui.input(|i| (i.pointer.primary_pressed(), i.pointer.primary_released(), i.pointer.press_origin(), i.pointer.latest_pos()));
     let layer = ui.layer_id();
-    if pressed
-        && state.ui.timeline_gesture.is_none()
-        && let Some(at) = origin
-        && geometry.lanes().expand2(egui::vec2(0.0, 2.0)).contains(at)
-        && topmost_at(ui, at, layer)
-    {
-        let near = nearest_key(state, geometry, at);
-        if let Some(t) = near.filter(|_| geometry.keys.contains(at)) {
-            state.begin_key_drag(t);
-            state.ui.timeline_gesture = Some(Gesture::DragKey);
-        } else {
-            if geometry.keys.contains(at) {
-                state.select_key(None);
-            }
-            state.seek(geometry.time_at(at.x));
-            state.ui.timeline_gesture = Some(Gesture::Scrub);
-        }
-    }
-    if let (Some(gesture), Some(at)) = (state.ui.timeline_gesture, latest) {
-        match gesture {
-            Gesture::Scrub => {
-                let t = geometry.time_at(at.x);
-                if (t - state.transport.playhead).abs() > 1e-9 {
-                    state.seek(t);
+    let events: Vec<egui::Event> = ui.input(|i| {
+        i.events
+            .iter()
+            .filter(|e| matches!(e, egui::Event::PointerMoved(_) | egui::Event::PointerButton { button: egui::PointerButton::Primary, .. }))
+            .cloned()
+            .collect()
+    });
+    for event in events {
+        match event {
+            egui::Event::PointerButton { pos, pressed: true, .. } => {
+                if state.ui.timeline_gesture.is_none()
+                    && geometry.lanes().expand2(egui::vec2(0.0, 2.0)).contains(pos)
+                    && topmost_at(ui, pos, layer)
+                {
+                    press(state, geometry, pos);
                 }
             }
-            Gesture::DragKey => state.drag_key(geometry.time_at(at.x)),
+            egui::Event::PointerMoved(pos) => follow(state, geometry, pos),
+            egui::Event::PointerButton { pos, pressed: false, .. } => {
+                follow(state, geometry, pos);
+                release(state);
+            }
+            _ => {}
         }
     }
-    if released || !ui.input(|i| i.pointer.primary_down()) && state.ui.timeline_gesture.is_some() {
-        if state.ui.timeline_gesture == Some(Gesture::DragKey) {
-            state.end_key_drag();
-        }
-        state.ui.timeline_gesture = None;
+    // A release egui never reported (the pointer left the window): end the gesture.
+    if state.ui.timeline_gesture.is_some() && !ui.input(|i| i.pointer.primary_down()) {
+        release(state);
     }
+}
+
+/// A press at `at`: on a key it grabs (and selects) the key, elsewhere it scrubs there.
+fn press(state: &mut StudioState, geometry: &TimelineGeometry, at: egui::Pos2) {
+    let near = nearest_key(state, geometry, at);
+    if let Some(t) = near.filter(|_| geometry.keys.contains(at)) {
+        state.begin_key_drag(t);
+        state.ui.timeline_gesture = Some(Gesture::DragKey);
+    } else {
+        if geometry.keys.contains(at) {
+            state.select_key(None);
+        }
+        state.seek(geometry.time_at(at.x));
+        state.ui.timeline_gesture = Some(Gesture::Scrub);
+    }
+}
+
+/// The pointer at `at` during a gesture.
+fn follow(state: &mut StudioState, geometry: &TimelineGeometry, at: egui::Pos2) {
+    match state.ui.timeline_gesture {
+        Some(Gesture::Scrub) => {
+            let t = geometry.time_at(at.x);
+            if (t - state.transport.playhead).abs() > 1e-9 {
+                state.seek(t);
+            }
+        }
+        Some(Gesture::DragKey) => state.drag_key(geometry.time_at(at.x)),
+        None => {}
+    }
+}
+
+/// The end of a gesture.
+fn release(state: &mut StudioState) {
+    if state.ui.timeline_gesture == Some(Gesture::DragKey) {
+        state.end_key_drag();
+    }
+    state.ui.timeline_gesture = None;
 }
 
 /// The key nearest to `at` within the grab radius.
