@@ -378,3 +378,233 @@ fn bounds_of(app: &mut App, roots: Vec<Entity>) -> (Vec3, Vec3) {
     }
     (min, max)
 }
+
+/// A crowd of hand-bound faces (53 targets, one node each, reversed order), some with layers,
+/// driven for a few frames with changing poses; returns every node's weights after each frame.
+fn crowd_weights(parallel: bool) -> Vec<Vec<f32>> {
+    use bevy::ecs::schedule::Schedule;
+    use bevy_sketch_face::face::LayerWeights;
+    use bevy_sketch_face::rig::{CompiledRig, FaceRig};
+    use bevy_sketch_face::runtime::{
+        BoundMorphNode, FaceRuntimeSettings, LipSyncLayer, SketchLayer, apply_face_poses, compose_face_layers,
+    };
+    // more threads than this machine's cores: the parallel path really splits the crowd
+    bevy::tasks::ComputeTaskPool::get_or_init(|| bevy::tasks::TaskPoolBuilder::new().num_threads(4).build());
+    let names: Vec<String> = rig::presets::ARKIT_52.iter().map(|n| n.to_string()).chain(["extra".to_string()]).collect();
+    let (built, report) = FaceRig::build(&names, None);
+    let compiled = Arc::new(CompiledRig::compile(&built, &names));
+    let report = Arc::new(report);
+    let mut world = World::new();
+    world.insert_resource(FaceRuntimeSettings { parallel, ..default() });
+    let pose_for = |i: usize, frame: usize| {
+        let e = |k: usize| Expression::ALL[(i * 7 + frame + k) % Expression::COUNT];
+        let mut pose = FacePose::mixed(e(0), e(2), e(5));
+        pose.mouth_shapes[(i + frame) % MouthShape::COUNT] = 0.25 + 0.5 * ((i % 3) as f32 / 2.0);
+        pose.jaw = (i % 5) as f32 / 5.0;
+        pose.blink[i % 2] = (frame % 3) as f32 / 2.0;
+        pose
+    };
+    let mut faces = Vec::new();
+    let mut nodes = Vec::new();
+    for i in 0..2000 {
+        let node = world.spawn(MorphWeights::new(vec![0.0; names.len()], None).unwrap()).id();
+        let map = (0..names.len() as u16).map(|local| (local, (names.len() - 1 - local as usize) as u32)).collect();
+        let binding = FaceBinding::new(compiled.clone(), report.clone(), vec![BoundMorphNode { entity: node, map }]);
+        let mut face = world.spawn((pose_for(i, 0), ComposedFacePose::default(), binding));
+        if i % 3 == 0 {
+            let mut layer = LayerPose::claiming(LayerWeights::SPEECH);
+            layer.pose.mouth_shapes[i % MouthShape::COUNT] = 0.9;
+            face.insert(LipSyncLayer(layer));
+        }
+        if i % 4 == 1 {
+            let mut layer = LayerPose::claiming(LayerWeights::NONE);
+            layer.set_region(FaceRegion::LeftEye, FacePose::uniform(Expression::Angry).expressions[0]);
+            face.insert(SketchLayer(layer));
+        }
+        faces.push(face.id());
+        nodes.push(node);
+    }
+    let mut schedule = Schedule::default();
+    schedule.add_systems((compose_face_layers, apply_face_poses).chain());
+    let mut frames = Vec::new();
+    for frame in 0..6 {
+        // a different share of the crowd changes each frame; at frame 4 someone else overwrites
+        // some nodes, which the plugin must restore
+        for (i, &face) in faces.iter().enumerate().filter(|(i, _)| (i + frame) % (frame + 1) == 0) {
+            *world.get_mut::<FacePose>(face).unwrap() = pose_for(i, frame);
+        }
+        if frame == 4 {
+            for &node in nodes.iter().step_by(17) {
+                world.get_mut::<MorphWeights>(node).unwrap().weights_mut()[3] = 0.123;
+            }
+        }
+        schedule.run(&mut world);
+        frames.push(nodes.iter().flat_map(|&n| world.get::<MorphWeights>(n).unwrap().weights().to_vec()).collect());
+    }
+    frames
+}
+
+#[test]
+fn the_parallel_path_writes_exactly_the_serial_weights() {
+    let serial = crowd_weights(false);
+    let parallel = crowd_weights(true);
+    assert_eq!(serial.len(), parallel.len());
+    for (frame, (s, p)) in serial.iter().zip(&parallel).enumerate() {
+        let differing = s.iter().zip(p).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+        assert_eq!(differing, 0, "frame {frame}: {differing} weights differ");
+        // without the plugin's observer, hand-made bindings claim their nodes on the first run
+        // and write from the second (with the plugin they write on the first)
+        assert!(frame == 0 || s.iter().any(|w| *w > 0.1), "frame {frame}: the faces are posed");
+    }
+    // the overwritten weights were restored
+    assert!(serial[4].iter().all(|w| *w != 0.123));
+}
+
+#[test]
+fn an_unseen_face_is_not_evaluated_and_is_right_on_the_first_frame_it_is_seen() {
+    use bevy::camera::visibility::ViewVisibility;
+    use bevy::ecs::schedule::Schedule;
+    use bevy_sketch_face::rig::{CompiledRig, EvalScratch, FaceRig};
+    use bevy_sketch_face::runtime::{BoundMorphNode, FaceRuntimeSettings, apply_face_poses, compose_face_layers};
+    let names: Vec<String> = rig::presets::ARKIT_52.iter().map(|n| n.to_string()).collect();
+    let (built, report) = FaceRig::build(&names, None);
+    let compiled = Arc::new(CompiledRig::compile(&built, &names));
+    let mut world = World::new();
+    world.insert_resource(FaceRuntimeSettings { parallel: false, ..default() });
+    let node = world.spawn(MorphWeights::new(vec![0.0; names.len()], None).unwrap()).id();
+    // the primitive a camera would see; Bevy's visibility systems set its ViewVisibility
+    let primitive = world.spawn(ViewVisibility::VISIBLE).id();
+    let map = (0..names.len() as u16).map(|i| (i, i as u32)).collect();
+    let binding = FaceBinding::new(compiled.clone(), Arc::new(report), vec![BoundMorphNode { entity: node, map }])
+        .with_visibility_probes(vec![primitive]);
+    let face = world.spawn((FacePose::NEUTRAL, ComposedFacePose::default(), binding)).id();
+    // visibility counts only where a camera renders (one with a viewport)
+    let camera = world
+        .spawn(Camera { viewport: Some(bevy::camera::Viewport { physical_size: UVec2::splat(64), ..default() }), ..default() })
+        .id();
+    let mut schedule = Schedule::default();
+    schedule.add_systems((compose_face_layers, apply_face_poses).chain());
+    // seen at first: bound and written (neutral: every weight 0)
+    for _ in 0..2 {
+        schedule.run(&mut world);
+    }
+    *world.get_mut::<ViewVisibility>(primitive).unwrap() = ViewVisibility::HIDDEN;
+    let pose = FacePose::mixed(Expression::Happy, Expression::Angry, Expression::Surprised);
+    *world.get_mut::<FacePose>(face).unwrap() = pose.clone();
+    for _ in 0..3 {
+        schedule.run(&mut world);
+    }
+    let weights = |world: &World| world.get::<MorphWeights>(node).unwrap().weights().to_vec();
+    assert!(weights(&world).iter().all(|w| *w == 0.0), "an unseen face is not written");
+    assert!(world.get::<FaceBinding>(face).unwrap().is_stale(), "it remembers that it changed");
+    // the frame it is seen: evaluated before it is drawn
+    *world.get_mut::<ViewVisibility>(primitive).unwrap() = ViewVisibility::VISIBLE;
+    schedule.run(&mut world);
+    let mut expected = Vec::new();
+    compiled.evaluate(&pose, &mut EvalScratch::default(), &mut expected);
+    assert_eq!(weights(&world), expected);
+    assert!(expected.iter().any(|w| *w > 0.2));
+    assert!(!world.get::<FaceBinding>(face).unwrap().is_stale());
+    // seen, it follows every change at once; with skipping turned off an unseen face is written too
+    *world.get_mut::<ViewVisibility>(primitive).unwrap() = ViewVisibility::HIDDEN;
+    world.insert_resource(FaceRuntimeSettings { parallel: false, skip_invisible: false, ..default() });
+    let sad = FacePose::uniform(Expression::Sad);
+    *world.get_mut::<FacePose>(face).unwrap() = sad.clone();
+    schedule.run(&mut world);
+    compiled.evaluate(&sad, &mut EvalScratch::default(), &mut expected);
+    assert_eq!(weights(&world), expected);
+    // where no camera renders (a headless app), nothing is skipped: visibility is not computed
+    world.insert_resource(FaceRuntimeSettings { parallel: false, ..default() });
+    world.despawn(camera);
+    let surprised = FacePose::uniform(Expression::Surprised);
+    *world.get_mut::<FacePose>(face).unwrap() = surprised.clone();
+    schedule.run(&mut world);
+    compiled.evaluate(&surprised, &mut EvalScratch::default(), &mut expected);
+    assert_eq!(weights(&world), expected);
+}
+
+/// Weights of a far face on the reduced rate and of the same face at full rate, per frame, for a
+/// pose that changes every frame like a cutscene's (a 4 s swell of happiness and a mouth shape);
+/// the camera comes close at `close_at`.
+fn lod_run(frames: usize, close_at: usize, interval: u32) -> (Vec<Vec<f32>>, Vec<Vec<f32>>, u64, u64) {
+    use bevy::ecs::schedule::Schedule;
+    use bevy_sketch_face::rig::{CompiledRig, FaceRig};
+    use bevy_sketch_face::runtime::{BoundMorphNode, DistanceLod, FaceLod, FaceRuntimeSettings, apply_face_poses, compose_face_layers};
+    let names: Vec<String> = rig::presets::ARKIT_52.iter().map(|n| n.to_string()).collect();
+    let (built, report) = FaceRig::build(&names, None);
+    let compiled = Arc::new(CompiledRig::compile(&built, &names));
+    let report = Arc::new(report);
+    let mut world = World::new();
+    world.insert_resource(FaceRuntimeSettings { parallel: false, ..default() });
+    let camera = world.spawn((Camera::default(), GlobalTransform::default())).id();
+    let spawn = |world: &mut World, at: Vec3, lod: Option<DistanceLod>| {
+        let node = world.spawn(MorphWeights::new(vec![0.0; names.len()], None).unwrap()).id();
+        let map = (0..names.len() as u16).map(|i| (i, i as u32)).collect();
+        let binding = FaceBinding::new(compiled.clone(), report.clone(), vec![BoundMorphNode { entity: node, map }]);
+        let face = world.spawn((FacePose::NEUTRAL, ComposedFacePose::default(), binding, GlobalTransform::from_translation(at), FaceLod(lod))).id();
+        (face, node)
+    };
+    let (far, far_node) = spawn(&mut world, Vec3::new(0.0, 0.0, -100.0), Some(DistanceLod { distance: 20.0, interval }));
+    let (full, full_node) = spawn(&mut world, Vec3::new(0.0, 0.0, -100.0), None);
+    let mut schedule = Schedule::default();
+    schedule.add_systems((compose_face_layers, apply_face_poses).chain());
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    for frame in 0..frames {
+        let t = frame as f32 / 60.0;
+        let mut pose = FacePose::NEUTRAL;
+        pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 0.5 - 0.5 * (t * std::f32::consts::TAU / 4.0).cos();
+        pose.expressions[FaceRegion::LeftEye.index()][Expression::Happy.index()] = 0.5 - 0.5 * (t * std::f32::consts::TAU / 4.0).cos();
+        pose.mouth_shapes[MouthShape::D.index()] = 0.5 - 0.5 * (t * std::f32::consts::TAU / 2.0).cos();
+        for face in [far, full] {
+            *world.get_mut::<FacePose>(face).unwrap() = pose.clone();
+        }
+        if frame == close_at {
+            // the camera walks up to the crowd
+            *world.get_mut::<GlobalTransform>(camera).unwrap() = GlobalTransform::from_translation(Vec3::new(0.0, 0.0, -99.0));
+        }
+        schedule.run(&mut world);
+        a.push(world.get::<MorphWeights>(far_node).unwrap().weights().to_vec());
+        b.push(world.get::<MorphWeights>(full_node).unwrap().weights().to_vec());
+    }
+    let evaluations = |face| world.get::<FaceBinding>(face).unwrap().evaluations();
+    (a, b, evaluations(far), evaluations(full))
+}
+
+#[test]
+fn a_far_face_on_the_reduced_rate_follows_the_full_rate_one_closely_and_does_not_jump_when_near() {
+    let (frames, close_at, interval) = (360, 240, 4u32);
+    let (far, full, far_evaluations, full_evaluations) = lod_run(frames, close_at, interval);
+    // first frames: binding and claiming
+    let start = 4;
+    let diff = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    // the stated bound: within what the full-rate face moves over two intervals (its lag)
+    let lag = 2 * interval as usize;
+    let mut worst = 0.0f32;
+    for f in start + lag..close_at {
+        let error = diff(&far[f], &full[f]);
+        let moved = (f - lag..=f).map(|g| diff(&full[g], &full[f])).fold(0.0f32, f32::max);
+        assert!(error <= moved + 1e-5, "frame {f}: error {error} beyond the full-rate face's move over {lag} frames, {moved}");
+        worst = worst.max(error);
+    }
+    assert!(worst < 0.25, "largest error {worst} (interval {interval})");
+    assert!(worst > 0.0, "the far face really was on the reduced rate");
+    // catching up after the camera came close: never further off than while far
+    for f in close_at..frames {
+        assert!(diff(&far[f], &full[f]) <= worst + 1e-5, "frame {f}");
+    }
+    // near again: exactly the full-rate weights once the catch-up is done
+    for f in close_at + 2 * interval as usize..frames {
+        assert_eq!(far[f], full[f], "frame {f}");
+    }
+    // no jump: a frame-to-frame step never exceeds the full-rate face's largest over the glide
+    let step = |w: &[Vec<f32>], f: usize| diff(&w[f], &w[f - 1]);
+    let full_step = (start + 1..frames).map(|f| step(&full, f)).fold(0.0f32, f32::max);
+    for f in start + 1..frames {
+        assert!(step(&far, f) <= 2.0 * full_step + 1e-5, "frame {f}: the far face jumped by {}", step(&far, f));
+    }
+    // a quarter of the evaluations while far
+    let far_frames = close_at as u64;
+    assert!(far_evaluations <= far_frames / interval as u64 + (frames - close_at) as u64 + 2, "{far_evaluations}");
+    assert!(far_evaluations < full_evaluations - 150, "far {far_evaluations}, full {full_evaluations}");
+    println!("reduced rate (interval {interval}): largest error {worst:.4}, {far_evaluations} evaluations against {full_evaluations}");
+}

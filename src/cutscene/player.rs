@@ -341,16 +341,28 @@ pub fn advance_cutscene_players(
 }
 
 /// Writes each player's cutscene at its playhead into the character's [`CutsceneLayer`], only when
-/// the playhead moved (a paused or finished cutscene marks nothing changed).
-pub fn sample_cutscenes(assets: Res<Assets<CutsceneAsset>>, mut players: Query<(&mut CutscenePlayer, &mut CutsceneLayer)>) {
-    for (mut player, mut layer) in &mut players {
-        let Some(asset) = assets.get(&player.cutscene) else { continue };
+/// the playhead moved (a paused or finished cutscene marks nothing changed). Players are sampled
+/// in parallel on Bevy's compute task pool (see
+/// [`FaceRuntimeSettings::parallel`](crate::runtime::FaceRuntimeSettings::parallel)); sampling
+/// is a pure function of the cutscene and the time, so the result is the serial one exactly.
+pub fn sample_cutscenes(
+    assets: Res<Assets<CutsceneAsset>>,
+    mut players: Query<(&mut CutscenePlayer, &mut CutsceneLayer)>,
+    settings: Option<Res<crate::runtime::FaceRuntimeSettings>>,
+) {
+    let sample = |(mut player, mut layer): (Mut<CutscenePlayer>, Mut<CutsceneLayer>)| {
+        let Some(asset) = assets.get(&player.cutscene) else { return };
         if player.sampled == Some(player.time) {
-            continue;
+            return;
         }
         player.sampled = Some(player.time);
         let layer = &mut layer.0;
         asset.prepared.sample_into(player.time, &mut layer.pose);
+    };
+    if crate::runtime::FaceRuntimeSettings::parallel(settings.as_deref()) {
+        players.par_iter_mut().for_each(sample);
+    } else {
+        players.iter_mut().for_each(sample);
     }
 }
 

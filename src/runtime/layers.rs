@@ -23,6 +23,8 @@ use bevy::prelude::*;
 
 use crate::face::{FacePose, LayerPose, LayerWeights, compose};
 
+use super::FaceRuntimeSettings;
+
 macro_rules! layer_component {
     ($(#[$doc:meta])* $name:ident, $weights:expr) => {
         $(#[$doc])*
@@ -116,12 +118,15 @@ type LayeredFaces<'w, 's> = Query<
 /// Merges each face's base pose and layers into its [`ComposedFacePose`] when any of them
 /// changed, was added or was removed; marks the composed pose changed only when it differs.
 /// Allocation-free after the first frames. Faces without layers (most of a crowd) go through a
-/// query of their own that fetches no layer at all.
-pub fn compose_face_layers(mut faces: ParamSet<(PlainFaces, LayeredFaces)>) {
-    for (base, mut composed) in &mut faces.p0() {
+/// query of their own that fetches no layer at all. Faces are composed in parallel on Bevy's
+/// compute task pool (see [`FaceRuntimeSettings::parallel`]); each face is computed alone, so
+/// the result is the serial one exactly.
+pub fn compose_face_layers(mut faces: ParamSet<(PlainFaces, LayeredFaces)>, settings: Option<Res<FaceRuntimeSettings>>) {
+    let parallel = FaceRuntimeSettings::parallel(settings.as_deref());
+    let plain = |(base, mut composed): (Ref<FacePose>, Mut<ComposedFacePose>)| {
         // A layer removed since the last composition leaves `layers` set: recompose then too.
         if !(base.is_changed() || composed.layers != 0 || composed.is_added()) {
-            continue;
+            return;
         }
         let state = composed.bypass_change_detection();
         state.layers = 0;
@@ -129,8 +134,13 @@ pub fn compose_face_layers(mut faces: ParamSet<(PlainFaces, LayeredFaces)>) {
             state.pose.copy_from(&base);
             composed.set_changed();
         }
+    };
+    if parallel {
+        faces.p0().par_iter_mut().for_each(plain);
+    } else {
+        faces.p0().iter_mut().for_each(plain);
     }
-    for (base, (cutscene, lipsync, sketch, blink), mut composed) in &mut faces.p1() {
+    let layered = |(base, (cutscene, lipsync, sketch, blink), mut composed): LayeredItem| {
         let present = [cutscene.is_some(), lipsync.is_some(), sketch.is_some(), blink.is_some()]
             .iter()
             .enumerate()
@@ -143,7 +153,7 @@ pub fn compose_face_layers(mut faces: ParamSet<(PlainFaces, LayeredFaces)>) {
             || present != composed.layers
             || composed.is_added();
         if !changed {
-            continue;
+            return;
         }
         let state = composed.bypass_change_detection();
         state.layers = present;
@@ -158,8 +168,16 @@ pub fn compose_face_layers(mut faces: ParamSet<(PlainFaces, LayeredFaces)>) {
             std::mem::swap(&mut state.next, &mut state.pose);
             composed.set_changed();
         }
+    };
+    if parallel {
+        faces.p1().par_iter_mut().for_each(layered);
+    } else {
+        faces.p1().iter_mut().for_each(layered);
     }
 }
+
+/// One item of [`LayeredFaces`].
+type LayeredItem<'w> = (Ref<'w, FacePose>, FaceLayersQuery<'w>, Mut<'w, ComposedFacePose>);
 
 #[cfg(test)]
 mod tests {

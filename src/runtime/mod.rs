@@ -26,7 +26,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use bevy::app::AnimationSystems;
-use bevy::ecs::entity::EntityHashSet;
+use bevy::camera::visibility::{ViewVisibility, VisibilitySystems};
 use bevy::mesh::morph::MorphWeights;
 use bevy::prelude::*;
 use bevy::world_serialization::WorldInstanceReady;
@@ -72,19 +72,112 @@ pub struct FaceBinding {
     scratch: EvalScratch,
     weights: Vec<f32>,
     fresh: bool,
+    /// One of its nodes' weights was changed by someone else since the last apply.
+    touched: bool,
+    /// The mesh primitives whose view visibility says whether anyone sees the face.
+    probes: Vec<Entity>,
+    /// Its pose changed while nobody saw it: evaluate when it is seen again.
+    stale: bool,
+    /// The reduced rate of a face far from every camera.
+    lod: LodState,
+    /// Rig evaluations so far.
+    evaluations: u64,
 }
+
+/// Where a face on the reduced rate of [`DistanceLod`] is: it glides from `from` to the
+/// binding's latest evaluation over `steps` frames, `shown` being what is written.
+#[derive(Clone, Debug, Default)]
+struct LodState {
+    active: bool,
+    pending: bool,
+    from: Vec<f32>,
+    shown: Vec<f32>,
+    step: u32,
+    steps: u32,
+    /// The interval it was last on, for the catch-up back to full rate.
+    interval: u32,
+    /// Frames left of the catch-up after coming close (`from` then holds the lag).
+    catch_up: u32,
+    catch_up_frames: u32,
+}
+
+/// Level of detail by distance: a face farther than `distance` from every camera is evaluated
+/// only every `interval` frames (staggered across the crowd), and its weights glide linearly
+/// from one evaluation to the next, so it moves smoothly, at most two intervals behind (the
+/// error is at most what the full-rate face moves in that time). When it comes closer it follows
+/// its current pose at full rate at once, the lag fading out linearly over two intervals: no jump
+/// (a frame's step is at most twice the full-rate face's largest). Off by default ([`FaceRuntimeSettings::distance_lod`]); [`FaceLod`] sets it per character.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+pub struct DistanceLod {
+    /// World units from the nearest camera beyond which the reduced rate applies.
+    pub distance: f32,
+    /// Frames between evaluations (1: full rate).
+    pub interval: u32,
+}
+
+/// A character's own [`DistanceLod`] (`None`: always full rate), over the global setting.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
+#[reflect(Component)]
+pub struct FaceLod(pub Option<DistanceLod>);
 
 impl FaceBinding {
     /// A binding of `rig` to `nodes`; made by the binder, public for tools and benchmarks that
-    /// build characters by hand.
+    /// build characters by hand. With `FaceRuntimePlugin` the nodes are claimed (see
+    /// [`FaceMorphNode`]) as the binding is inserted; in a bare `World` running the systems by
+    /// hand, [`apply_face_poses`] claims them on its first run and writes from the second.
     pub fn new(rig: Arc<CompiledRig>, report: Arc<RigReport>, nodes: Vec<BoundMorphNode>) -> Self {
-        FaceBinding { rig, report, nodes, scratch: EvalScratch::default(), weights: Vec::new(), fresh: true }
+        FaceBinding {
+            rig,
+            report,
+            nodes,
+            scratch: EvalScratch::default(),
+            weights: Vec::new(),
+            fresh: true,
+            touched: false,
+            probes: Vec::new(),
+            stale: false,
+            lod: LodState::default(),
+            evaluations: 0,
+        }
+    }
+
+    /// The same binding, skipped while none of `probes` (mesh primitives of the face, with Bevy's
+    /// `ViewVisibility`) is seen by any view (see [`FaceRuntimeSettings::skip_invisible`]). The
+    /// binder sets them to the primitives of the character's morph nodes.
+    pub fn with_visibility_probes(mut self, probes: Vec<Entity>) -> Self {
+        self.probes = probes;
+        self
+    }
+
+    /// The mesh primitives whose visibility decides whether the face is evaluated.
+    pub fn visibility_probes(&self) -> &[Entity] {
+        &self.probes
+    }
+
+    /// How many times its rig was evaluated (level of detail and visibility skip evaluations).
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+
+    /// Whether its pose changed while nobody saw it (it is evaluated once seen).
+    pub fn is_stale(&self) -> bool {
+        self.stale
     }
 
     /// Target weights computed for the latest pose, indexed like [`CompiledRig::target_names`].
     pub fn weights(&self) -> &[f32] {
         &self.weights
     }
+}
+
+/// On a node entity whose `MorphWeights` a [`FaceBinding`] writes: which character owns it.
+/// Inserted when the binding is (and taken over by a later binding of the same node), so that
+/// every node has exactly one writer, which is what lets [`apply_face_poses`] write the nodes
+/// of different characters from several threads at once.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FaceMorphNode {
+    /// The character whose binding writes this node.
+    pub owner: Entity,
 }
 
 /// Triggered on a [`FaceCharacter`] each time it is bound (first spawn and every respawn).
@@ -123,11 +216,35 @@ pub enum FaceSystems {
 pub struct FaceRuntimeSettings {
     /// Log each character's rig report when it is bound.
     pub log_reports: bool,
+    /// Compose, evaluate and apply faces on every core of Bevy's compute task pool (on by
+    /// default; the results are identical either way, see [`FaceRuntimeSettings::parallel`]).
+    pub parallel: bool,
+    /// Faces that no view sees (Bevy's `ViewVisibility` of every primitive of the face is
+    /// hidden: outside every camera's frustum and every shadow view, or hidden) are not
+    /// evaluated while they stay unseen; when one becomes visible it is evaluated in that same
+    /// frame, before it is drawn, so it never shows a stale pose. On by default: it cannot be
+    /// seen. Faces without view visibility (no renderer, hand-made bindings) are always evaluated,
+    /// and so is every face while no active camera has a render target (a headless app).
+    pub skip_invisible: bool,
+    /// A reduced rate for faces far from every camera (see [`DistanceLod`]); `None` (the
+    /// default): every face at full rate, since a glide one interval behind can be seen on a
+    /// face near enough to read.
+    pub distance_lod: Option<DistanceLod>,
 }
 
 impl Default for FaceRuntimeSettings {
     fn default() -> Self {
-        FaceRuntimeSettings { log_reports: true }
+        FaceRuntimeSettings { log_reports: true, parallel: true, skip_invisible: true, distance_lod: None }
+    }
+}
+
+impl FaceRuntimeSettings {
+    /// Whether the per-frame systems run in parallel: asked for (a missing resource counts as
+    /// yes) and Bevy's compute task pool exists with more than one thread. Each face is
+    /// computed the same way on either path, so the weights are bit for bit the same.
+    pub fn parallel(settings: Option<&FaceRuntimeSettings>) -> bool {
+        settings.is_none_or(|s| s.parallel)
+            && bevy::tasks::ComputeTaskPool::try_get().is_some_and(|pool| pool.thread_num() > 1)
     }
 }
 
@@ -151,6 +268,7 @@ impl Plugin for FaceRuntimePlugin {
             .register_type::<SketchLayer>()
             .register_type::<BlinkLayer>()
             .register_type::<AutoBlink>()
+            .register_type::<FaceLod>()
             .insert_resource(self.settings.clone())
             .configure_sets(
                 PostUpdate,
@@ -158,6 +276,9 @@ impl Plugin for FaceRuntimePlugin {
                     .chain()
                     .after(AnimationSystems),
             )
+            // Applying after this frame's visibility is known lets a face that becomes visible
+            // be evaluated before it is drawn (see `FaceRuntimeSettings::skip_invisible`).
+            .configure_sets(PostUpdate, FaceSystems::Apply.after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible))
             .add_systems(PostUpdate, drive_auto_blinks.in_set(FaceSystems::Layers))
             .add_systems(PostUpdate, bind_faces.in_set(FaceSystems::Bind))
             .add_systems(PostUpdate, compose_face_layers.in_set(FaceSystems::Compose))
@@ -165,13 +286,24 @@ impl Plugin for FaceRuntimePlugin {
             .register_type::<FrameFace>()
             .add_systems(Update, frame_faces)
             .add_observer(on_character_added)
-            .add_observer(on_scene_ready);
+            .add_observer(on_scene_ready)
+            .add_observer(claim_morph_nodes);
     }
 }
 
 fn on_character_added(add: On<Add, FaceCharacter>, scenes: Query<(), With<WorldAssetRoot>>, mut commands: Commands) {
     let scene_ready = !scenes.contains(add.entity);
     commands.entity(add.entity).insert(PendingBinding { scene_ready });
+}
+
+/// A new binding owns its nodes (see [`FaceMorphNode`]).
+fn claim_morph_nodes(insert: On<Insert, FaceBinding>, bindings: Query<&FaceBinding>, mut commands: Commands) {
+    let Ok(binding) = bindings.get(insert.entity) else { return };
+    for node in &binding.nodes {
+        if let Ok(mut entity) = commands.get_entity(node.entity) {
+            entity.try_insert(FaceMorphNode { owner: insert.entity });
+        }
+    }
 }
 
 fn on_scene_ready(ready: On<WorldInstanceReady>, characters: Query<(), With<FaceCharacter>>, mut commands: Commands) {
@@ -188,6 +320,7 @@ fn bind_faces(
     changed: Query<Entity, (Changed<FaceCharacter>, With<FaceBinding>)>,
     children: Query<&Children>,
     morph_nodes: Query<&MorphWeights>,
+    viewed: Query<(), With<ViewVisibility>>,
     meshes: Res<Assets<Mesh>>,
     rig_files: Res<Assets<FaceRigFile>>,
     asset_server: Res<AssetServer>,
@@ -258,10 +391,16 @@ fn bind_faces(
             info!("face character {entity} bound to {} morph node(s): {report}", bound.len());
         }
         let report = Arc::new(report);
+        // The primitives of the morph nodes (the node itself when it is the mesh).
+        let probes: Vec<Entity> = bound
+            .iter()
+            .flat_map(|node| std::iter::once(node.entity).chain(children.get(node.entity).into_iter().flatten().copied()))
+            .filter(|e| viewed.contains(*e))
+            .collect();
         commands
             .entity(entity)
             .remove::<PendingBinding>()
-            .insert(FaceBinding::new(Arc::new(compiled), report.clone(), bound));
+            .insert(FaceBinding::new(Arc::new(compiled), report.clone(), bound).with_visibility_probes(probes));
         commands.trigger(FaceRigBound { entity, report });
     }
 }
@@ -272,50 +411,231 @@ fn bind_faces(
 /// weights nobody changed since this system's last run, of a character whose pose did not
 /// change, is not even compared (a writer that bypasses change detection is not seen).
 /// Allocation-free after the first frame of a binding.
+///
+/// Characters are processed in parallel on Bevy's compute task pool (see
+/// [`FaceRuntimeSettings::parallel`]); each writes only the nodes it owns ([`FaceMorphNode`]),
+/// so no two threads touch the same `MorphWeights`, and the result is the serial one exactly.
+#[allow(clippy::type_complexity)]
 pub fn apply_face_poses(
-    mut characters: Query<(Entity, Ref<ComposedFacePose>, &mut FaceBinding)>,
-    mut morph_nodes: Query<&mut MorphWeights>,
+    mut characters: Query<(Entity, Ref<ComposedFacePose>, &mut FaceBinding, Option<&GlobalTransform>, Option<&FaceLod>)>,
+    mut morph_nodes: ParamSet<(Query<&FaceMorphNode, Changed<MorphWeights>>, Query<&mut MorphWeights, With<FaceMorphNode>>)>,
+    owners: Query<Option<&FaceMorphNode>, With<MorphWeights>>,
+    views: Query<&ViewVisibility>,
+    cameras: Query<(&Camera, &GlobalTransform)>,
+    settings: Option<Res<FaceRuntimeSettings>>,
     mut commands: Commands,
-    mut lost: Local<EntityHashSet>,
+    mut touched: Local<Vec<Entity>>,
+    mut found: Local<bevy::utils::Parallel<Vec<NodeTrouble>>>,
+    mut troubles: Local<Vec<NodeTrouble>>,
+    mut eyes: Local<Vec<Vec3>>,
+    mut frame: Local<u32>,
 ) {
-    lost.clear();
-    for (entity, pose, mut binding) in &mut characters {
-        let binding = &mut *binding;
-        let evaluated = binding.fresh || pose.is_changed();
+    let parallel = FaceRuntimeSettings::parallel(settings.as_deref());
+    // Visibility is only known where some camera renders (a headless app, or one whose window is
+    // not there yet, computes none): without one, every face is evaluated.
+    let skip_invisible = settings.as_deref().is_none_or(|s| s.skip_invisible)
+        && cameras.iter().any(|(camera, _)| camera.is_active && camera.physical_viewport_size().is_some());
+    let global_lod = settings.as_deref().and_then(|s| s.distance_lod);
+    *frame = frame.wrapping_add(1);
+    let frame = *frame;
+    eyes.clear();
+    eyes.extend(cameras.iter().map(|(_, place)| place.translation()));
+    let eyes = &*eyes;
+    // Nodes someone else wrote since our last run (our own writes of that run do not count:
+    // a change is newer than this system's last run): their owners compare every node.
+    touched.clear();
+    touched.extend(morph_nodes.p0().iter().map(|node| node.owner));
+    for &owner in touched.iter() {
+        if let Ok((_, _, mut binding, _, _)) = characters.get_mut(owner) {
+            binding.bypass_change_detection().touched = true;
+        }
+    }
+    let nodes = morph_nodes.p1();
+    let apply = |(entity, pose, mut binding, place, lod): (Entity, Ref<ComposedFacePose>, Mut<FaceBinding>, Option<&GlobalTransform>, Option<&FaceLod>),
+                 found: &mut Vec<NodeTrouble>| {
+        let binding = binding.bypass_change_detection();
+        // A face that changed while unseen is evaluated the first frame it is seen again.
+        let mut evaluated = binding.fresh || pose.is_changed() || binding.stale;
+        if evaluated
+            && skip_invisible
+            && !binding.probes.is_empty()
+            && !binding.probes.iter().any(|&p| views.get(p).is_ok_and(|v| v.get()))
+        {
+            // nobody sees it: remember, and evaluate once someone does
+            binding.stale = true;
+            binding.fresh = false;
+            evaluated = false;
+            if !binding.touched {
+                return;
+            }
+        }
+        binding.stale &= !evaluated;
+        // Far from every camera: a reduced rate (see `DistanceLod`).
+        let far = lod
+            .map_or(global_lod, |l| l.0)
+            .filter(|l| l.interval > 1 && place.is_some_and(|p| !eyes.is_empty() && eyes.iter().all(|e| e.distance(p.translation()) > l.distance)))
+            .map(|l| l.interval);
+        if far.is_some() {
+            let state = &mut binding.lod;
+            if !state.active {
+                state.active = true;
+                state.shown.clone_from(&binding.weights);
+                (state.step, state.steps, state.catch_up) = (0, 0, 0);
+            }
+            if evaluated {
+                state.pending = true;
+                binding.fresh = false;
+            }
+            // staggered, so a far crowd spreads its evaluations over the frames
+            let interval = far.unwrap_or(1);
+            let due = (frame.wrapping_add(entity.to_bits() as u32)) % interval == 0;
+            if state.pending && due {
+                state.from.clone_from(&state.shown);
+                binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
+                state.pending = false;
+                (state.step, state.steps, state.interval) = (0, interval, interval);
+                binding.evaluations += 1;
+            }
+            let mut write = binding.touched;
+            if state.step < state.steps {
+                state.step += 1;
+                let k = state.step as f32 / state.steps as f32;
+                state.shown.resize(binding.weights.len(), 0.0);
+                for ((shown, &from), &to) in state.shown.iter_mut().zip(&state.from).zip(&binding.weights) {
+                    // exact at both ends, and an exact 0 stays 0 (the shader skips it)
+                    *shown = (1.0 - k) * from + k * to;
+                }
+                write = true;
+            }
+            binding.touched = false;
+            if write {
+                write_nodes(entity, &binding.nodes, &binding.lod.shown, &owners, &nodes, found);
+            }
+            return;
+        }
+        if binding.lod.active {
+            // Close again: follow the current pose at once, with what the face lagged behind
+            // (shown minus current) fading out over two intervals, so it catches up without a jump.
+            let state = &mut binding.lod;
+            state.active = false;
+            binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
+            binding.evaluations += 1;
+            binding.fresh = false;
+            state.shown.resize(binding.weights.len(), 0.0);
+            state.from.clear();
+            state.from.extend(state.shown.iter().zip(&binding.weights).map(|(shown, now)| shown - now));
+            state.catch_up_frames = 2 * state.interval.max(1);
+            state.catch_up = state.catch_up_frames;
+        } else if binding.lod.catch_up > 0 && evaluated {
+            binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
+            binding.evaluations += 1;
+            binding.fresh = false;
+        }
+        if binding.lod.catch_up > 0 {
+            let state = &mut binding.lod;
+            state.catch_up -= 1;
+            let left = state.catch_up as f32 / state.catch_up_frames as f32;
+            for ((shown, &offset), &now) in state.shown.iter_mut().zip(&state.from).zip(&binding.weights) {
+                // `left` reaches exactly 0: the last frame is the current pose exactly
+                *shown = (now + offset * left).clamp(0.0, 1.0) + 0.0;
+            }
+            binding.touched = false;
+            write_nodes(entity, &binding.nodes, &binding.lod.shown, &owners, &nodes, found);
+            return;
+        }
         if evaluated {
             binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
             binding.fresh = false;
+            binding.evaluations += 1;
+        } else if !binding.touched {
+            return;
         }
-        for node in &binding.nodes {
-            let Ok(mut morph) = morph_nodes.get_mut(node.entity) else {
-                // The scene was despawned or respawned under us: bind again when it is ready.
-                lost.insert(entity);
-                continue;
-            };
-            // Our own writes of the last run do not count as changes here (a change is newer
-            // than this system's last run), so this skips exactly the nodes nothing touched.
-            if !evaluated && !morph.is_changed() {
-                continue;
+        binding.touched = false;
+        write_nodes(entity, &binding.nodes, &binding.weights, &owners, &nodes, found);
+    };
+    if parallel {
+        characters.par_iter_mut().for_each_init(|| found.borrow_local_mut(), |found, item| apply(item, found));
+    } else {
+        let mut found = found.borrow_local_mut();
+        for item in &mut characters {
+            apply(item, &mut found);
+        }
+    }
+    troubles.clear();
+    troubles.extend(found.drain());
+    troubles.sort_unstable();
+    troubles.dedup();
+    for trouble in troubles.drain(..) {
+        match trouble {
+            NodeTrouble::Lost(entity) => {
+                commands.entity(entity).remove::<FaceBinding>().insert(PendingBinding { scene_ready: false });
             }
-            let current = morph.bypass_change_detection().weights_mut();
-            let mut differs = false;
-            for &(local, target) in &node.map {
-                let value = binding.weights[target as usize];
-                if let Some(slot) = current.get_mut(local as usize)
-                    && slot.to_bits() != value.to_bits()
-                {
-                    *slot = value;
-                    differs = true;
+            NodeTrouble::Unclaimed { owner, node } => {
+                commands.entity(node).try_insert(FaceMorphNode { owner });
+                if let Ok((_, _, mut binding, _, _)) = characters.get_mut(owner) {
+                    binding.bypass_change_detection().fresh = true;
                 }
             }
-            if differs {
-                morph.set_changed();
-            }
         }
     }
-    for &entity in lost.iter() {
-        commands.entity(entity).remove::<FaceBinding>().insert(PendingBinding { scene_ready: false });
+}
+
+/// Writes `values` (indexed like the rig's targets) into the nodes `entity` owns, marking a node
+/// changed only when one of its weights differs.
+fn write_nodes(
+    entity: Entity,
+    bound: &[BoundMorphNode],
+    values: &[f32],
+    owners: &Query<Option<&FaceMorphNode>, With<MorphWeights>>,
+    nodes: &Query<&mut MorphWeights, With<FaceMorphNode>>,
+    found: &mut Vec<NodeTrouble>,
+) {
+    for node in bound {
+        // Only the owner writes a node: that keeps the threads apart (see `apply_face_poses`).
+        match owners.get(node.entity) {
+            Ok(Some(o)) if o.owner == entity => {}
+            // another binding took this node over
+            Ok(Some(_)) => continue,
+            // a binding made by hand, not claimed yet: claim it, write next frame
+            Ok(None) => {
+                found.push(NodeTrouble::Unclaimed { owner: entity, node: node.entity });
+                continue;
+            }
+            // the scene was despawned or respawned under us: bind again when it is ready
+            Err(_) => {
+                found.push(NodeTrouble::Lost(entity));
+                continue;
+            }
+        }
+        // SAFETY: `node.entity` is owned by `entity` (checked just above), and a node has one
+        // `FaceMorphNode`, so no other character (on this or another thread) gets a reference to
+        // these weights; this character's own reference ends each iteration.
+        let Ok(mut morph) = (unsafe { nodes.get_unchecked(node.entity) }) else { continue };
+        let current = morph.bypass_change_detection().weights_mut();
+        let mut differs = false;
+        for &(local, target) in &node.map {
+            let value = values.get(target as usize).copied().unwrap_or(0.0);
+            if let Some(slot) = current.get_mut(local as usize)
+                && slot.to_bits() != value.to_bits()
+            {
+                *slot = value;
+                differs = true;
+            }
+        }
+        if differs {
+            morph.set_changed();
+        }
     }
+}
+
+/// What [`apply_face_poses`] found wrong with a node, handled after the parallel pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+#[doc(hidden)]
+pub enum NodeTrouble {
+    /// The character's node is gone: it binds again.
+    Lost(Entity),
+    /// A node nobody owns yet.
+    Unclaimed { owner: Entity, node: Entity },
 }
 
 /// Makes a character file anywhere on disk loadable: registers an asset source named
