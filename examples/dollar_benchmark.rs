@@ -67,6 +67,12 @@ struct Args {
     /// Best mode: stored orientations per label that are warped (0: all).
     #[arg(long)]
     best_refine: Option<usize>,
+    /// Best mode: a label's distance is the mean of its this many nearest templates.
+    #[arg(long)]
+    best_nearest: Option<usize>,
+    /// Best mode: one more neighbour per this many templates of a label (0: always --best-nearest).
+    #[arg(long)]
+    best_per_nearest: Option<usize>,
     /// Best mode: largest end gap (fraction of the path length) of a closed stroke.
     #[arg(long)]
     best_closed_gap: Option<f32>,
@@ -307,14 +313,18 @@ impl Recognizer {
         }
     }
 
-    /// A fresh recognizer loaded with the templates (registration happens here).
-    fn load<'a>(&self, templates: &[(usize, &'a Prepared)]) -> Model<'a> {
+    /// A fresh recognizer loaded with the templates (registration happens here). `own`: the
+    /// candidate's own strokes (user-dependent), registered as the library registers a user's
+    /// profile templates (closed ones keep their start, `StrokeDescriptor::keeping_start`);
+    /// else other people's (user-independent), registered as the default profile's (any start).
+    fn load<'a>(&self, templates: &[(usize, &'a Prepared)], own: bool) -> Model<'a> {
         match self {
             Recognizer::Sketch { settings, .. } => {
                 let mut m = TemplateMatcher::new(*settings);
                 for (label, p) in templates {
                     if let Prepared::Sketch(d) = p {
-                        m.add_descriptor(*label, d.clone());
+                        let d = if own { d.clone().keeping_start() } else { d.clone() };
+                        m.add_descriptor(*label, d);
                     }
                 }
                 Model::Sketch(m)
@@ -443,6 +453,12 @@ fn main() {
     }
     if let Some(v) = args.best_refine {
         best.refine_per_label = v;
+    }
+    if let Some(v) = args.best_nearest {
+        best.nearest_per_label = v;
+    }
+    if let Some(v) = args.best_per_nearest {
+        best.templates_per_nearest = v;
     }
     if let Some(v) = args.best_closed_gap {
         best.closed_gap = v;
@@ -576,7 +592,7 @@ fn main() {
                             .flat_map(|(g, idx)| idx.iter().map(move |&k| (g, k)))
                             .map(|(g, k)| (g, &prepared[ri][g][k]))
                             .collect();
-                        let model = r.load(&templates);
+                        let model = r.load(&templates, true);
                         for (g, &k) in split.candidates.iter().enumerate() {
                             let got = r.classify(&model, &prepared[ri][g][k]);
                             hits += (got == g) as usize;
@@ -688,7 +704,7 @@ fn main() {
                 .enumerate()
                 .flat_map(|(g, ps)| ps.iter().map(move |p| (g, p)))
                 .collect();
-            let model = r.load(&templates);
+            let model = r.load(&templates, true);
             let candidates: Vec<&Stroke> = set.samples.iter().map(|g| &g[SAMPLES_PER_GESTURE - 1]).collect();
             let run = |reps: usize| {
                 let mut sink = 0usize;
@@ -769,8 +785,16 @@ fn user_independent(args: &Args, root: &Path, recognizers: &[Recognizer], best: 
         args.seed
     );
     println!(
-        "best: points {}, band {}, direction weight {}, paper weight {}, closed {:?} (gap {}), refine {}",
-        best.points, best.band, best.direction_weight, best.paper_weight, best.closed, best.closed_gap, best.refine_per_label
+        "best: points {}, band {}, direction weight {}, paper weight {}, closed {:?} (gap {}), refine {}, nearest per label {} (one per {} templates)",
+        best.points,
+        best.band,
+        best.direction_weight,
+        best.paper_weight,
+        best.closed,
+        best.closed_gap,
+        best.refine_per_label,
+        best.nearest_per_label,
+        best.templates_per_nearest
     );
     let mut names: Vec<String> = candidates.clone();
     for s in &template_subjects {
@@ -833,7 +857,7 @@ fn user_independent(args: &Args, root: &Path, recognizers: &[Recognizer], best: 
                 for (ri, r) in recognizers.iter().enumerate() {
                     let templates: Vec<(usize, &Prepared)> =
                         chosen.iter().map(|&(s, g, k)| (g, &prepared[ri][s][g][k])).collect();
-                    let model = r.load(&templates);
+                    let model = r.load(&templates, false);
                     for (g, samples) in prepared[ri][candidate].iter().enumerate() {
                         for (k, c) in samples.iter().enumerate() {
                             let got = r.classify(&model, c);

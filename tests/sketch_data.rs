@@ -1,6 +1,7 @@
 //! A reduced $1 user-dependent protocol on the real strokes (scoring.md section 1): subject s02,
-//! medium speed, T = 1 template per gesture, 20 trials. Needs `SKETCH_FACE_DATA`; skipped when
-//! it is unset, failing when it is set and the data is missing.
+//! medium speed, T = 1 template per gesture, 20 trials; and a reduced user-independent one (a new
+//! user, s02, against every medium-speed sample of s03..s06). Needs `SKETCH_FACE_DATA`; skipped
+//! when it is unset, failing when it is set and the data is missing.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -11,11 +12,15 @@ use bevy_sketch_face::sketch::dollar_log;
 use bevy_sketch_face::sketch::matcher::{MatchSettings, RecognitionMode, StrokeDescriptor, TemplateMatcher};
 
 fn data_folder() -> Option<PathBuf> {
+    subject_folder("s02")
+}
+
+fn subject_folder(subject: &str) -> Option<PathBuf> {
     let Some(root) = std::env::var_os("SKETCH_FACE_DATA") else {
         println!("skipped: SKETCH_FACE_DATA not set");
         return None;
     };
-    let dir = PathBuf::from(root).join("strokes/dollar1/s02/medium");
+    let dir = PathBuf::from(root).join("strokes/dollar1").join(subject).join("medium");
     assert!(
         dir.is_dir(),
         "SKETCH_FACE_DATA is set but {} is missing",
@@ -74,4 +79,40 @@ fn recognition_on_real_strokes_reaches_its_floor() {
             "{mode:?} mode: T=1 accuracy {acc:.4} is below its floor {floor}"
         );
     }
+}
+
+#[test]
+fn a_new_user_reads_right_with_other_peoples_templates() {
+    let Some(candidate_dir) = subject_folder("s02") else { return };
+    let settings = MatchSettings::new(RecognitionMode::Best);
+    let load = |dir: &PathBuf| {
+        let logs = dollar_log::load_gesture_folder(dir).expect("the $1 logs load");
+        assert_eq!(logs.len(), 160, "{}: 16 gestures x 10 samples", dir.display());
+        logs
+    };
+    let mut names: Vec<String> = Vec::new();
+    let mut label = |gesture: &str| match names.iter().position(|n| n == gesture) {
+        Some(i) => i,
+        None => {
+            names.push(gesture.to_string());
+            names.len() - 1
+        }
+    };
+    let mut matcher = TemplateMatcher::new(settings);
+    for subject in ["s03", "s04", "s05", "s06"] {
+        let dir = subject_folder(subject).expect("SKETCH_FACE_DATA is set");
+        for log in load(&dir) {
+            matcher.add(label(&log.gesture), &log.stroke).expect("real strokes are valid");
+        }
+    }
+    let (mut hits, mut total) = (0, 0);
+    for log in load(&candidate_dir) {
+        let d = StrokeDescriptor::new(&log.stroke, &settings).expect("real strokes are valid");
+        hits += (matcher.classify(&d) == Some(label(&log.gesture))) as usize;
+        total += 1;
+    }
+    assert_eq!(names.len(), 16);
+    let acc = hits as f64 / total as f64;
+    println!("Best: s02 medium against s03..s06 medium: accuracy {acc:.4}");
+    assert!(acc >= 0.97, "user-independent accuracy {acc:.4} is below its floor 0.97");
 }

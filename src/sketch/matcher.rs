@@ -66,6 +66,10 @@ pub const HISTOGRAM_WEIGHT: f64 = 1.0;
 pub const REVERSE_PENALTY: f32 = 0.1;
 /// Exponent of the inverse-distance soft weights.
 pub const SOFT_WEIGHT_POWER: f32 = 4.0;
+/// Default [`BestSettings::nearest_per_label`].
+pub const NEAREST_PER_LABEL: usize = 3;
+/// Default [`BestSettings::templates_per_nearest`].
+pub const TEMPLATES_PER_NEAREST: usize = 4;
 /// Default [`BestSettings::closed_gap`].
 pub const CLOSED_GAP: f32 = 0.2;
 
@@ -83,6 +87,14 @@ pub struct BestSettings {
     /// Stored orientations per label that get the warping distance, chosen by the plain point
     /// distance (0: all of them).
     pub refine_per_label: usize,
+    /// A label's distance is the mean of the warped distances of its `k` nearest templates (each
+    /// at its nearer orientation), `k` at most this (1: the nearest template alone).
+    pub nearest_per_label: usize,
+    /// With `n` templates of a label, `k = clamp(n / templates_per_nearest, 1,
+    /// nearest_per_label)`: one more neighbour per this many templates, so that a user's few
+    /// own templates count one by one while many templates from other people vote (0: `k` is
+    /// `nearest_per_label` for every label).
+    pub templates_per_nearest: usize,
     /// How two closed strokes are compared (see [`ClosedMatch`]).
     pub closed: ClosedMatch,
     /// Largest end-to-end gap, as a fraction of the path length, of a stroke that
@@ -114,6 +126,8 @@ impl Default for BestSettings {
             direction_weight: 1.0,
             paper_weight: 0.0,
             refine_per_label: 2,
+            nearest_per_label: NEAREST_PER_LABEL,
+            templates_per_nearest: TEMPLATES_PER_NEAREST,
             closed: ClosedMatch::AllShifts,
             closed_gap: CLOSED_GAP,
         }
@@ -321,6 +335,18 @@ impl StrokeDescriptor {
             stroke.validate()?;
         }
         Ok(StrokeDescriptor { paper, cue })
+    }
+
+    /// The same descriptor without the loop of a closed stroke: matched point for point from its
+    /// start, whatever [`BestSettings::closed`] says. For a user's own templates: a person starts
+    /// their circles where they always do, and that start helps tell their shapes apart (the
+    /// user-dependent $1 protocol scores higher so), while the default profile's templates and
+    /// other people's keep their loops and match a closed stroke from any start.
+    pub fn keeping_start(mut self) -> StrokeDescriptor {
+        if let Some(cue) = &mut self.cue {
+            cue.looped = None;
+        }
+        self
     }
 
     /// The descriptor of the same stroke drawn backwards.
@@ -609,6 +635,14 @@ impl<L: Copy + PartialEq> TemplateMatcher<L> {
         Ok(())
     }
 
+    /// Registers a template of the user's own, matched from its start point even when closed
+    /// (see [`StrokeDescriptor::keeping_start`]).
+    pub fn add_keeping_start(&mut self, label: L, stroke: &Stroke) -> Result<(), StrokeError> {
+        let descriptor = StrokeDescriptor::new(stroke, &self.settings)?.keeping_start();
+        self.add_descriptor(label, descriptor);
+        Ok(())
+    }
+
     /// Registers a template already described with this matcher's settings.
     pub fn add_descriptor(&mut self, label: L, descriptor: StrokeDescriptor) {
         let reversed = self.settings.either_direction.then(|| descriptor.reversed());
@@ -654,6 +688,10 @@ impl<L: Copy + PartialEq> TemplateMatcher<L> {
             }
             plain.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
             let best_settings = self.settings.best;
+            if best_settings.nearest_per_label > 1 {
+                self.mean_of_nearest(candidate, &plain, out);
+                return;
+            }
             let paired = best_settings.paper_weight <= 0.0;
             let mut start = 0;
             while start < plain.len() {
@@ -715,6 +753,50 @@ impl<L: Copy + PartialEq> TemplateMatcher<L> {
                 best = best.min(descriptor_distance(candidate, r, &self.settings, best - penalty) + penalty);
             }
             out[slot].1 = best;
+        }
+    }
+
+    /// Stage 2 of [`TemplateMatcher::label_distances`] for [`BestSettings::nearest_per_label`]
+    /// over 1: per label (`k` from its template count), the `max(refine, 2k)` stored
+    /// orientations nearest by the plain distance are warped, each template keeps its nearer orientation, and the label's
+    /// distance is the mean of its `k` nearest templates.
+    fn mean_of_nearest(
+        &self,
+        candidate: &StrokeDescriptor,
+        plain: &[(usize, f32, usize, bool)],
+        out: &mut [(L, f32)],
+    ) {
+        let penalty = self.settings.reverse_penalty;
+        let best = &self.settings.best;
+        let orientations = if self.settings.either_direction { 2 } else { 1 };
+        let mut warped: Vec<(usize, f32)> = Vec::new();
+        let mut start = 0;
+        while start < plain.len() {
+            let slot = plain[start].0;
+            let end = start + plain[start..].iter().take_while(|e| e.0 == slot).count();
+            let templates = (end - start) / orientations;
+            let k = match best.templates_per_nearest {
+                0 => best.nearest_per_label,
+                per => (templates / per).clamp(1, best.nearest_per_label.max(1)),
+            };
+            let take = if best.refine_per_label == 0 { end - start } else { best.refine_per_label.max(2 * k) };
+            warped.clear();
+            for &(_, _, index, is_reversed) in &plain[start..end.min(start + take)] {
+                let (_, forward, reversed) = &self.templates[index];
+                let (t, p) = match (is_reversed, reversed) {
+                    (true, Some(r)) => (r, penalty),
+                    _ => (forward, 0.0),
+                };
+                let d = descriptor_distance(candidate, t, &self.settings, f32::INFINITY) + p;
+                match warped.iter_mut().find(|(i, _)| *i == index) {
+                    Some(entry) => entry.1 = entry.1.min(d),
+                    None => warped.push((index, d)),
+                }
+            }
+            start = end;
+            warped.sort_by(|a, b| a.1.total_cmp(&b.1));
+            let n = warped.len().min(k);
+            out[slot].1 = warped[..n].iter().map(|e| e.1).sum::<f32>() / n as f32;
         }
     }
 

@@ -74,6 +74,12 @@ pub struct TemplateStroke {
     pub expression: Expression,
     /// The stroke as drawn.
     pub stroke: Stroke,
+    /// Whether a closed stroke matches it from any start point (the default profile's templates,
+    /// made by code for anyone) or only from where it starts (false: a user's own stroke, who
+    /// starts the same way each time; see [`super::StrokeDescriptor::keeping_start`]). Files
+    /// written before this field hold users' strokes and load with it false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub any_start: bool,
 }
 
 /// A user's templates.
@@ -210,6 +216,7 @@ impl SketchProfile {
             region,
             expression,
             stroke,
+            any_start: false,
         };
         self.templates.push(template.clone());
         Ok(AddedTemplate {
@@ -242,6 +249,7 @@ impl SketchProfile {
             region,
             expression,
             stroke,
+            any_start: false,
         });
         Ok(())
     }
@@ -367,6 +375,7 @@ impl SketchProfile {
                             region,
                             expression,
                             stroke,
+                            any_start: true,
                         });
                     }
                 }
@@ -593,6 +602,7 @@ mod tests {
             region: FaceRegion::Mouth,
             expression: Expression::Sad,
             stroke: Stroke::from_xy([(1.0, 1.0)]),
+            any_start: false,
         });
         assert!(matches!(
             SketchProfile::from_ron(&broken.to_ron(), p),

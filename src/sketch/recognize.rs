@@ -89,8 +89,13 @@ impl SketchRecognizer {
     pub fn with_settings(profile: &SketchProfile, settings: MatchSettings) -> Result<Self, ProfileError> {
         let mut regions = std::array::from_fn(|_| TemplateMatcher::new(settings));
         for (index, t) in profile.templates.iter().enumerate() {
-            regions[t.region.index()]
-                .add(t.expression, &t.stroke)
+            let matcher = &mut regions[t.region.index()];
+            let added = if t.any_start {
+                matcher.add(t.expression, &t.stroke)
+            } else {
+                matcher.add_keeping_start(t.expression, &t.stroke)
+            };
+            added
                 .map_err(|error| ProfileError::InvalidTemplate {
                     index,
                     region: t.region,
