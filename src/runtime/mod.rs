@@ -453,6 +453,11 @@ pub fn apply_face_poses(
     let nodes = morph_nodes.p1();
     let apply = |(entity, pose, mut binding, place, lod): (Entity, Ref<ComposedFacePose>, Mut<FaceBinding>, Option<&GlobalTransform>, Option<&FaceLod>),
                  found: &mut Vec<NodeTrouble>| {
+        // Most of a crowd, most frames: nothing to do (checked first, so it costs a few loads).
+        let idle = !(binding.fresh || binding.stale || binding.touched || binding.lod.active || binding.lod.catch_up > 0);
+        if idle && !pose.is_changed() {
+            return;
+        }
         let binding = binding.bypass_change_detection();
         // A face that changed while unseen is evaluated the first frame it is seen again.
         let mut evaluated = binding.fresh || pose.is_changed() || binding.stale;
