@@ -29,16 +29,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 
 mod common;
 
-use common::ict_names;
+use common::{ict_names, pose_for};
 
-/// A varied pose per face and frame: three expressions and a speech shape.
-fn pose_for(i: usize, frame: usize) -> FacePose {
-    let e = |k: usize| Expression::ALL[(i + frame + k) % Expression::COUNT];
-    let mut pose = FacePose::mixed(e(0), e(3), e(5));
-    pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 0.3;
-    pose.mouth_shapes[(i + frame) % MouthShape::COUNT] = 0.7;
-    pose
-}
 
 /// One thread or all of them, through the runtime's setting.
 fn use_threads(world: &mut World, parallel: bool) {

@@ -17,19 +17,11 @@ use criterion::{Criterion, criterion_group, criterion_main};
 
 mod common;
 
-use common::ict_names;
+use common::{ict_names, pose_for};
 
 const CHARACTERS: usize = 1000;
 
 
-/// A varied pose per character: three expressions and a speech shape, all changing.
-fn pose_for(i: usize, frame: usize) -> FacePose {
-    let e = |k: usize| Expression::ALL[(i + frame + k) % Expression::COUNT];
-    let mut pose = FacePose::mixed(e(0), e(3), e(5));
-    pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 0.3;
-    pose.mouth_shapes[(i + frame) % MouthShape::COUNT] = 0.7;
-    pose
-}
 
 fn bench(c: &mut Criterion) {
     let names = ict_names();

@@ -411,6 +411,22 @@ fn mean_sd(values: &[f64]) -> (f64, f64) {
     (mean, var.sqrt())
 }
 
+/// The best mode's settings, as both protocols print them.
+fn describe_best(best: &BestSettings) -> String {
+    format!(
+        "points {}, band {}, direction weight {}, paper weight {}, closed {:?} (gap {}), refine {}, nearest per label {} (one per {} templates)",
+        best.points,
+        best.band,
+        best.direction_weight,
+        best.paper_weight,
+        best.closed,
+        best.closed_gap,
+        best.refine_per_label,
+        best.nearest_per_label,
+        best.templates_per_nearest
+    )
+}
+
 fn main() {
     let args = Args::parse();
     let data = args
@@ -537,13 +553,8 @@ fn main() {
         bevy_sketch_face::sketch::matcher::HISTOGRAM_WEIGHT
     );
     println!(
-        "  best: points {}, band {}, direction weight {}, paper weight {}, closed {:?} (gap {}); either direction: {}, reverse penalty {}",
-        best.points,
-        best.band,
-        best.direction_weight,
-        best.paper_weight,
-        best.closed,
-        best.closed_gap,
+        "  best: {}; either direction: {}, reverse penalty {}",
+        describe_best(&best),
         shown.either_direction,
         shown.reverse_penalty
     );
@@ -784,18 +795,7 @@ fn user_independent(args: &Args, root: &Path, recognizers: &[Recognizer], best: 
         args.ui_trials,
         args.seed
     );
-    println!(
-        "best: points {}, band {}, direction weight {}, paper weight {}, closed {:?} (gap {}), refine {}, nearest per label {} (one per {} templates)",
-        best.points,
-        best.band,
-        best.direction_weight,
-        best.paper_weight,
-        best.closed,
-        best.closed_gap,
-        best.refine_per_label,
-        best.nearest_per_label,
-        best.templates_per_nearest
-    );
+    println!("best: {}", describe_best(&best));
     let mut names: Vec<String> = candidates.clone();
     for s in &template_subjects {
         if !names.contains(s) {

@@ -1,5 +1,6 @@
 //! What the benchmarks share.
 
+use bevy_sketch_face::face::{Expression, FacePose, FaceRegion, MouthShape};
 use bevy_sketch_face::rig::{ArkitSpelling, presets::ARKIT_52};
 
 /// ICT-FaceKit's 53 names: ARKit with `_L/_R`, `browInnerUp` and `cheekPuff` split, no tongue.
@@ -11,4 +12,15 @@ pub fn ict_names() -> Vec<String> {
         .collect();
     names.extend(["browInnerUp_L", "browInnerUp_R", "cheekPuff_L", "cheekPuff_R"].map(String::from));
     names
+}
+
+/// A varied pose per face and frame: three expressions and a speech shape, all changing.
+// Not every bench that includes this module poses faces.
+#[allow(dead_code)]
+pub fn pose_for(i: usize, frame: usize) -> FacePose {
+    let e = |k: usize| Expression::ALL[(i + frame + k) % Expression::COUNT];
+    let mut pose = FacePose::mixed(e(0), e(3), e(5));
+    pose.expressions[FaceRegion::Mouth.index()][Expression::Happy.index()] = 0.3;
+    pose.mouth_shapes[(i + frame) % MouthShape::COUNT] = 0.7;
+    pose
 }

@@ -768,55 +768,45 @@ impl StudioState {
 
     /// Undoes the last edit.
     pub fn undo(&mut self) {
-        self.end_key_drag();
-        let before = self.cutscene.clone();
-        let (profiles, mut restored, mut failed) = (&mut self.profiles, false, None);
-        let done = self.history.undo(&mut self.cutscene, &mut |state| {
-            restored = true;
-            profiles.restore(state.clone()).unwrap_or_else(|e| {
-                failed = Some(e);
-                state
-            })
-        });
-        if let Some(e) = failed {
-            self.error(format!("the profile could not be restored: {e}"));
-        }
-        match done {
-            Some(label) => {
-                if restored {
-                    self.after_profile_history();
-                }
-                self.after_history(&before);
-                self.info(format!("undid {label}"));
-            }
-            None => self.info("nothing to undo"),
-        }
+        self.step_history(false);
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) {
+        self.step_history(true);
+    }
+
+    /// One step back (`redo` false) or forward through the history; an edit that changed a
+    /// sketch profile puts that profile back too.
+    fn step_history(&mut self, redo: bool) {
         self.end_key_drag();
         let before = self.cutscene.clone();
         let (profiles, mut restored, mut failed) = (&mut self.profiles, false, None);
-        let done = self.history.redo(&mut self.cutscene, &mut |state| {
+        let mut restore = |state: super::history::ProfileState| {
             restored = true;
             profiles.restore(state.clone()).unwrap_or_else(|e| {
                 failed = Some(e);
                 state
             })
-        });
+        };
+        let done = if redo {
+            self.history.redo(&mut self.cutscene, &mut restore)
+        } else {
+            self.history.undo(&mut self.cutscene, &mut restore)
+        };
         if let Some(e) = failed {
             self.error(format!("the profile could not be restored: {e}"));
         }
+        let (verb, nothing) = if redo { ("redid", "nothing to redo") } else { ("undid", "nothing to undo") };
         match done {
             Some(label) => {
                 if restored {
                     self.after_profile_history();
                 }
                 self.after_history(&before);
-                self.info(format!("redid {label}"));
+                self.info(format!("{verb} {label}"));
             }
-            None => self.info("nothing to redo"),
+            None => self.info(nothing),
         }
     }
 
