@@ -94,7 +94,7 @@ fn weights_by_name(world: &World, character: Entity) -> BTreeMap<String, f32> {
     let mut out = BTreeMap::new();
     for node in &binding.nodes {
         let weights = world.get::<MorphWeights>(node.entity).expect("node has MorphWeights").weights();
-        for &(local, target) in &node.map {
+        for &(local, target) in node.map.iter() {
             out.insert(names[target as usize].clone(), weights[local as usize]);
         }
     }

@@ -54,7 +54,7 @@ fn weights_by_name(app: &mut App, character: Entity) -> BTreeMap<String, f32> {
     let mut out = BTreeMap::new();
     for node in &binding.nodes {
         let weights = world.get::<MorphWeights>(node.entity).expect("node has MorphWeights").weights();
-        for &(local, target) in &node.map {
+        for &(local, target) in node.map.iter() {
             let previous = out.insert(names[target as usize].clone(), weights[local as usize]);
             if let Some(p) = previous {
                 assert_eq!(p, weights[local as usize], "nodes disagree on {}", names[target as usize]);
@@ -395,7 +395,8 @@ fn crowd_weights(parallel: bool) -> Vec<Vec<f32>> {
     let compiled = Arc::new(CompiledRig::compile(&built, &names));
     let report = Arc::new(report);
     let mut world = World::new();
-    world.insert_resource(FaceRuntimeSettings { parallel, ..default() });
+    // every pass parallel, however few faces it has
+    world.insert_resource(FaceRuntimeSettings { parallel, parallel_min_faces: 0, ..default() });
     let pose_for = |i: usize, frame: usize| {
         let e = |k: usize| Expression::ALL[(i * 7 + frame + k) % Expression::COUNT];
         let mut pose = FacePose::mixed(e(0), e(2), e(5));
@@ -607,4 +608,35 @@ fn a_far_face_on_the_reduced_rate_follows_the_full_rate_one_closely_and_does_not
     assert!(far_evaluations <= far_frames / interval as u64 + (frames - close_at) as u64 + 2, "{far_evaluations}");
     assert!(far_evaluations < full_evaluations - 150, "far {far_evaluations}, full {full_evaluations}");
     println!("reduced rate (interval {interval}): largest error {worst:.4}, {far_evaluations} evaluations against {full_evaluations}");
+}
+
+#[test]
+fn clones_of_a_character_share_one_rig_and_an_unchanged_face_is_not_evaluated() {
+    let Some(data) = data_dir() else { return };
+    let mut app = headless_app(&data);
+    let first = spawn_character(&mut app, ICT, FacePose::uniform(Expression::Happy));
+    let second = spawn_character(&mut app, ICT, FacePose::uniform(Expression::Sad));
+    wait_bound(&mut app, first);
+    wait_bound(&mut app, second);
+    let world = app.world();
+    let (a, b) = (world.get::<FaceBinding>(first).unwrap(), world.get::<FaceBinding>(second).unwrap());
+    assert!(Arc::ptr_eq(&a.rig, &b.rig), "the binder compiles a character's rig once");
+    assert!(a.nodes.iter().zip(&b.nodes).all(|(x, y)| Arc::ptr_eq(&x.map, &y.map)), "and shares each node's map");
+    let happy = weights_by_name(&mut app, first);
+    assert_eq!(happy["mouthSmile_L"], 0.85);
+    assert_ne!(weights_by_name(&mut app, second), happy, "each clone shows its own pose");
+
+    // Frames in which nothing changed evaluate nothing; a change is evaluated once.
+    let evaluations = |app: &App| app.world().get::<FaceBinding>(first).unwrap().evaluations();
+    let before = evaluations(&app);
+    for _ in 0..5 {
+        app.update();
+    }
+    assert_eq!(evaluations(&app), before, "an unchanged face is not evaluated");
+    *app.world_mut().get_mut::<FacePose>(first).unwrap() = FacePose::uniform(Expression::Angry);
+    for _ in 0..3 {
+        app.update();
+    }
+    assert_eq!(evaluations(&app), before + 1);
+    assert_ne!(weights_by_name(&mut app, first), happy, "the new pose is shown");
 }

@@ -349,6 +349,7 @@ pub fn sample_cutscenes(
     assets: Res<Assets<CutsceneAsset>>,
     mut players: Query<(&mut CutscenePlayer, &mut CutsceneLayer)>,
     settings: Option<Res<crate::runtime::FaceRuntimeSettings>>,
+    mut last_count: Local<usize>,
 ) {
     let sample = |(mut player, mut layer): (Mut<CutscenePlayer>, Mut<CutsceneLayer>)| {
         let Some(asset) = assets.get(&player.cutscene) else { return };
@@ -359,11 +360,13 @@ pub fn sample_cutscenes(
         let layer = &mut layer.0;
         asset.prepared.sample_into(player.time, &mut layer.pose);
     };
-    if crate::runtime::FaceRuntimeSettings::parallel(settings.as_deref()) {
+    // Parallel where the crowd is large enough to be worth waking the other threads.
+    if crate::runtime::FaceRuntimeSettings::parallel_for(settings.as_deref(), *last_count) {
         players.par_iter_mut().for_each(sample);
     } else {
         players.iter_mut().for_each(sample);
     }
+    *last_count = players.iter().len();
 }
 
 /// Inserts the cutscene's audio on the character when a play-through starts.

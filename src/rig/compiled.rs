@@ -34,6 +34,8 @@ struct RegionBlend {
 /// target names in first-seen order.
 #[derive(Clone, Debug, Default)]
 pub struct CompiledRig {
+    /// Unique per compilation (clones share it, and their target lists).
+    id: u64,
     names: Vec<String>,
     index: HashMap<String, u32>,
     regions: [RegionBlend; FaceRegion::COUNT],
@@ -44,21 +46,24 @@ pub struct CompiledRig {
     used_shared: Vec<(u32, u8)>,
 }
 
-/// Reusable buffers for [`CompiledRig::evaluate`]: make one per character, keep it. It also
-/// caches which target each override name resolves to, so names are looked up once, not each
-/// frame.
+/// Reusable buffers for [`CompiledRig::evaluate`]: make one per character or per thread, keep
+/// it (one scratch serves any rig). It also caches which target each override name resolves
+/// to, so names are looked up once, not each frame.
 #[derive(Clone, Debug, Default)]
 pub struct EvalScratch {
     region_values: Vec<f32>,
     speech_values: Vec<f32>,
     overrides: Vec<(String, Option<u32>)>,
+    /// The [`CompiledRig`] (its id) the override names were resolved against.
+    overrides_rig: u64,
 }
 
 impl CompiledRig {
     /// Compiles `rig` for a character whose distinct target names are `names`. Poses naming
     /// targets the character lacks simply skip them (the [`RigReport`](super::RigReport) lists them).
     pub fn compile<S: AsRef<str>>(rig: &FaceRig, names: &[S]) -> CompiledRig {
-        let mut compiled = CompiledRig::default();
+        static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+        let mut compiled = CompiledRig { id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed), ..CompiledRig::default() };
         for name in names {
             let name = name.as_ref();
             if !compiled.index.contains_key(name) {
@@ -233,6 +238,11 @@ impl CompiledRig {
             out[t] = clamp_weight(value);
         }
 
+        if scratch.overrides_rig != self.id {
+            // resolved against another rig (a scratch shared by the characters of a thread)
+            scratch.overrides.clear();
+            scratch.overrides_rig = self.id;
+        }
         if scratch.overrides.len() > pose.overrides.len() {
             scratch.overrides.truncate(pose.overrides.len());
         }

@@ -401,3 +401,24 @@ fn override_names_are_resolved_once_and_follow_changes() {
     compiled.evaluate(&pose, &mut scratch, &mut out);
     assert_eq!(out[index("jawRight")], 0.75);
 }
+
+#[test]
+fn one_scratch_serves_rigs_of_different_target_orders() {
+    // A thread's scratch evaluates characters of different rigs in turn: an override name
+    // resolved on one must not land on the other's index of it.
+    let names = arkit_names(ArkitSpelling::Apple);
+    let reversed: Vec<String> = names.iter().rev().cloned().collect();
+    let (rig, _) = FaceRig::build(&names, None);
+    let (first, second) = (CompiledRig::compile(&rig, &names), CompiledRig::compile(&rig, &reversed));
+    let mut pose = FacePose::NEUTRAL;
+    pose.set_override("jawLeft", 0.5);
+    let mut scratch = EvalScratch::default();
+    let mut out = Vec::new();
+    for _ in 0..2 {
+        first.evaluate(&pose, &mut scratch, &mut out);
+        assert_eq!(out[first.target_index("jawLeft").unwrap()], 0.5);
+        second.evaluate(&pose, &mut scratch, &mut out);
+        assert_eq!(out[second.target_index("jawLeft").unwrap()], 0.5);
+        assert_eq!(out.iter().filter(|&&w| w == 0.5).count(), 1);
+    }
+}

@@ -19,6 +19,7 @@
 //! [`FaceSystems::Compose`]: super::FaceSystems::Compose
 //! [`FaceSystems::Apply`]: super::FaceSystems::Apply
 
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 
 use crate::face::{FacePose, LayerPose, LayerWeights, compose};
@@ -70,8 +71,6 @@ layer_component!(
 #[reflect(Component, Default, Clone, Debug)]
 pub struct ComposedFacePose {
     pose: FacePose,
-    /// Which layers were present at the last composition (a removed layer recomposes).
-    layers: u8,
     /// The next composition, kept to reuse its storage.
     #[reflect(ignore)]
     next: FacePose,
@@ -99,21 +98,32 @@ pub type FaceLayersQuery<'a> = (
     Option<Ref<'a, BlinkLayer>>,
 );
 
-/// Faces with no layer component: their composed pose is their base pose.
-type PlainFaces<'w, 's> = Query<
-    'w,
-    's,
-    (Ref<'static, FacePose>, &'static mut ComposedFacePose),
-    (Without<CutsceneLayer>, Without<LipSyncLayer>, Without<SketchLayer>, Without<BlinkLayer>),
->;
+/// No layer component.
+type Plain = (Without<CutsceneLayer>, Without<LipSyncLayer>, Without<SketchLayer>, Without<BlinkLayer>);
+/// At least one layer component.
+type Layered = Or<(With<CutsceneLayer>, With<LipSyncLayer>, With<SketchLayer>, With<BlinkLayer>)>;
+/// The base or a layer changed or was added (a new face's base is new). The filters read only
+/// change ticks, so a crowd in which nothing changed costs a pass over them.
+type Recompose = Or<(Changed<FacePose>, Changed<CutsceneLayer>, Changed<LipSyncLayer>, Changed<SketchLayer>, Changed<BlinkLayer>)>;
 
-/// Faces with at least one layer component.
-type LayeredFaces<'w, 's> = Query<
-    'w,
-    's,
-    (Ref<'static, FacePose>, FaceLayersQuery<'static>, &'static mut ComposedFacePose),
-    Or<(With<CutsceneLayer>, With<LipSyncLayer>, With<SketchLayer>, With<BlinkLayer>)>,
->;
+/// Faces with no layer component whose base changed: their composed pose is their base pose.
+type PlainFaces<'w, 's> = Query<'w, 's, (Ref<'static, FacePose>, &'static mut ComposedFacePose), (Plain, Changed<FacePose>)>;
+
+/// Faces with at least one layer component, one of which (or the base) changed.
+type LayeredFaces<'w, 's> = Query<'w, 's, (Ref<'static, FacePose>, FaceLayersQuery<'static>, &'static mut ComposedFacePose), (Layered, Recompose)>;
+
+/// The same faces whatever changed, for those that lost a layer.
+type AllPlainFaces<'w, 's> = Query<'w, 's, (Ref<'static, FacePose>, &'static mut ComposedFacePose), Plain>;
+type AllLayeredFaces<'w, 's> = Query<'w, 's, (Ref<'static, FacePose>, FaceLayersQuery<'static>, &'static mut ComposedFacePose), Layered>;
+
+/// Faces that lost a layer since the last composition.
+#[derive(SystemParam)]
+pub struct RemovedLayers<'w, 's> {
+    cutscene: RemovedComponents<'w, 's, CutsceneLayer>,
+    lipsync: RemovedComponents<'w, 's, LipSyncLayer>,
+    sketch: RemovedComponents<'w, 's, SketchLayer>,
+    blink: RemovedComponents<'w, 's, BlinkLayer>,
+}
 
 /// Merges each face's base pose and layers into its [`ComposedFacePose`] when any of them
 /// changed, was added or was removed; marks the composed pose changed only when it differs.
@@ -121,58 +131,76 @@ type LayeredFaces<'w, 's> = Query<
 /// query of their own that fetches no layer at all. Faces are composed in parallel on Bevy's
 /// compute task pool (see [`FaceRuntimeSettings::parallel`]); each face is computed alone, so
 /// the result is the serial one exactly.
-pub fn compose_face_layers(mut faces: ParamSet<(PlainFaces, LayeredFaces)>, settings: Option<Res<FaceRuntimeSettings>>) {
-    let parallel = FaceRuntimeSettings::parallel(settings.as_deref());
-    let plain = |(base, mut composed): (Ref<FacePose>, Mut<ComposedFacePose>)| {
-        // A layer removed since the last composition leaves `layers` set: recompose then too.
-        if !(base.is_changed() || composed.layers != 0 || composed.is_added()) {
-            return;
-        }
-        let state = composed.bypass_change_detection();
-        state.layers = 0;
-        if state.pose != *base {
-            state.pose.copy_from(&base);
-            composed.set_changed();
-        }
-    };
-    if parallel {
-        faces.p0().par_iter_mut().for_each(plain);
+pub fn compose_face_layers(
+    mut faces: ParamSet<(PlainFaces, LayeredFaces, AllPlainFaces, AllLayeredFaces)>,
+    mut removed: RemovedLayers,
+    mut lost_layer: Local<Vec<Entity>>,
+    mut counts: Local<(bevy::utils::Parallel<usize>, [usize; 2])>,
+    settings: Option<Res<FaceRuntimeSettings>>,
+) {
+    // Each pass goes parallel when its previous frame had enough faces to be worth it.
+    let (counters, processed) = &mut *counts;
+    let wide = processed.map(|n| FaceRuntimeSettings::parallel_for(settings.as_deref(), n));
+    let count = |counter: &mut usize| *counter += 1;
+    if wide[0] {
+        faces.p0().par_iter_mut().for_each_init(|| counters.borrow_local_mut(), |c, face| {
+            count(c);
+            compose_plain(face);
+        });
     } else {
-        faces.p0().iter_mut().for_each(plain);
+        let mut c = counters.borrow_local_mut();
+        faces.p0().iter_mut().for_each(|face| {
+            count(&mut c);
+            compose_plain(face);
+        });
     }
-    let layered = |(base, (cutscene, lipsync, sketch, blink), mut composed): LayeredItem| {
-        let present = [cutscene.is_some(), lipsync.is_some(), sketch.is_some(), blink.is_some()]
-            .iter()
-            .enumerate()
-            .fold(0u8, |mask, (i, p)| mask | ((*p as u8) << i));
-        let changed = base.is_changed()
-            || cutscene.as_ref().is_some_and(|l| l.is_changed())
-            || lipsync.as_ref().is_some_and(|l| l.is_changed())
-            || sketch.as_ref().is_some_and(|l| l.is_changed())
-            || blink.as_ref().is_some_and(|l| l.is_changed())
-            || present != composed.layers
-            || composed.is_added();
-        if !changed {
-            return;
-        }
-        let state = composed.bypass_change_detection();
-        state.layers = present;
-        let layers = [
-            cutscene.as_deref().map(|l| &l.0),
-            lipsync.as_deref().map(|l| &l.0),
-            sketch.as_deref().map(|l| &l.0),
-            blink.as_deref().map(|l| &l.0),
-        ];
-        compose(&base, layers.into_iter().flatten(), &mut state.next);
-        if state.next != state.pose {
-            std::mem::swap(&mut state.next, &mut state.pose);
-            composed.set_changed();
-        }
-    };
-    if parallel {
-        faces.p1().par_iter_mut().for_each(layered);
+    processed[0] = counters.iter_mut().map(std::mem::take).sum();
+    if wide[1] {
+        faces.p1().par_iter_mut().for_each_init(|| counters.borrow_local_mut(), |c, face| {
+            count(c);
+            compose_layered(face);
+        });
     } else {
-        faces.p1().iter_mut().for_each(layered);
+        let mut c = counters.borrow_local_mut();
+        faces.p1().iter_mut().for_each(|face| {
+            count(&mut c);
+            compose_layered(face);
+        });
+    }
+    processed[1] = counters.iter_mut().map(std::mem::take).sum();
+    // A face that lost a layer shows what is left (recomposing one that also changed this frame
+    // gives the same pose again).
+    lost_layer.clear();
+    lost_layer.extend(removed.cutscene.read().chain(removed.lipsync.read()).chain(removed.sketch.read()).chain(removed.blink.read()));
+    lost_layer.sort_unstable();
+    lost_layer.dedup();
+    for &entity in lost_layer.iter() {
+        if let Ok(face) = faces.p2().get_mut(entity) {
+            compose_plain(face);
+        } else if let Ok(face) = faces.p3().get_mut(entity) {
+            compose_layered(face);
+        }
+    }
+}
+
+fn compose_plain((base, mut composed): (Ref<FacePose>, Mut<ComposedFacePose>)) {
+    if composed.pose != *base {
+        composed.pose.copy_from(&base);
+    }
+}
+
+fn compose_layered((base, (cutscene, lipsync, sketch, blink), mut composed): LayeredItem) {
+    let state = composed.bypass_change_detection();
+    let layers = [
+        cutscene.as_deref().map(|l| &l.0),
+        lipsync.as_deref().map(|l| &l.0),
+        sketch.as_deref().map(|l| &l.0),
+        blink.as_deref().map(|l| &l.0),
+    ];
+    compose(&base, layers.into_iter().flatten(), &mut state.next);
+    if state.next != state.pose {
+        std::mem::swap(&mut state.next, &mut state.pose);
+        composed.set_changed();
     }
 }
 
@@ -212,9 +240,24 @@ mod tests {
         schedule.run(&mut world);
         assert_eq!(composed(&world, face).expressions[0], FacePose::uniform(Expression::Angry).expressions[0]);
 
+        // Removing one of two layers recomposes from the one left.
+        let mut blink = BlinkLayer::default();
+        blink.pose.blink = [1.0, 1.0];
+        world.entity_mut(face).insert(blink);
+        schedule.run(&mut world);
+        assert_eq!(composed(&world, face).blink, [1.0, 1.0]);
+        world.entity_mut(face).remove::<BlinkLayer>();
+        schedule.run(&mut world);
+        assert_eq!(composed(&world, face).blink, base.blink, "the removed blink layer no longer shows");
+        assert_eq!(composed(&world, face).expressions[0], FacePose::uniform(Expression::Angry).expressions[0], "the sketch layer still does");
+
         // Removing the last layer moves the face to the plain query: it must still recompose.
         world.entity_mut(face).remove::<SketchLayer>();
         schedule.run(&mut world);
         assert_eq!(composed(&world, face), base, "the removed layer no longer shows");
+        // Nothing changed: nothing recomposes (the composed pose is not marked changed).
+        let tick = world.entity(face).get_ref::<ComposedFacePose>().unwrap().last_changed();
+        schedule.run(&mut world);
+        assert_eq!(world.entity(face).get_ref::<ComposedFacePose>().unwrap().last_changed(), tick);
     }
 }

@@ -56,8 +56,9 @@ impl FaceCharacter {
 pub struct BoundMorphNode {
     /// The node entity carrying `MorphWeights`.
     pub entity: Entity,
-    /// `(index in this node's weights, index in the rig's targets)`.
-    pub map: Vec<(u16, u32)>,
+    /// `(index in this node's weights, index in the rig's targets)`; shared by clones of a
+    /// character (the binder gives identical nodes one map).
+    pub map: Arc<[(u16, u32)]>,
 }
 
 /// The binding of a [`FaceCharacter`] to its nodes, inserted once its scene is ready.
@@ -69,7 +70,12 @@ pub struct FaceBinding {
     pub report: Arc<RigReport>,
     /// Every bound morph node.
     pub nodes: Vec<BoundMorphNode>,
-    scratch: EvalScratch,
+    /// Per node: whether its map is the identity (`(i, i)` for every `i`), which is how the
+    /// binder maps a character whose one morph node names the rig's targets in order; such a
+    /// node is written with one slice copy. Recomputed whenever the binding changes.
+    identity: Vec<bool>,
+    /// The latest evaluation, kept only by faces on the reduced rate or catching up (at full
+    /// rate the weights go from the thread's buffer into the nodes).
     weights: Vec<f32>,
     fresh: bool,
     /// One of its nodes' weights was changed by someone else since the last apply.
@@ -130,7 +136,7 @@ impl FaceBinding {
             rig,
             report,
             nodes,
-            scratch: EvalScratch::default(),
+            identity: Vec::new(),
             weights: Vec::new(),
             fresh: true,
             touched: false,
@@ -164,11 +170,16 @@ impl FaceBinding {
         self.stale
     }
 
-    /// Target weights computed for the latest pose, indexed like [`CompiledRig::target_names`].
-    pub fn weights(&self) -> &[f32] {
-        &self.weights
-    }
 }
+
+/// On a bound face that [`apply_face_poses`] owes work even if its pose does not change: a face
+/// changed while unseen, a face on the reduced rate of [`DistanceLod`] or catching up, a node
+/// not claimed yet. Inserted and removed by the runtime. A marker in sparse storage, so that the
+/// faces that have it are found without a pass over the crowd, and a crowd whose poses did not
+/// change costs a pass over two change ticks per face.
+#[derive(Component, Clone, Copy, Debug, Default)]
+#[component(storage = "SparseSet")]
+pub struct FaceDue;
 
 /// On a node entity whose `MorphWeights` a [`FaceBinding`] writes: which character owns it.
 /// Inserted when the binding is (and taken over by a later binding of the same node), so that
@@ -230,11 +241,16 @@ pub struct FaceRuntimeSettings {
     /// default): every face at full rate, since a glide one interval behind can be seen on a
     /// face near enough to read.
     pub distance_lod: Option<DistanceLod>,
+    /// With `parallel`, a pass over faces (composing, applying, sampling cutscenes) whose
+    /// previous frame had fewer than this many goes on one thread: waking the others costs more
+    /// than it saves (measured on 2 cores: 1,000 faces are no faster on two threads, 10,000
+    /// are). Results are the same either way.
+    pub parallel_min_faces: usize,
 }
 
 impl Default for FaceRuntimeSettings {
     fn default() -> Self {
-        FaceRuntimeSettings { log_reports: true, parallel: true, skip_invisible: true, distance_lod: None }
+        FaceRuntimeSettings { log_reports: true, parallel: true, skip_invisible: true, distance_lod: None, parallel_min_faces: 4096 }
     }
 }
 
@@ -245,6 +261,13 @@ impl FaceRuntimeSettings {
     pub fn parallel(settings: Option<&FaceRuntimeSettings>) -> bool {
         settings.is_none_or(|s| s.parallel)
             && bevy::tasks::ComputeTaskPool::try_get().is_some_and(|pool| pool.thread_num() > 1)
+    }
+
+    /// Whether a pass that handled `last_frame` faces in its previous frame runs in parallel:
+    /// [`FaceRuntimeSettings::parallel`] and at least `parallel_min_faces` of them.
+    pub fn parallel_for(settings: Option<&FaceRuntimeSettings>, last_frame: usize) -> bool {
+        let least = settings.map_or(FaceRuntimeSettings::default().parallel_min_faces, |s| s.parallel_min_faces);
+        last_frame >= least && FaceRuntimeSettings::parallel(settings)
     }
 }
 
@@ -312,6 +335,19 @@ fn on_scene_ready(ready: On<WorldInstanceReady>, characters: Query<(), With<Face
     }
 }
 
+/// The rigs [`bind_faces`] compiled, by the character's target names and rig file.
+#[derive(Default)]
+struct SharedRigs {
+    rigs: bevy::platform::collections::HashMap<(Vec<String>, Option<AssetId<FaceRigFile>>), SharedRig>,
+}
+
+struct SharedRig {
+    compiled: Arc<CompiledRig>,
+    report: Arc<RigReport>,
+    /// Each node's target names and its map into the rig.
+    maps: Vec<(Vec<String>, Arc<[(u16, u32)]>)>,
+}
+
 /// Binds characters whose scene is ready and whose meshes and rig file are loaded.
 #[allow(clippy::type_complexity)]
 fn bind_faces(
@@ -323,9 +359,15 @@ fn bind_faces(
     viewed: Query<(), With<ViewVisibility>>,
     meshes: Res<Assets<Mesh>>,
     rig_files: Res<Assets<FaceRigFile>>,
+    mut rig_file_events: MessageReader<AssetEvent<FaceRigFile>>,
     asset_server: Res<AssetServer>,
     settings: Res<FaceRuntimeSettings>,
+    mut shared: Local<SharedRigs>,
 ) {
+    // An edited rig file makes new rigs.
+    if rig_file_events.read().any(|event| !matches!(event, AssetEvent::LoadedWithDependencies { .. } | AssetEvent::Unused { .. })) {
+        shared.rigs.clear();
+    }
     // A changed rig file handle means a new rig.
     for entity in &changed {
         commands.entity(entity).insert(PendingBinding { scene_ready: true });
@@ -366,31 +408,49 @@ fn bind_faces(
             continue;
         }
         let mut all_names: Vec<String> = Vec::new();
-        let mut seen = bevy::platform::collections::HashSet::new();
-        for (_, names) in &nodes {
-            for name in names {
-                if seen.insert(name.as_str()) {
-                    all_names.push(name.clone());
+        {
+            let mut seen = bevy::platform::collections::HashSet::new();
+            for (_, names) in &nodes {
+                for name in names {
+                    if seen.insert(name.as_str()) {
+                        all_names.push(name.clone());
+                    }
                 }
             }
         }
-        let (rig, report) = FaceRig::build(&all_names, rig_file);
-        let compiled = CompiledRig::compile(&rig, &all_names);
+        // Clones of a character share one compiled rig and one map per node: a crowd's
+        // evaluations then read one rig from cache instead of one per character.
+        let key = (all_names, character.rig_file.as_ref().filter(|_| rig_file.is_some()).map(Handle::id));
+        let rig = match shared.rigs.get_mut(&key) {
+            Some(rig) => rig,
+            None => {
+                let (rig, report) = FaceRig::build(&key.0, rig_file);
+                let compiled = Arc::new(CompiledRig::compile(&rig, &key.0));
+                shared.rigs.entry(key).or_insert(SharedRig { compiled, report: Arc::new(report), maps: Vec::new() })
+            }
+        };
         let bound: Vec<BoundMorphNode> = nodes
-            .iter()
-            .map(|(node, names)| BoundMorphNode {
-                entity: *node,
-                map: names
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(i, n)| compiled.target_index(n).map(|t| (i as u16, t as u32)))
-                    .collect(),
+            .into_iter()
+            .map(|(node, names)| {
+                let map = match rig.maps.iter().find(|(n, _)| *n == names) {
+                    Some((_, map)) => map.clone(),
+                    None => {
+                        let map: Arc<[(u16, u32)]> = names
+                            .iter()
+                            .enumerate()
+                            .filter_map(|(i, n)| rig.compiled.target_index(n).map(|t| (i as u16, t as u32)))
+                            .collect();
+                        rig.maps.push((names, map.clone()));
+                        map
+                    }
+                };
+                BoundMorphNode { entity: node, map }
             })
             .collect();
+        let (compiled, report) = (rig.compiled.clone(), rig.report.clone());
         if settings.log_reports {
             info!("face character {entity} bound to {} morph node(s): {report}", bound.len());
         }
-        let report = Arc::new(report);
         // The primitives of the morph nodes (the node itself when it is the mesh).
         let probes: Vec<Entity> = bound
             .iter()
@@ -400,7 +460,7 @@ fn bind_faces(
         commands
             .entity(entity)
             .remove::<PendingBinding>()
-            .insert(FaceBinding::new(Arc::new(compiled), report.clone(), bound).with_visibility_probes(probes));
+            .insert(FaceBinding::new(compiled, report.clone(), bound).with_visibility_probes(probes));
         commands.trigger(FaceRigBound { entity, report });
     }
 }
@@ -417,172 +477,292 @@ fn bind_faces(
 /// so no two threads touch the same `MorphWeights`, and the result is the serial one exactly.
 #[allow(clippy::type_complexity)]
 pub fn apply_face_poses(
-    mut characters: Query<(Entity, Ref<ComposedFacePose>, &mut FaceBinding, Option<&GlobalTransform>, Option<&FaceLod>)>,
+    mut characters: ParamSet<(ChangedFaces, DueFaces, Query<FaceApplyItem>)>,
     mut morph_nodes: ParamSet<(Query<&FaceMorphNode, Changed<MorphWeights>>, Query<&mut MorphWeights, With<FaceMorphNode>>)>,
     owners: Query<Option<&FaceMorphNode>, With<MorphWeights>>,
     views: Query<&ViewVisibility>,
     cameras: Query<(&Camera, &GlobalTransform)>,
     settings: Option<Res<FaceRuntimeSettings>>,
     mut commands: Commands,
-    mut touched: Local<Vec<Entity>>,
-    mut found: Local<bevy::utils::Parallel<Vec<NodeTrouble>>>,
-    mut troubles: Local<Vec<NodeTrouble>>,
-    mut eyes: Local<Vec<Vec3>>,
-    mut frame: Local<u32>,
+    mut state: Local<ApplyState>,
 ) {
-    let parallel = FaceRuntimeSettings::parallel(settings.as_deref());
+    let state = &mut *state;
     // Visibility is only known where some camera renders (a headless app, or one whose window is
     // not there yet, computes none): without one, every face is evaluated.
     let skip_invisible = settings.as_deref().is_none_or(|s| s.skip_invisible)
         && cameras.iter().any(|(camera, _)| camera.is_active && camera.physical_viewport_size().is_some());
     let global_lod = settings.as_deref().and_then(|s| s.distance_lod);
-    *frame = frame.wrapping_add(1);
-    let frame = *frame;
-    eyes.clear();
-    eyes.extend(cameras.iter().map(|(_, place)| place.translation()));
-    let eyes = &*eyes;
+    state.frame = state.frame.wrapping_add(1);
+    state.eyes.clear();
+    state.eyes.extend(cameras.iter().map(|(_, place)| place.translation()));
+    let frame = Frame { number: state.frame, skip_invisible, global_lod, eyes: &state.eyes };
     // Nodes someone else wrote since our last run (our own writes of that run do not count:
     // a change is newer than this system's last run): their owners compare every node.
-    touched.clear();
-    touched.extend(morph_nodes.p0().iter().map(|node| node.owner));
-    for &owner in touched.iter() {
-        if let Ok((_, _, mut binding, _, _)) = characters.get_mut(owner) {
+    state.touched.clear();
+    state.touched.extend(morph_nodes.p0().iter().map(|node| node.owner));
+    for &owner in state.touched.iter() {
+        if let Ok((_, _, mut binding, _, _, _)) = characters.p2().get_mut(owner) {
             binding.bypass_change_detection().touched = true;
         }
     }
     let nodes = morph_nodes.p1();
-    let apply = |(entity, pose, mut binding, place, lod): (Entity, Ref<ComposedFacePose>, Mut<FaceBinding>, Option<&GlobalTransform>, Option<&FaceLod>),
-                 found: &mut Vec<NodeTrouble>| {
-        // Most of a crowd, most frames: nothing to do (checked first, so it costs a few loads).
-        let idle = !(binding.fresh || binding.stale || binding.touched || binding.lod.active || binding.lod.catch_up > 0);
-        if idle && !pose.is_changed() {
-            return;
+    let apply = |(entity, pose, mut binding, place, lod, is_due): FaceApplyData, worker: &mut ApplyWorker| {
+        worker.processed += 1;
+        if binding.is_changed() {
+            // new, or changed by its owner: its nodes may be new
+            let binding = binding.bypass_change_detection();
+            binding.identity.clear();
+            binding.identity.extend(binding.nodes.iter().map(|node| node.map.iter().enumerate().all(|(i, &(local, target))| local as usize == i && target as usize == i)));
         }
         let binding = binding.bypass_change_detection();
-        // A face that changed while unseen is evaluated the first frame it is seen again.
-        let mut evaluated = binding.fresh || pose.is_changed() || binding.stale;
-        if evaluated
-            && skip_invisible
-            && !binding.probes.is_empty()
-            && !binding.probes.iter().any(|&p| views.get(p).is_ok_and(|v| v.get()))
-        {
-            // nobody sees it: remember, and evaluate once someone does
-            binding.stale = true;
-            binding.fresh = false;
-            evaluated = false;
-            if !binding.touched {
-                return;
-            }
+        apply_face(entity, &pose, binding, (place, lod), &frame, &views, &owners, &nodes, worker);
+        let lod = &binding.lod;
+        let due = binding.fresh || binding.stale || binding.touched || lod.active || lod.catch_up > 0;
+        if due != is_due {
+            worker.due.push((entity, due));
         }
-        binding.stale &= !evaluated;
-        // Far from every camera: a reduced rate (see `DistanceLod`).
-        let far = lod
-            .map_or(global_lod, |l| l.0)
-            .filter(|l| l.interval > 1 && place.is_some_and(|p| !eyes.is_empty() && eyes.iter().all(|e| e.distance(p.translation()) > l.distance)))
-            .map(|l| l.interval);
-        if far.is_some() {
-            let state = &mut binding.lod;
-            if !state.active {
-                state.active = true;
-                state.shown.clone_from(&binding.weights);
-                (state.step, state.steps, state.catch_up) = (0, 0, 0);
-            }
-            if evaluated {
-                state.pending = true;
-                binding.fresh = false;
-            }
-            // staggered, so a far crowd spreads its evaluations over the frames
-            let interval = far.unwrap_or(1);
-            let due = (frame.wrapping_add(entity.to_bits() as u32)) % interval == 0;
-            if state.pending && due {
-                state.from.clone_from(&state.shown);
-                binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
-                state.pending = false;
-                (state.step, state.steps, state.interval) = (0, interval, interval);
-                binding.evaluations += 1;
-            }
-            let mut write = binding.touched;
-            if state.step < state.steps {
-                state.step += 1;
-                let k = state.step as f32 / state.steps as f32;
-                state.shown.resize(binding.weights.len(), 0.0);
-                for ((shown, &from), &to) in state.shown.iter_mut().zip(&state.from).zip(&binding.weights) {
-                    // exact at both ends, and an exact 0 stays 0 (the shader skips it)
-                    *shown = (1.0 - k) * from + k * to;
-                }
-                write = true;
-            }
-            binding.touched = false;
-            if write {
-                write_nodes(entity, &binding.nodes, &binding.lod.shown, &owners, &nodes, found);
-            }
-            return;
-        }
-        if binding.lod.active {
-            // Close again: follow the current pose at once, with what the face lagged behind
-            // (shown minus current) fading out over two intervals, so it catches up without a jump.
-            let state = &mut binding.lod;
-            state.active = false;
-            binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
-            binding.evaluations += 1;
-            binding.fresh = false;
-            state.shown.resize(binding.weights.len(), 0.0);
-            state.from.clear();
-            state.from.extend(state.shown.iter().zip(&binding.weights).map(|(shown, now)| shown - now));
-            state.catch_up_frames = 2 * state.interval.max(1);
-            state.catch_up = state.catch_up_frames;
-        } else if binding.lod.catch_up > 0 && evaluated {
-            binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
-            binding.evaluations += 1;
-            binding.fresh = false;
-        }
-        if binding.lod.catch_up > 0 {
-            let state = &mut binding.lod;
-            state.catch_up -= 1;
-            let left = state.catch_up as f32 / state.catch_up_frames as f32;
-            for ((shown, &offset), &now) in state.shown.iter_mut().zip(&state.from).zip(&binding.weights) {
-                // `left` reaches exactly 0: the last frame is the current pose exactly
-                *shown = (now + offset * left).clamp(0.0, 1.0) + 0.0;
-            }
-            binding.touched = false;
-            write_nodes(entity, &binding.nodes, &binding.lod.shown, &owners, &nodes, found);
-            return;
-        }
-        if evaluated {
-            binding.rig.evaluate(pose.pose(), &mut binding.scratch, &mut binding.weights);
-            binding.fresh = false;
-            binding.evaluations += 1;
-        } else if !binding.touched {
-            return;
-        }
-        binding.touched = false;
-        write_nodes(entity, &binding.nodes, &binding.weights, &owners, &nodes, found);
     };
-    if parallel {
-        characters.par_iter_mut().for_each_init(|| found.borrow_local_mut(), |found, item| apply(item, found));
-    } else {
-        let mut found = found.borrow_local_mut();
-        for item in &mut characters {
-            apply(item, &mut found);
+    // The faces whose pose or binding changed, then those owed work. Each pass goes parallel
+    // when its previous frame had enough faces to be worth waking the other threads for.
+    for pass in 0..2 {
+        let wide = FaceRuntimeSettings::parallel_for(settings.as_deref(), state.processed[pass]);
+        let workers = &state.workers;
+        match (pass, wide) {
+            (0, true) => characters.p0().par_iter_mut().for_each_init(|| workers.borrow_local_mut(), |w, item| apply(item, w)),
+            (0, false) => {
+                let mut worker = workers.borrow_local_mut();
+                characters.p0().iter_mut().for_each(|item| apply(item, &mut worker));
+            }
+            (_, true) => characters.p1().par_iter_mut().for_each_init(|| workers.borrow_local_mut(), |w, item| apply(item, w)),
+            (_, false) => {
+                let mut worker = workers.borrow_local_mut();
+                characters.p1().iter_mut().for_each(|item| apply(item, &mut worker));
+            }
+        }
+        state.processed[pass] = state.workers.iter_mut().map(|w| std::mem::take(&mut w.processed)).sum();
+    }
+    // Owners of a node someone else wrote that neither pass took: restore their nodes.
+    {
+        let mut worker = state.workers.borrow_local_mut();
+        let mut all = characters.p2();
+        for &owner in state.touched.iter() {
+            if let Ok(item) = all.get_mut(owner)
+                && item.2.touched
+            {
+                apply(item, &mut worker);
+            }
         }
     }
-    troubles.clear();
-    troubles.extend(found.drain());
-    troubles.sort_unstable();
-    troubles.dedup();
-    for trouble in troubles.drain(..) {
+    state.troubles.clear();
+    for worker in state.workers.iter_mut() {
+        worker.processed = 0;
+    }
+    for worker in state.workers.iter_mut() {
+        state.troubles.append(&mut worker.troubles);
+        for (entity, due) in worker.due.drain(..) {
+            if due {
+                commands.entity(entity).try_insert(FaceDue);
+            } else {
+                commands.entity(entity).try_remove::<FaceDue>();
+            }
+        }
+    }
+    state.troubles.sort_unstable();
+    state.troubles.dedup();
+    for trouble in state.troubles.drain(..) {
         match trouble {
             NodeTrouble::Lost(entity) => {
-                commands.entity(entity).remove::<FaceBinding>().insert(PendingBinding { scene_ready: false });
+                commands.entity(entity).remove::<(FaceBinding, FaceDue)>().insert(PendingBinding { scene_ready: false });
             }
             NodeTrouble::Unclaimed { owner, node } => {
                 commands.entity(node).try_insert(FaceMorphNode { owner });
-                if let Ok((_, _, mut binding, _, _)) = characters.get_mut(owner) {
+                if let Ok((_, _, mut binding, _, _, _)) = characters.p2().get_mut(owner) {
                     binding.bypass_change_detection().fresh = true;
+                    commands.entity(owner).try_insert(FaceDue);
                 }
             }
         }
     }
+}
+
+/// [`apply_face_poses`]'s state between frames, kept to reuse its storage.
+#[derive(Default)]
+#[doc(hidden)]
+pub struct ApplyState {
+    touched: Vec<Entity>,
+    workers: bevy::utils::Parallel<ApplyWorker>,
+    troubles: Vec<NodeTrouble>,
+    eyes: Vec<Vec3>,
+    frame: u32,
+    /// Faces each pass processed last frame.
+    processed: [usize; 2],
+}
+
+/// Faces whose pose or binding changed (a binding inserted again, by a respawn, is changed).
+#[doc(hidden)]
+pub type ChangedFaces<'w, 's> = Query<'w, 's, FaceApplyItem, (Without<FaceDue>, Or<(Changed<ComposedFacePose>, Changed<FaceBinding>)>)>;
+/// Faces owed work ([`FaceDue`]).
+#[doc(hidden)]
+pub type DueFaces<'w, 's> = Query<'w, 's, FaceApplyItem, With<FaceDue>>;
+
+/// What [`apply_face_poses`] reads and writes of a character.
+#[doc(hidden)]
+pub type FaceApplyItem = (
+    Entity,
+    Ref<'static, ComposedFacePose>,
+    &'static mut FaceBinding,
+    Option<&'static GlobalTransform>,
+    Option<&'static FaceLod>,
+    Has<FaceDue>,
+);
+
+type FaceApplyData<'w> = (Entity, Ref<'w, ComposedFacePose>, Mut<'w, FaceBinding>, Option<&'w GlobalTransform>, Option<&'w FaceLod>, bool);
+
+/// One thread's share of [`apply_face_poses`]: its evaluation buffers (one per thread, so they
+/// stay in its cache) and what it found wrong.
+#[derive(Default)]
+#[doc(hidden)]
+pub struct ApplyWorker {
+    scratch: EvalScratch,
+    weights: Vec<f32>,
+    troubles: Vec<NodeTrouble>,
+    /// Faces whose [`FaceDue`] is to be inserted (`true`) or removed.
+    due: Vec<(Entity, bool)>,
+    processed: usize,
+}
+
+/// What every face of a frame shares.
+struct Frame<'a> {
+    number: u32,
+    skip_invisible: bool,
+    global_lod: Option<DistanceLod>,
+    eyes: &'a [Vec3],
+}
+
+/// One face's frame: evaluate when due (visibility and level of detail decide), then write.
+#[allow(clippy::too_many_arguments)]
+fn apply_face(
+    entity: Entity,
+    pose: &Ref<ComposedFacePose>,
+    binding: &mut FaceBinding,
+    (place, lod): (Option<&GlobalTransform>, Option<&FaceLod>),
+    frame: &Frame,
+    views: &Query<&ViewVisibility>,
+    owners: &Query<Option<&FaceMorphNode>, With<MorphWeights>>,
+    nodes: &Query<&mut MorphWeights, With<FaceMorphNode>>,
+    worker: &mut ApplyWorker,
+) {
+    let scratch = &mut worker.scratch;
+    let found = &mut worker.troubles;
+
+    // A face that changed while unseen is evaluated the first frame it is seen again.
+    let mut evaluated = binding.fresh || pose.is_changed() || binding.stale;
+    if evaluated
+        && frame.skip_invisible
+        && !binding.probes.is_empty()
+        && !binding.probes.iter().any(|&p| views.get(p).is_ok_and(|v| v.get()))
+    {
+        // nobody sees it: remember, and evaluate once someone does
+        binding.stale = true;
+        binding.fresh = false;
+        evaluated = false;
+        if !binding.touched {
+            return;
+        }
+    }
+    binding.stale &= !evaluated;
+    // Far from every camera: a reduced rate (see `DistanceLod`).
+    let eyes = frame.eyes;
+    let far = lod
+        .map_or(frame.global_lod, |l| l.0)
+        .filter(|l| l.interval > 1 && place.is_some_and(|p| !eyes.is_empty() && eyes.iter().all(|e| e.distance(p.translation()) > l.distance)))
+        .map(|l| l.interval);
+    if let Some(interval) = far {
+        let state = &mut binding.lod;
+        let mut write = binding.touched;
+        if !state.active {
+            // The glide starts from the current pose, shown at once (as at full rate).
+            state.active = true;
+            binding.rig.evaluate(pose.pose(), scratch, &mut binding.weights);
+            binding.evaluations += 1;
+            binding.stale = false;
+            let state = &mut binding.lod;
+            state.shown.clone_from(&binding.weights);
+            (state.step, state.steps, state.catch_up, state.pending) = (0, 0, 0, false);
+            binding.fresh = false;
+            write = true;
+        } else if evaluated {
+            state.pending = true;
+            binding.fresh = false;
+        }
+        let state = &mut binding.lod;
+        // staggered, so a far crowd spreads its evaluations over the frames
+        let due = (frame.number.wrapping_add(entity.to_bits() as u32)) % interval == 0;
+        if state.pending && due {
+            state.from.clone_from(&state.shown);
+            binding.rig.evaluate(pose.pose(), scratch, &mut binding.weights);
+            state.pending = false;
+            (state.step, state.steps, state.interval) = (0, interval, interval);
+            binding.evaluations += 1;
+        }
+        let state = &mut binding.lod;
+        if state.step < state.steps {
+            state.step += 1;
+            let k = state.step as f32 / state.steps as f32;
+            state.shown.resize(binding.weights.len(), 0.0);
+            for ((shown, &from), &to) in state.shown.iter_mut().zip(&state.from).zip(&binding.weights) {
+                // exact at both ends, and an exact 0 stays 0 (the shader skips it)
+                *shown = (1.0 - k) * from + k * to;
+            }
+            write = true;
+        }
+        binding.touched = false;
+        if write {
+            write_nodes(entity, &binding.nodes, &binding.identity, &binding.lod.shown, owners, nodes, found);
+        }
+        return;
+    }
+    if binding.lod.active {
+        // Close again: follow the current pose at once, with what the face lagged behind
+        // (shown minus current) fading out over two intervals, so it catches up without a jump.
+        let state = &mut binding.lod;
+        state.active = false;
+        binding.rig.evaluate(pose.pose(), scratch, &mut binding.weights);
+        binding.evaluations += 1;
+        binding.fresh = false;
+        state.shown.resize(binding.weights.len(), 0.0);
+        state.from.clear();
+        state.from.extend(state.shown.iter().zip(&binding.weights).map(|(shown, now)| shown - now));
+        state.catch_up_frames = 2 * state.interval.max(1);
+        state.catch_up = state.catch_up_frames;
+    } else if binding.lod.catch_up > 0 && evaluated {
+        binding.rig.evaluate(pose.pose(), scratch, &mut binding.weights);
+        binding.evaluations += 1;
+        binding.fresh = false;
+    }
+    if binding.lod.catch_up > 0 {
+        let state = &mut binding.lod;
+        state.catch_up -= 1;
+        let left = state.catch_up as f32 / state.catch_up_frames as f32;
+        for ((shown, &offset), &now) in state.shown.iter_mut().zip(&state.from).zip(&binding.weights) {
+            // `left` reaches exactly 0: the last frame is the current pose exactly
+            *shown = (now + offset * left).clamp(0.0, 1.0) + 0.0;
+        }
+        binding.touched = false;
+        write_nodes(entity, &binding.nodes, &binding.identity, &binding.lod.shown, owners, nodes, found);
+        return;
+    }
+    if !evaluated && !binding.touched {
+        return;
+    }
+    // At full rate the weights go from the thread's buffer straight into the nodes (a node
+    // someone else wrote is restored from a new evaluation of the same pose).
+    binding.rig.evaluate(pose.pose(), scratch, &mut worker.weights);
+    binding.fresh = false;
+    binding.stale = false;
+    binding.evaluations += 1;
+    binding.touched = false;
+    write_nodes(entity, &binding.nodes, &binding.identity, &worker.weights, owners, nodes, found);
 }
 
 /// Writes `values` (indexed like the rig's targets) into the nodes `entity` owns, marking a node
@@ -590,12 +770,13 @@ pub fn apply_face_poses(
 fn write_nodes(
     entity: Entity,
     bound: &[BoundMorphNode],
+    identity: &[bool],
     values: &[f32],
     owners: &Query<Option<&FaceMorphNode>, With<MorphWeights>>,
     nodes: &Query<&mut MorphWeights, With<FaceMorphNode>>,
     found: &mut Vec<NodeTrouble>,
 ) {
-    for node in bound {
+    for (index, node) in bound.iter().enumerate() {
         // Only the owner writes a node: that keeps the threads apart (see `apply_face_poses`).
         match owners.get(node.entity) {
             Ok(Some(o)) if o.owner == entity => {}
@@ -617,14 +798,24 @@ fn write_nodes(
         // these weights; this character's own reference ends each iteration.
         let Ok(mut morph) = (unsafe { nodes.get_unchecked(node.entity) }) else { continue };
         let current = morph.bypass_change_detection().weights_mut();
+        let count = node.map.len();
+        if identity.get(index).copied().unwrap_or(false) && count <= current.len() && count <= values.len() {
+            // one compare and one copy, both vectorised
+            let (current, values) = (&mut current[..count], &values[..count]);
+            let differs = current.iter().zip(values).fold(0u32, |acc, (a, b)| acc | (a.to_bits() ^ b.to_bits())) != 0;
+            if differs {
+                current.copy_from_slice(values);
+                morph.set_changed();
+            }
+            continue;
+        }
+        // Branch-free: every mapped weight is written, the comparison only decides the mark.
         let mut differs = false;
-        for &(local, target) in &node.map {
+        for &(local, target) in node.map.iter() {
             let value = values.get(target as usize).copied().unwrap_or(0.0);
-            if let Some(slot) = current.get_mut(local as usize)
-                && slot.to_bits() != value.to_bits()
-            {
+            if let Some(slot) = current.get_mut(local as usize) {
+                differs |= slot.to_bits() != value.to_bits();
                 *slot = value;
-                differs = true;
             }
         }
         if differs {
