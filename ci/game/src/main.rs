@@ -134,7 +134,7 @@ fn check(
     let mut written = 0;
     for node in &binding.nodes {
         let Ok(w) = weights.get(node.entity) else { fail("a bound node lost its MorphWeights") };
-        for &(at, target) in &node.map {
+        for &(at, target) in node.map.iter() {
             let (got, want) = (w.weights()[at as usize], expected[target as usize]);
             if (got - want).abs() > 1e-6 {
                 fail(&format!("{} is {got}, the rig says {want}", binding.rig.target_names()[target as usize]));
