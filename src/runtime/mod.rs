@@ -470,10 +470,11 @@ fn bind_faces(
 /// which also restores them after a glTF clip (or anything else) changed them. A node whose
 /// weights nobody changed since this system's last run, of a character whose pose did not
 /// change, is not even compared (a writer that bypasses change detection is not seen).
-/// Allocation-free after the first frame of a binding.
+/// Allocation-free after the first frame of a binding. Only characters whose composed pose or
+/// binding changed, and those marked [`FaceDue`], are visited.
 ///
 /// Characters are processed in parallel on Bevy's compute task pool (see
-/// [`FaceRuntimeSettings::parallel`]); each writes only the nodes it owns ([`FaceMorphNode`]),
+/// [`FaceRuntimeSettings::parallel`] and [`FaceRuntimeSettings::parallel_min_faces`]); each writes only the nodes it owns ([`FaceMorphNode`]),
 /// so no two threads touch the same `MorphWeights`, and the result is the serial one exactly.
 #[allow(clippy::type_complexity)]
 pub fn apply_face_poses(
