@@ -10,14 +10,13 @@ use bevy_sketch_face::gaze::GazeSource;
 use bevy_sketch_face::gaze::arkit::ArkitLookMap;
 use bevy_sketch_face::gaze::look_at::{LookAtGaze, LookAtParams};
 use bevy_sketch_face::gaze::model::GazeGenerator;
-use bevy_sketch_face::runtime::bundled_gaze_model;
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 
 const CHARACTERS: usize = 1_000;
 const DT: f32 = 1.0 / 60.0;
 
 fn bench(c: &mut Criterion) {
-    let model = bundled_gaze_model();
+    let model = bevy_sketch_face::gaze::bundled_model();
     let map = ArkitLookMap::default();
     let mut group = c.benchmark_group("gaze");
     group.sample_size(30).measurement_time(Duration::from_secs(3)).warm_up_time(Duration::from_secs(1));

@@ -10,7 +10,7 @@
 
 use std::path::PathBuf;
 
-use bevy_sketch_face::cutscene::{Blinks, Cutscene, CutsceneKey, LipSyncSource};
+use bevy_sketch_face::cutscene::{Blinks, Cutscene, CutsceneKey, GazeKey, LipSyncSource, Look};
 use bevy_sketch_face::face::{Expression, FaceRegion};
 use bevy_sketch_face::sketch::profile::canonical_stroke;
 use bevy_sketch_face::sketch::{RecognitionMode, SketchProfile, SketchRecognizer, Stroke};
@@ -102,6 +102,19 @@ pub fn demo_cutscene() -> Result<Cutscene, Box<dyn std::error::Error>> {
             slot.stroke = Some(stroke);
         }
         cutscene.keys.push(key);
+    }
+    // The gaze lane: Kiko greets the viewer, glances down to her left at "draw my eyes" (where a
+    // user's pen would be), looks back at the camera for the rest of the line, and her eyes
+    // wander after it.
+    cutscene.gaze.seed = 7;
+    for (time, look) in [
+        (0.0, Look::Idle),
+        (0.45, Look::Camera),
+        (2.2, Look::Direction { yaw: -14.0, pitch: 12.0 }),
+        (3.4, Look::Camera),
+        (6.8, Look::Idle),
+    ] {
+        cutscene.gaze.insert_key(GazeKey { time, look });
     }
     Ok(cutscene)
 }

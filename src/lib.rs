@@ -97,7 +97,7 @@ pub mod prelude {
     pub use crate::rig::{FaceRig, FaceRigFile, RigReport};
     pub use crate::runtime::{
         AutoBlink, AutoGaze, BlinkLayer, ComposedFacePose, CutsceneLayer, FaceBinding, FaceCharacter, FaceRigBound,
-        FaceSystems, FrameFace, GazeJoints, GazeLayer, LipSyncLayer, LookAt, SketchLayer,
+        CutsceneLookAt, FaceSystems, FrameFace, GazeJoints, GazeLayer, LipSyncLayer, LookAt, SketchLayer,
     };
     pub use crate::sketch::{
         ActiveSketchProfile, RecognitionMode, SketchInputPlugin, SketchProfile, SketchRecognizer, SketchTarget,

@@ -17,7 +17,7 @@ use bevy::time::TimeUpdateStrategy;
 use bevy_sketch_face::capture::livelinkface::read_live_link_face;
 use bevy_sketch_face::cutscene::{
     Cutscene, CutsceneAsset, CutsceneFinished, CutsceneInputs, CutsceneKey, CutsceneKeyReached, CutscenePlayer,
-    CutsceneStarted, LipSyncSource, PreparedCutscene,
+    CutsceneStarted, LipSyncSource, Look, PreparedCutscene,
 };
 use bevy_sketch_face::export::{self, FaceFrames};
 use bevy_sketch_face::prelude::*;
@@ -492,6 +492,18 @@ fn live_link_face_csv_reads_back_through_the_capture_reader() {
             }
         }
         assert!(worst < 1e-4, "{}: {worst}", character.display());
+        // the eye columns hold the gaze lane's angles (radians, the app's signs)
+        let column = |name: &str| capture.channel_names.iter().position(|c| c == name).unwrap();
+        let (ly, lp, ry, rp) = (column("LeftEyeYaw"), column("LeftEyePitch"), column("RightEyeYaw"), column("RightEyePitch"));
+        let mut largest = 0.0f32;
+        for k in 0..frames.times.len() {
+            let (row, g) = (capture.frame(k), frames.gaze[k]);
+            for (c, want) in [(ly, g.left[0]), (lp, g.left[1]), (ry, g.right[0]), (rp, g.right[1])] {
+                assert!((row[c] - want).abs() < 1e-6, "frame {k} column {}: {} vs {want}", capture.channel_names[c], row[c]);
+            }
+            largest = largest.max(g.left[0].abs());
+        }
+        assert!(largest > 0.1, "the demo's gaze lane moves the eyes: {largest}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -575,4 +587,167 @@ fn a_runtime_animation_clip_drives_the_weights_like_the_bake() {
         }
     }
     assert!(worst < 1e-3, "runtime clip differs by {worst}");
+}
+
+/// A small character made here: one morph mesh (target `Smile`) beside a head tilted 20° down,
+/// whose children are the eye joints `LeftEye` and `RightEye`; as GLB bytes.
+fn eyed_character() -> Vec<u8> {
+    let positions: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]];
+    let offsets: [[f32; 3]; 3] = [[0.0, 0.0, 0.01], [0.0, 0.0, 0.01], [0.0, 0.0, 0.01]];
+    let mut bin = Vec::new();
+    for p in positions.iter().chain(&offsets) {
+        for v in p {
+            bin.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    let tilt = Quat::from_rotation_x(20f32.to_radians());
+    let json = serde_json::json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0] }],
+        "nodes": [
+            { "name": "Character", "children": [1, 2] },
+            { "name": "Face", "mesh": 0 },
+            { "name": "Head", "translation": [0.0, 1.6, 0.0], "rotation": tilt.to_array(), "children": [3, 4] },
+            { "name": "LeftEye", "translation": [0.032, 0.06, 0.09] },
+            { "name": "RightEye", "translation": [-0.032, 0.06, 0.09] },
+        ],
+        "meshes": [{
+            "primitives": [{ "attributes": { "POSITION": 0 }, "targets": [{ "POSITION": 1 }] }],
+            "weights": [0.0],
+            "extras": { "targetNames": ["Smile"] },
+        }],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [0.1, 0.1, 0.0] },
+            { "bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.01], "max": [0.0, 0.0, 0.01] },
+        ],
+        "bufferViews": [
+            { "buffer": 0, "byteOffset": 0, "byteLength": 36 },
+            { "buffer": 0, "byteOffset": 36, "byteLength": 36 },
+        ],
+        "buffers": [{ "byteLength": 72 }],
+    });
+    let glb = gltf::binary::Glb {
+        header: gltf::binary::Header { magic: *b"glTF", version: 2, length: 0 },
+        json: std::borrow::Cow::Owned(serde_json::to_vec(&json).unwrap()),
+        bin: Some(std::borrow::Cow::Owned(bin)),
+    };
+    glb.to_vec().unwrap()
+}
+
+#[test]
+fn the_gaze_lane_bakes_eye_joint_rotations_and_eye_weights() {
+    use bevy_sketch_face::cutscene::{GazeKey, Look};
+    let dir = temp_dir("gaze_bake");
+    let mut cutscene = Cutscene::new("eyes.glb");
+    cutscene.duration = Some(3.0);
+    cutscene.lip_sync = LipSyncSource::None;
+    cutscene.keys.push(CutsceneKey::from_pose(1.0, &FacePose::uniform(Expression::Happy)));
+    cutscene.gaze.insert_key(GazeKey { time: 0.0, look: Look::Direction { yaw: 20.0, pitch: 0.0 } });
+    cutscene.gaze.insert_key(GazeKey { time: 1.5, look: Look::Direction { yaw: -10.0, pitch: 10.0 } });
+    // round trip through the file form first
+    let cutscene = Cutscene::from_ron(&cutscene.to_ron(), Path::new("eyes.cutscene.ron")).unwrap();
+    let (prepared, _) = PreparedCutscene::from_inputs(cutscene, &CutsceneInputs::default()).unwrap();
+    let bytes = eyed_character();
+    let rig = bevy_sketch_face::rig::FaceRigFile::from_ron(r#"(version: 1, base: Empty, mouth: { Happy: { "Smile": 1.0 } })"#).unwrap();
+    let frames = export::sample_frames(&prepared, &bytes, Some(&rig), 30.0).unwrap();
+    for (k, &t) in frames.times.iter().enumerate() {
+        assert_eq!(frames.gaze[k], prepared.sample(t as f64).gaze, "frame {k}");
+    }
+    let (glb, report) = export::bake_glb(&bytes, None, &frames, "look").unwrap();
+    assert_eq!(report.joints, 2, "both eye joints turned");
+    std::fs::write(dir.join("eyes.glb"), &glb).unwrap();
+
+    // read the rotations back with the gltf crate and check each eye's rotation in the
+    // character's frame: the turn (about the character's +Y, then +X) applied to its rest
+    let gltf = gltf::Gltf::from_slice(&glb).unwrap();
+    let blob = gltf.blob.clone().unwrap();
+    let animation = gltf.animations().last().unwrap();
+    let tilt = Quat::from_rotation_x(20f32.to_radians());
+    let mut checked = 0;
+    for channel in animation.channels() {
+        if channel.target().property() != gltf::animation::Property::Rotation {
+            continue;
+        }
+        let name = channel.target().node().name().unwrap().to_string();
+        let reader = channel.reader(|_| Some(&blob[..]));
+        let times: Vec<f32> = reader.read_inputs().unwrap().collect();
+        let Some(gltf::animation::util::ReadOutputs::Rotations(rotations)) = reader.read_outputs() else { panic!("rotations") };
+        let rotations: Vec<[f32; 4]> = rotations.into_f32().collect();
+        assert_eq!(times.len(), frames.times.len());
+        for (k, r) in rotations.iter().enumerate() {
+            let eye = if name == "LeftEye" { frames.gaze[k].left } else { frames.gaze[k].right };
+            let want = Quat::from_rotation_y(-eye[0]) * Quat::from_rotation_x(eye[1]) * tilt;
+            let got = tilt * Quat::from_array(*r);
+            assert!(got.dot(want).abs() > 1.0 - 1e-5, "{name} frame {k}: {got} vs {want}");
+        }
+        // held at 20° right: the eye's forward (+Z) points toward the character's right (-X)
+        let held = Quat::from_array(rotations[30]);
+        let forward = (tilt * held) * Vec3::Z;
+        assert!(forward.x < -0.2, "{name} at 1 s looks right: {forward}");
+        checked += 1;
+    }
+    assert_eq!(checked, 2);
+
+    // Kiko, whose rig turns the eyes by ARKit eyeLook targets: the demo's lane moves them, and
+    // no joint channel is written
+    let (prepared, _) = PreparedCutscene::load(&demo_path()).unwrap();
+    let kiko = std::fs::read(assets().join("characters/kiko.glb")).unwrap();
+    let frames = export::sample_frames(&prepared, &kiko, None, 30.0).unwrap();
+    let look = frames.target_names.iter().position(|n| n == "eyeLookOutLeft").expect("Kiko has eyeLookOutLeft");
+    let moved = (0..frames.times.len()).filter(|&k| frames.frame(k)[look] > 0.1).count();
+    assert!(moved > 5, "the demo's glance to Kiko's left turns her left eye out in {moved} frames");
+    let (glb, report) = export::bake_glb(&kiko, None, &frames, "hello").unwrap();
+    assert_eq!(report.joints, 0);
+    std::fs::write(dir.join("kiko_gaze.glb"), &glb).unwrap();
+    validate_with_khronos(&[&dir.join("eyes.glb"), &dir.join("kiko_gaze.glb")]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_cutscenes_gaze_lane_claims_the_eyes_and_hands_live_targets_to_the_characters_look_at() {
+    let mut app = headless_app(&assets());
+    app.insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(50)));
+    let server = app.world().resource::<AssetServer>().clone();
+    let demo: Handle<CutsceneAsset> = server.load("cutscenes/hello.cutscene.ron");
+    let camera = app.world_mut().spawn((Camera3d::default(), Transform::from_xyz(0.8, 1.5, 2.0))).id();
+    let character = app.world_mut().spawn((FacePose::default(), Transform::default(), CutscenePlayer::new(demo.clone()).without_audio())).id();
+    update_until(&mut app, "the demo cutscene to load", |world| world.resource::<Assets<CutsceneAsset>>().contains(&demo));
+    let prepared = app.world().resource::<Assets<CutsceneAsset>>().get(&demo).unwrap().prepared.clone();
+    let lane = &prepared.cutscene().gaze;
+    assert!(!lane.is_empty(), "the demo has a gaze lane");
+    let mut saw = [false; 2];
+    for _ in 0..140 {
+        app.update();
+        let time = app.world().get::<CutscenePlayer>(character).unwrap().time();
+        let layer = app.world().get::<CutsceneLayer>(character).unwrap();
+        let look = lane.key_at(time).map(|k| k.look.clone());
+        let scripted = app.world().get::<CutsceneLookAt>(character).copied();
+        match look {
+            Some(Look::Camera) => {
+                // followed live by the character's own look-at: the cutscene does not claim it
+                assert_eq!(layer.weights.gaze, 0.0, "at {time}");
+                assert_eq!(scripted, Some(CutsceneLookAt(Some(LookAt::Entity(camera)))), "at {time}");
+                assert!(app.world().get::<AutoGaze>(character).is_some());
+                saw[0] = true;
+            }
+            Some(Look::Direction { .. } | Look::Idle) => {
+                assert_eq!(layer.weights.gaze, 1.0, "at {time}");
+                assert_eq!(layer.pose.gaze, prepared.sample(time).gaze, "at {time}");
+                assert!(scripted.is_none_or(|s| s.0.is_none()), "at {time}: {scripted:?}");
+                saw[1] = true;
+            }
+            _ => {}
+        }
+    }
+    assert_eq!(saw, [true; 2], "both kinds of key were played");
+    // while following the camera the composed eyes turn toward it (to the character's left,
+    // +X, so yaw < 0) once the look-at has settled: checked on the last camera stretch
+    app.world_mut().get_mut::<CutscenePlayer>(character).unwrap().seek(5.5);
+    app.world_mut().get_mut::<CutscenePlayer>(character).unwrap().play();
+    for _ in 0..10 {
+        app.update();
+    }
+    let eyes = app.world().get::<GazeLayer>(character).unwrap().pose.gaze;
+    assert!(eyes.left[0] < -0.05 && eyes.right[0] < -0.05, "eyes toward the camera at the character's left: {eyes:?}");
 }

@@ -74,8 +74,8 @@ fn changed_share(d: &[u8], n: u32, center: Vec2, half: f32, threshold: u8) -> f3
 #[test]
 fn happy_changes_the_mouth_and_the_eyes_and_nothing_far_from_the_face() {
     let cells = [
-        sheet::Cell { label: String::new(), pose: FacePose::NEUTRAL },
-        sheet::Cell { label: String::new(), pose: FacePose::uniform(Expression::Happy) },
+        sheet::Cell { label: String::new(), pose: FacePose::NEUTRAL, look: None },
+        sheet::Cell { label: String::new(), pose: FacePose::uniform(Expression::Happy), look: None },
     ];
     let layout = sheet::Layout { columns: 2, cell: 256, caption: 0 };
     let shot = match sheet::render(KIKO, &cells, layout) {

@@ -592,3 +592,44 @@ fn the_demo_opens_from_the_bundled_files_untitled() {
     assert!((state.duration() - 7.004).abs() < 0.01);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_gaze_lane_takes_looks_from_its_menu_and_a_3d_click_and_undo_takes_them_back() {
+    use bevy_sketch_face::cutscene::Look;
+    let dir = temp_dir("gaze");
+    let doc = kiko_document(&dir, vec![CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL)]);
+    let mut h = harness(studio_with(&dir.join("data"), &doc));
+    let geometry = h.state().ui.timeline.expect("the timeline is laid out");
+    assert!(h.state().cutscene().gaze.is_empty());
+    // right-click the gaze lane at 2 s, then choose "At the camera"
+    let at = egui::pos2(geometry.x_of(2.0), geometry.gaze.center().y);
+    h.hover_at(at);
+    h.step();
+    let events = &mut h.input_mut().events;
+    events.push(egui::Event::PointerButton { pos: at, button: egui::PointerButton::Secondary, pressed: true, modifiers: egui::Modifiers::NONE });
+    events.push(egui::Event::PointerButton { pos: at, button: egui::PointerButton::Secondary, pressed: false, modifiers: egui::Modifiers::NONE });
+    h.step();
+    h.step();
+    h.get_by_label_contains("At the camera").click();
+    h.step();
+    h.step();
+    let lane = &h.state().cutscene().gaze;
+    assert_eq!(lane.keys.len(), 1, "{lane:?}");
+    assert!((lane.keys[0].time - 2.0).abs() < 0.02 && lane.keys[0].look == Look::Camera, "{lane:?}");
+    assert!(h.state().prepared().unwrap().gaze().is_some(), "the lane is simulated for the preview");
+    // what an Alt+click in the 3D view does: a point key at the playhead
+    h.state_mut().seek(1.0);
+    assert!(h.state_mut().look_at_point([0.3, 0.1, 0.9]));
+    let keys = &h.state().cutscene().gaze.keys;
+    assert_eq!(keys.len(), 2);
+    assert_eq!(keys[0].look, Look::Point([0.3, 0.1, 0.9]));
+    assert!(!h.state_mut().look_at_point([f32::NAN, 0.0, 1.0]), "a NaN point is refused");
+    // saved with the document, and undone step by step
+    assert!(h.state_mut().save());
+    assert_eq!(Cutscene::load(&doc).unwrap().gaze, h.state().cutscene().gaze);
+    assert!(h.state().undo_label().is_some_and(|l| l.contains("look")), "{:?}", h.state().undo_label());
+    h.state_mut().undo();
+    h.state_mut().undo();
+    assert!(h.state().cutscene().gaze.is_empty());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

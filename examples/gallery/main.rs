@@ -3,6 +3,8 @@
 //! ```text
 //! cargo run --example gallery -- --out gallery.png [--cell 320]
 //! cargo run --example gallery -- --out gaze.png --gaze      # the gaze channel instead
+//! cargo run --example gallery -- --out look.png --look --character RobotExpressive.glb --rig assets/rigs/robot_expressive.facerig.ron
+//!                                                           # look-at targets (head joints turn)
 //! cargo run --example gallery -- --out robot.png --character RobotExpressive.glb --rig assets/rigs/robot_expressive.facerig.ron
 //! ```
 //!
@@ -40,18 +42,19 @@ fn shape_caption(shape: MouthShape) -> &'static str {
 
 /// The sheet: neutral, six expressions, one mixed face, eight speech shapes.
 fn cells() -> Vec<Cell> {
-    let mut cells = vec![Cell { label: "NEUTRAL".into(), pose: FacePose::NEUTRAL }];
+    let mut cells = vec![Cell { label: "NEUTRAL".into(), pose: FacePose::NEUTRAL, look: None }];
     for expression in Expression::ALL.into_iter().skip(1) {
-        cells.push(Cell { label: expression.name().to_uppercase(), pose: FacePose::uniform(expression) });
+        cells.push(Cell { label: expression.name().to_uppercase(), pose: FacePose::uniform(expression), look: None });
     }
     cells.push(Cell {
         label: "MIXED: L EYE HAPPY\nR EYE ANGRY, MOUTH SAD".into(),
         pose: FacePose::mixed(Expression::Happy, Expression::Angry, Expression::Sad),
+        look: None,
     });
     for shape in MouthShape::ALL.into_iter().filter(|s| *s != MouthShape::X) {
         let mut pose = FacePose::NEUTRAL;
         pose.set_mouth_shape(shape);
-        cells.push(Cell { label: format!("{}\n{}", shape.letter(), shape_caption(shape)), pose });
+        cells.push(Cell { label: format!("{}\n{}", shape.letter(), shape_caption(shape)), pose, look: None });
     }
     cells
 }
@@ -61,7 +64,7 @@ fn gaze_cells() -> Vec<Cell> {
     let look = |label: &str, left: [f32; 2], right: [f32; 2]| {
         let mut pose = FacePose::NEUTRAL;
         pose.gaze = EyeGaze { left, right };
-        Cell { label: label.into(), pose }
+        Cell { label: label.into(), pose, look: None }
     };
     vec![
         look("AHEAD", [0.0, 0.0], [0.0, 0.0]),
@@ -75,11 +78,23 @@ fn gaze_cells() -> Vec<Cell> {
     ]
 }
 
+/// `--look`: `LookAt` targets 2 m from the head; past the eyes' reach the head joints turn.
+fn look_cells() -> Vec<Cell> {
+    let look = |label: &str, yaw: f32, pitch: f32| Cell { label: label.into(), pose: FacePose::NEUTRAL, look: Some([yaw, pitch]) };
+    vec![
+        look("LOOK AT: AHEAD", 0.0, 0.0),
+        look("LOOK AT: 60 DEG\nITS RIGHT", 60.0, 0.0),
+        look("LOOK AT: 60 DEG\nITS LEFT", -60.0, 0.0),
+        look("LOOK AT: UP 30 DEG\nITS LEFT 30 DEG", -30.0, -30.0),
+    ]
+}
+
 fn main() -> ExitCode {
     let mut out = PathBuf::from("gallery.png");
     let mut cell = 320u32;
     let mut subject = Subject::kiko();
     let mut gaze = false;
+    let mut look = false;
     let mut args = std::env::args().skip(1);
     while let Some(arg) = args.next() {
         let value = |args: &mut dyn Iterator<Item = String>| args.next();
@@ -105,10 +120,17 @@ fn main() -> ExitCode {
                 None => return usage("--rig needs a rig file (*.facerig.ron)"),
             },
             "--gaze" => gaze = true,
+            "--look" => look = true,
             other => return usage(&format!("unknown argument {other:?}")),
         }
     }
-    let mut cells = if gaze { gaze_cells() } else { cells() };
+    let mut cells = if look {
+        look_cells()
+    } else if gaze {
+        gaze_cells()
+    } else {
+        cells()
+    };
     let layout = Layout { columns: 4, cell, caption: (cell / 6).max(24) };
     let started = std::time::Instant::now();
     // Caption what this character's rig cannot show, from the rig as it will be bound.
@@ -178,6 +200,6 @@ fn shows_nothing(pose: &FacePose, rig: &bevy_sketch_face::rig::FaceRig, report: 
 }
 
 fn usage(problem: &str) -> ExitCode {
-    eprintln!("{problem}\nusage: gallery [--out PATH.png] [--cell PIXELS] [--character ASSET_PATH_OR_FILE] [--rig FILE.facerig.ron] [--gaze]");
+    eprintln!("{problem}\nusage: gallery [--out PATH.png] [--cell PIXELS] [--character ASSET_PATH_OR_FILE] [--rig FILE.facerig.ron] [--gaze | --look]");
     ExitCode::from(2)
 }

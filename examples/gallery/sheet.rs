@@ -32,6 +32,10 @@ pub struct Cell {
     /// Caption under the picture; `\n` starts another line.
     pub label: String,
     pub pose: FacePose,
+    /// A look-at cell: `[yaw, pitch]` degrees (yaw > 0 the character's right, pitch > 0 down)
+    /// of a point 2 m from its head that an `AutoGaze` looks at, turning the head joints where
+    /// the character has them.
+    pub look: Option<[f32; 2]>,
 }
 
 /// Sheet geometry in pixels.
@@ -224,6 +228,9 @@ pub fn render_subject(subject: &Subject, cells: &[Cell], layout: Layout) -> Resu
             None => FaceCharacter::default(),
         };
         let character = world.spawn((WorldAssetRoot(scene.clone()), face, cell.pose.clone(), Transform::from_translation(offset))).id();
+        if cell.look.is_some() {
+            world.entity_mut(character).insert((AutoGaze::new(i as u64), LookAt::Idle));
+        }
         characters.push(character);
         let (x, y) = layout.origin(i);
         let mut camera = world.spawn((
@@ -275,6 +282,27 @@ pub fn render_subject(subject: &Subject, cells: &[Cell], layout: Layout) -> Resu
         let turn = Quat::from_rotation_arc(Vec3::Z, front);
         for mut light in world.query_filtered::<&mut Transform, With<DirectionalLight>>().iter_mut(world) {
             light.rotation = turn * light.rotation;
+        }
+    }
+    // Look-at cells: the target 2 m from the head (its joint, or the eyes' centre), then time
+    // for the eyes to saccade and the head to turn (its speed is limited).
+    let mut looking = false;
+    for (cell, &character) in cells.iter().zip(&characters) {
+        let Some([yaw, pitch]) = cell.look else { continue };
+        let world = app.0.main.world_mut();
+        let place = world.get::<GlobalTransform>(character).copied().unwrap_or_default();
+        let head = world.get::<GazeJoints>(character).and_then(|j| j.head).and_then(|h| world.get::<GlobalTransform>(h)).map(|g| g.translation());
+        let eyes = world.get::<AutoGaze>(character).map_or(Vec3::ZERO, |g| g.eyes_center);
+        let from = head.unwrap_or_else(|| place.transform_point(eyes));
+        let d = bevy_sketch_face::gaze::look_at::dir_from_yaw_pitch([yaw.to_radians(), pitch.to_radians()]);
+        let target = from + place.rotation() * Vec3::from_array(d) * 2.0;
+        world.entity_mut(character).insert(LookAt::Point(target));
+        looking = true;
+    }
+    if looking {
+        for _ in 0..12 {
+            app.update();
+            std::thread::sleep(std::time::Duration::from_millis(100));
         }
     }
     // A few frames for the poses to reach the morph weights and the GPU.

@@ -3,7 +3,7 @@
 //!
 //! ```ron
 //! (
-//!     version: 1,
+//!     version: 2,
 //!     name: "hello",
 //!     // Paths are relative to the cutscene file's folder (or absolute).
 //!     character: "../characters/kiko.glb",
@@ -11,6 +11,8 @@
 //!     frame_rate: 30.0,
 //!     lip_sync: Analyze(calibration: None, cache: None),
 //!     blinks: (enabled: true, seed: 7),
+//!     // Where the eyes look (version 2; a version 1 file has no gaze lane).
+//!     gaze: (seed: 3, keys: [(time: 0.0, look: Idle), (time: 1.0, look: Camera)]),
 //!     keys: [
 //!         (time: 0.0),
 //!         (
@@ -38,8 +40,12 @@ use crate::face::{Expression, FacePose, FaceRegion};
 use crate::sketch::Stroke;
 use crate::timeline::interpolate::Interpolation;
 
-/// The cutscene file version this build writes and reads.
-pub const CUTSCENE_VERSION: u32 = 1;
+/// The cutscene file version this build writes. It reads this one and every older one
+/// (version 1 has no gaze lane: such files load with an empty [`GazeLane`]).
+pub const CUTSCENE_VERSION: u32 = 2;
+
+/// The oldest cutscene file version this build reads.
+pub const OLDEST_CUTSCENE_VERSION: u32 = 1;
 
 /// Frame rate used for baking when a file gives none.
 pub const DEFAULT_FRAME_RATE: f32 = 30.0;
@@ -195,6 +201,135 @@ impl Default for Blinks {
     }
 }
 
+/// What the eyes look at from a gaze key on. Directions and points are in the character's head
+/// frame (+Z straight ahead, +Y up, +X the character's left, metres from the point between the
+/// eyes), as [`crate::gaze::look_at`] has it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Look {
+    /// The game's own gaze takes the eyes back (its `AutoGaze` and `LookAt`, or none). In bakes
+    /// and previews, which have no game, the eyes wander as with [`Look::Idle`].
+    Free,
+    /// The eyes wander, with the fixations and saccades learned from capture (talking while
+    /// the line is spoken, listening in its pauses); the lane's seed fixes the wander.
+    Idle,
+    /// A direction: `yaw` degrees toward the character's right, `pitch` degrees down.
+    Direction {
+        /// Degrees toward the character's right (negative: its left).
+        yaw: f32,
+        /// Degrees down (negative: up).
+        pitch: f32,
+    },
+    /// A point in the head frame, metres: near points make the eyes converge.
+    Point([f32; 3]),
+    /// The camera the scene is seen through (in a game: the active camera, followed live; in
+    /// bakes and previews: [`GazeLane::camera`]).
+    Camera,
+    /// An entity by its `Name` (in a game: followed live; in bakes and previews: its place in
+    /// [`GazeLane::places`], or the camera when it has none).
+    Entity(String),
+}
+
+impl Look {
+    /// Whether a game follows this target live (the camera and named entities move).
+    pub fn is_live(&self) -> bool {
+        matches!(self, Look::Camera | Look::Entity(_))
+    }
+
+    /// A short label (timeline, menus).
+    pub fn label(&self) -> String {
+        match self {
+            Look::Free => "free".into(),
+            Look::Idle => "idle".into(),
+            Look::Direction { yaw, pitch } => format!("{yaw:.0}°, {pitch:.0}°"),
+            Look::Point(p) => format!("point {:.2}, {:.2}, {:.2}", p[0], p[1], p[2]),
+            Look::Camera => "camera".into(),
+            Look::Entity(name) => format!("\"{name}\""),
+        }
+    }
+}
+
+/// A gaze key: from `time` on, the eyes look at `look` (they saccade to it, then hold it with
+/// the learned fixation drift and, on a face, scanning).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GazeKey {
+    /// Seconds from the start of the timeline.
+    pub time: f64,
+    /// What the eyes look at.
+    pub look: Look,
+}
+
+fn default_camera() -> [f32; 3] {
+    [0.0, 0.0, 1.5]
+}
+
+/// The gaze lane of a cutscene: keys saying where the eyes look. Before the first key (and
+/// with no keys) the cutscene leaves the eyes to the game, as version 1 files did.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GazeLane {
+    /// The same seed gives the same eye motion.
+    #[serde(default)]
+    pub seed: u64,
+    /// Where the camera is in bakes and previews (head frame, metres; default 1.5 m ahead).
+    #[serde(default = "default_camera")]
+    pub camera: [f32; 3],
+    /// Where named entities stand in bakes and previews (head frame, metres).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub places: BTreeMap<String, [f32; 3]>,
+    /// The keys, sorted by time.
+    #[serde(default)]
+    pub keys: Vec<GazeKey>,
+}
+
+impl Default for GazeLane {
+    fn default() -> Self {
+        GazeLane { seed: 0, camera: default_camera(), places: BTreeMap::new(), keys: Vec::new() }
+    }
+}
+
+impl GazeLane {
+    /// Whether the lane has no keys (the eyes stay the game's).
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    /// The key in effect at `t`: the last one at or before it.
+    pub fn key_at(&self, t: f64) -> Option<&GazeKey> {
+        let next = self.keys.partition_point(|k| k.time <= t);
+        next.checked_sub(1).map(|i| &self.keys[i])
+    }
+
+    /// Adds a key, or replaces the one at the same time; keeps the keys sorted. Returns its index.
+    pub fn insert_key(&mut self, key: GazeKey) -> usize {
+        match self.keys.binary_search_by(|k| k.time.total_cmp(&key.time)) {
+            Ok(i) => {
+                self.keys[i] = key;
+                i
+            }
+            Err(i) => {
+                self.keys.insert(i, key);
+                i
+            }
+        }
+    }
+
+    /// Where `look` points in bakes and previews (head frame), or `None` for the wander.
+    pub fn stand_in_point(&self, look: &Look) -> Option<[f32; 3]> {
+        match look {
+            Look::Free | Look::Idle => None,
+            Look::Direction { yaw, pitch } => {
+                let d = crate::gaze::look_at::dir_from_yaw_pitch([yaw / crate::gaze::DEG, pitch / crate::gaze::DEG]);
+                // far enough that the eyes look parallel
+                Some([d[0] * 10.0, d[1] * 10.0, d[2] * 10.0])
+            }
+            Look::Point(p) => Some(*p),
+            Look::Camera => Some(self.camera),
+            Look::Entity(name) => Some(self.places.get(name).copied().unwrap_or(self.camera)),
+        }
+    }
+}
+
 fn default_frame_rate() -> f32 {
     DEFAULT_FRAME_RATE
 }
@@ -236,6 +371,9 @@ pub struct Cutscene {
     /// The blink layer.
     #[serde(default)]
     pub blinks: Blinks,
+    /// The gaze lane (version 2 on; empty in older files).
+    #[serde(default, skip_serializing_if = "GazeLane::is_empty")]
+    pub gaze: GazeLane,
     /// A transition library (`*.transitions.ron`) for the data-driven interpolations; the
     /// bundled one when absent.
     #[serde(default)]
@@ -273,7 +411,7 @@ pub enum CutsceneError {
         message: String,
     },
     /// Written by another version of the format.
-    #[error("cutscene version {found} is not supported (this build reads version {CUTSCENE_VERSION}); upgrade bevy_sketch_face or re-save it")]
+    #[error("cutscene version {found} is not supported (this build reads versions {OLDEST_CUTSCENE_VERSION} to {CUTSCENE_VERSION}); upgrade bevy_sketch_face")]
     Version {
         /// Version in the file.
         found: u32,
@@ -353,6 +491,7 @@ impl Cutscene {
             speech_strength: 1.0,
             lip_sync: LipSyncSource::default(),
             blinks: Blinks::default(),
+            gaze: GazeLane::default(),
             transitions: None,
             transcript: None,
             keys: Vec::new(),
@@ -368,9 +507,11 @@ impl Cutscene {
             column: e.span.start.col,
             message: e.code.to_string(),
         })?;
-        if cutscene.version != CUTSCENE_VERSION {
+        if !(OLDEST_CUTSCENE_VERSION..=CUTSCENE_VERSION).contains(&cutscene.version) {
             return Err(CutsceneError::Version { found: cutscene.version });
         }
+        // read as this version: saving writes it
+        cutscene.version = CUTSCENE_VERSION;
         cutscene.validate(None)?;
         Ok(cutscene)
     }
@@ -426,6 +567,7 @@ impl Cutscene {
                 }
             }
         }
+        self.validate_gaze(limit)?;
         if !(self.frame_rate.is_finite() && (1.0..=1000.0).contains(&self.frame_rate)) {
             return Err(CutsceneError::BadValue { what: "frame_rate".into(), value: self.frame_rate as f64, range: "1..1000" });
         }
@@ -440,6 +582,59 @@ impl Cutscene {
             && !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_SECONDS)
         {
             return Err(CutsceneError::BadValue { what: "duration".into(), value: d, range: "0..86400 seconds" });
+        }
+        Ok(())
+    }
+
+    /// The gaze lane's part of [`Cutscene::validate`]: sorted, distinct finite times inside the
+    /// timeline, finite directions and points.
+    fn validate_gaze(&mut self, limit: f64) -> Result<(), CutsceneError> {
+        let lane = &mut self.gaze;
+        for (index, key) in lane.keys.iter().enumerate() {
+            if !key.time.is_finite() {
+                return Err(CutsceneError::BadTime { index, time: key.time });
+            }
+        }
+        lane.keys.sort_by(|a, b| a.time.total_cmp(&b.time));
+        for pair in lane.keys.windows(2) {
+            if pair[0].time == pair[1].time {
+                return Err(CutsceneError::DuplicateTime { time: pair[0].time });
+            }
+        }
+        let point = |what: String, p: &[f32; 3]| match p.iter().find(|v| !v.is_finite()) {
+            Some(v) => Err(CutsceneError::BadValue { what, value: *v as f64, range: "finite metres" }),
+            None => Ok(()),
+        };
+        point("the gaze lane's camera".into(), &lane.camera)?;
+        for (name, p) in &lane.places {
+            point(format!("the place of \"{name}\" in the gaze lane"), p)?;
+        }
+        for key in &lane.keys {
+            if key.time < 0.0 || key.time > limit {
+                return Err(CutsceneError::KeyOutside { time: key.time, duration: limit });
+            }
+            match &key.look {
+                Look::Direction { yaw, pitch } => {
+                    for (what, v) in [("yaw", yaw), ("pitch", pitch)] {
+                        if !(v.is_finite() && (-90.0..=90.0).contains(v)) {
+                            return Err(CutsceneError::BadValue {
+                                what: format!("the {what} of the gaze key at {} s", key.time),
+                                value: *v as f64,
+                                range: "-90..90 degrees",
+                            });
+                        }
+                    }
+                }
+                Look::Point(p) => point(format!("the point of the gaze key at {} s", key.time), p)?,
+                Look::Entity(name) if name.trim().is_empty() => {
+                    return Err(CutsceneError::BadValue {
+                        what: format!("the entity name of the gaze key at {} s (empty)", key.time),
+                        value: 0.0,
+                        range: "a non-empty name",
+                    });
+                }
+                _ => {}
+            }
         }
         Ok(())
     }
@@ -508,6 +703,40 @@ mod tests {
     }
 
     #[test]
+    fn the_gaze_lane_round_trips_and_version_1_files_load_without_one() {
+        let mut c = sample();
+        c.gaze.seed = 5;
+        c.gaze.places.insert("Player".into(), [0.3, 0.1, 2.0]);
+        for (time, look) in [
+            (1.0, Look::Camera),
+            (0.0, Look::Idle),
+            (2.0, Look::Direction { yaw: -20.0, pitch: 5.0 }),
+            (3.0, Look::Point([0.1, -0.2, 0.6])),
+            (4.0, Look::Entity("Player".into())),
+            (5.0, Look::Free),
+        ] {
+            c.gaze.insert_key(GazeKey { time, look });
+        }
+        let back = Cutscene::from_ron(&c.to_ron(), Path::new("x.cutscene.ron")).unwrap();
+        assert_eq!(back, c);
+        assert_eq!(back.gaze.keys.iter().map(|k| k.time).collect::<Vec<_>>(), [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
+        assert_eq!(back.gaze.key_at(1.5).map(|k| &k.look), Some(&Look::Camera));
+        assert_eq!(back.gaze.stand_in_point(&Look::Entity("Player".into())), Some([0.3, 0.1, 2.0]));
+        assert_eq!(back.gaze.stand_in_point(&Look::Entity("Nobody".into())), Some(back.gaze.camera));
+        // straight ahead is +Z
+        let ahead = back.gaze.stand_in_point(&Look::Direction { yaw: 0.0, pitch: 0.0 }).unwrap();
+        assert!(ahead[0].abs() < 1e-6 && ahead[1].abs() < 1e-6 && ahead[2] > 1.0);
+        // unsorted keys in a hand-edited file are sorted
+        let text = c.to_ron();
+        assert!(text.contains("version: 2"), "{text}");
+        // a version 1 file (no gaze lane) loads, empty lane, and saves as the current version
+        let old = Cutscene::from_ron("(version: 1, character: \"c.glb\", keys: [(time: 1.0)])", Path::new("old")).unwrap();
+        assert!(old.gaze.is_empty());
+        assert_eq!(old.version, CUTSCENE_VERSION);
+        assert!(!old.to_ron().contains("gaze"), "an empty lane is not written");
+    }
+
+    #[test]
     fn unsorted_keys_are_sorted_and_inserted_keys_stay_sorted() {
         let text = r#"(version: 1, character: "c.glb", duration: Some(5.0), keys: [
             (time: 3.0, mouth: (weights: { Happy: 1.0 })),
@@ -544,7 +773,16 @@ mod tests {
             parse("(version: 1, character: \"c\", keys: [(time: 1.0, left_eye: (weights: { Sad: 1.5 }))])"),
             Err(CutsceneError::BadValue { .. })
         ));
-        assert!(matches!(parse("(version: 2, character: \"c\")"), Err(CutsceneError::Version { found: 2 })));
+        assert!(matches!(parse("(version: 3, character: \"c\")"), Err(CutsceneError::Version { found: 3 })));
+        assert!(matches!(parse("(version: 0, character: \"c\")"), Err(CutsceneError::Version { found: 0 })));
+        let gaze = |keys: &str| parse(&format!("(version: 2, character: \"c\", gaze: (keys: [{keys}]))"));
+        assert!(matches!(gaze("(time: NaN, look: Idle)"), Err(CutsceneError::BadTime { .. })));
+        assert!(matches!(gaze("(time: 1.0, look: Idle), (time: 1.0, look: Camera)"), Err(CutsceneError::DuplicateTime { .. })));
+        assert!(matches!(gaze("(time: -2.0, look: Idle)"), Err(CutsceneError::KeyOutside { .. })));
+        assert!(matches!(gaze("(time: 1.0, look: Direction(yaw: 120.0, pitch: 0.0))"), Err(CutsceneError::BadValue { .. })));
+        assert!(matches!(gaze("(time: 1.0, look: Point((0.0, NaN, 1.0)))"), Err(CutsceneError::BadValue { .. })));
+        assert!(matches!(gaze("(time: 1.0, look: Entity(\" \"))"), Err(CutsceneError::BadValue { .. })));
+        assert!(matches!(gaze("(time: 1.0, look: Stare)"), Err(CutsceneError::Parse { .. })));
         assert!(matches!(parse("(version: 1, character: \"c\", frame_rate: 0.0)"), Err(CutsceneError::BadValue { .. })));
         assert!(matches!(parse("not ron at all {"), Err(CutsceneError::Parse { .. })));
         assert!(matches!(parse("(version: 1, character: \"c\", colour: 3)"), Err(CutsceneError::Parse { .. })));

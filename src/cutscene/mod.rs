@@ -2,7 +2,8 @@
 //! recording, key expressions sketched at chosen times (one expression mix per region), a
 //! data-driven interpolation between keys, lip-sync and blinks on top.
 //!
-//! - [`Cutscene`] is the document, a versioned `*.cutscene.ron` file ([`document`]);
+//! - [`Cutscene`] is the document, a versioned `*.cutscene.ron` file ([`document`]), with its
+//!   gaze lane ([`GazeLane`]; prepared by [`gaze_lane`]);
 //! - [`PreparedCutscene`] is a cutscene ready to sample: [`PreparedCutscene::sample`] gives the
 //!   [`FacePose`](crate::face::FacePose) at any time, deterministic and allocation-free
 //!   ([`prepared`]);
@@ -15,18 +16,21 @@
 //! Everything but [`player`] is free of ECS types.
 
 pub mod document;
+pub mod gaze_lane;
 #[cfg(feature = "bevy")]
 pub mod player;
 pub mod prepared;
 pub mod sources;
 
 pub use document::{
-    Blinks, CUTSCENE_VERSION, Cutscene, CutsceneError, CutsceneKey, DEFAULT_FRAME_RATE, LipSyncSource, RegionKey,
+    Blinks, CUTSCENE_VERSION, Cutscene, CutsceneError, CutsceneKey, DEFAULT_FRAME_RATE, GazeKey, GazeLane, LipSyncSource, Look,
+    OLDEST_CUTSCENE_VERSION, RegionKey,
 };
 #[cfg(feature = "bevy")]
 pub use player::{
     CutsceneAsset, CutsceneFinished, CutsceneKeyReached, CutsceneLoader, CutscenePlayer, CutscenePlugin, CutsceneStarted,
     CutsceneSystems,
 };
+pub use gaze_lane::{GazeClaim, PreparedGaze};
 pub use prepared::PreparedCutscene;
 pub use sources::{CutsceneInputs, InputKind, PrepareReport};

@@ -40,7 +40,9 @@ use bevy::prelude::*;
 use super::document::{Cutscene, CutsceneError};
 use super::prepared::PreparedCutscene;
 use super::sources::{CutsceneInputs, InputKind};
-use crate::runtime::{CutsceneLayer, FaceSystems};
+use super::document::Look;
+use super::gaze_lane::GazeClaim;
+use crate::runtime::{AutoGaze, CutsceneLayer, CutsceneLookAt, FaceSystems, LookAt};
 
 /// A loaded cutscene: prepared (lip-sync analysed, intervals planned) and with its audio's
 /// bytes, so a player can start the sound without another file read.
@@ -131,6 +133,8 @@ pub struct CutscenePlayer {
     audio_seek: Option<f64>,
     /// The time the layer shows (to write it only when it changes).
     sampled: Option<f64>,
+    /// The gaze key whose live target was resolved last (`usize::MAX`: none yet).
+    live_key: usize,
 }
 
 impl CutscenePlayer {
@@ -148,6 +152,7 @@ impl CutscenePlayer {
             next_key: 0,
             audio_seek: None,
             sampled: None,
+            live_key: usize::MAX,
         }
     }
 
@@ -226,6 +231,7 @@ impl CutscenePlayer {
         self.sampled = None;
         // the keys may have moved under the playhead: find the next one again
         self.next_key = usize::MAX;
+        self.live_key = usize::MAX;
     }
 }
 
@@ -275,7 +281,7 @@ impl Plugin for CutscenePlugin {
             .register_type::<CutscenePlayer>()
             .configure_sets(PostUpdate, (CutsceneSystems::Advance, CutsceneSystems::Sample).chain().in_set(FaceSystems::Layers))
             .add_systems(PostUpdate, advance_cutscene_players.in_set(CutsceneSystems::Advance))
-            .add_systems(PostUpdate, sample_cutscenes.in_set(CutsceneSystems::Sample));
+            .add_systems(PostUpdate, (sample_cutscenes, direct_live_gaze).in_set(CutsceneSystems::Sample));
         #[cfg(feature = "audio")]
         app.add_systems(
             PostUpdate,
@@ -359,6 +365,10 @@ pub fn sample_cutscenes(
         player.sampled = Some(player.time);
         let layer = &mut layer.0;
         asset.prepared.sample_into(player.time, &mut layer.pose);
+        // a gaze lane claims the eyes where it owns them; without one the weight is the user's
+        if !asset.prepared.cutscene().gaze.is_empty() {
+            layer.weights.gaze = if asset.prepared.gaze_claim(player.time) == GazeClaim::Lane { 1.0 } else { 0.0 };
+        }
     };
     // Parallel where the crowd is large enough to be worth waking the other threads.
     if crate::runtime::FaceRuntimeSettings::parallel_for(settings.as_deref(), *last_count) {
@@ -367,6 +377,56 @@ pub fn sample_cutscenes(
         players.iter_mut().for_each(sample);
     }
     *last_count = players.iter().len();
+}
+
+/// Points each character's [`CutsceneLookAt`] at the live target of its cutscene's gaze key
+/// (the active camera with the lowest order, or the entity with the key's `Name`) and clears it
+/// when the key is not live; a character without an [`AutoGaze`] gets one, since live targets
+/// are followed by the character's own look-at. A name no entity has leaves the eyes on the
+/// camera. Resolved once per key. The inserted `AutoGaze` places the eyes from the face's bounds
+/// ([`crate::runtime::estimated_eyes_center`]).
+#[allow(clippy::too_many_arguments)]
+pub fn direct_live_gaze(
+    assets: Res<Assets<CutsceneAsset>>,
+    mut players: Query<(Entity, &mut CutscenePlayer, Option<&CutsceneLookAt>, Has<AutoGaze>, Option<&GlobalTransform>)>,
+    cameras: Query<(Entity, &Camera)>,
+    names: Query<(Entity, &Name)>,
+    bindings: Query<&crate::runtime::FaceBinding>,
+    children: Query<&Children>,
+    meshes: Query<(&bevy::camera::primitives::Aabb, &GlobalTransform)>,
+    mut commands: Commands,
+) {
+    for (entity, mut player, current, has_gaze, place) in &mut players {
+        let Some(asset) = assets.get(&player.cutscene) else { continue };
+        let lane = &asset.prepared.cutscene().gaze;
+        if lane.is_empty() {
+            continue;
+        }
+        let key = lane.keys.partition_point(|k| k.time <= player.time);
+        if key == player.live_key {
+            continue;
+        }
+        player.live_key = key;
+        let camera = || cameras.iter().filter(|(_, c)| c.is_active).min_by_key(|(_, c)| c.order).map(|(e, _)| LookAt::Entity(e));
+        let target = match key.checked_sub(1).map(|i| &lane.keys[i].look) {
+            Some(Look::Camera) => camera(),
+            Some(Look::Entity(name)) => {
+                names.iter().find(|(_, n)| n.as_str() == name).map(|(e, _)| LookAt::Entity(e)).or_else(camera)
+            }
+            _ => None,
+        };
+        if current.map(|c| c.0) != Some(target) {
+            commands.entity(entity).insert(CutsceneLookAt(target));
+        }
+        if target.is_some() && !has_gaze {
+            let mut gaze = AutoGaze::new(lane.seed);
+            if let Some((min, max)) = crate::runtime::face_bounds(entity, &bindings, &children, &meshes) {
+                let center = crate::runtime::estimated_eyes_center(min, max);
+                gaze.eyes_center = place.map_or(center, |p| p.affine().inverse().transform_point3(center));
+            }
+            commands.entity(entity).insert(gaze);
+        }
+    }
 }
 
 /// Inserts the cutscene's audio on the character when a play-through starts.

@@ -14,6 +14,10 @@
 //!   the cutscene's `speech_strength` times how far the mouth is from rest, so the line's pauses
 //!   give the mouth back to the key expression (see [`crate::rig`] for how speech combines).
 //! - **blinks**: both eyes from the blink schedule (when blinks are on).
+//! - **gaze**: with a gaze lane, both eyes from the lane simulated once ([`PreparedGaze`]); with
+//!   none, straight ahead. [`PreparedCutscene::gaze_claim`] says whether the cutscene owns the
+//!   eyes at a time (a game gives them to its own gaze before the first key and at
+//!   [`Look::Free`](super::Look::Free) keys, and follows the camera and named entities live).
 
 use std::sync::Arc;
 
@@ -25,6 +29,7 @@ use crate::timeline::interpolate::{IntervalPlan, blend};
 use crate::timeline::library::TransitionLibrary;
 
 use super::document::{Cutscene, CutsceneError};
+use super::gaze_lane::{GazeClaim, PreparedGaze};
 
 /// A cutscene with everything chosen that sampling needs.
 #[derive(Clone, Debug)]
@@ -40,6 +45,8 @@ pub struct PreparedCutscene {
     poses: Vec<[[f32; crate::face::Expression::COUNT]; FaceRegion::COUNT]>,
     /// `plans[i][region]`: from key `i` to key `i + 1`.
     plans: Vec<[IntervalPlan; FaceRegion::COUNT]>,
+    /// The gaze lane simulated, when it has keys.
+    gaze: Option<PreparedGaze>,
 }
 
 impl PreparedCutscene {
@@ -74,7 +81,8 @@ impl PreparedCutscene {
             (Some(timing), true) => BlinkGenerator::new(timing.clone(), cutscene.blinks.seed).schedule(duration as f32),
             _ => Vec::new(),
         };
-        Ok(PreparedCutscene { cutscene, duration, library, mouth, blinks, times, poses, plans })
+        let gaze = if cutscene.gaze.is_empty() { None } else { Some(PreparedGaze::new(&cutscene.gaze, duration, mouth.as_deref())?) };
+        Ok(PreparedCutscene { cutscene, duration, library, mouth, blinks, times, poses, plans, gaze })
     }
 
     /// The document (keys sorted).
@@ -133,7 +141,19 @@ impl PreparedCutscene {
         }
         let blink = BlinkGenerator::weight_at(&self.blinks, t as f32);
         out.blink = [blink; 2];
+        out.gaze = self.gaze.as_ref().map_or(crate::face::EyeGaze::AHEAD, |g| g.eyes(t));
     }
+
+    /// The gaze lane, simulated (`None` without gaze keys).
+    pub fn gaze(&self) -> Option<&PreparedGaze> {
+        self.gaze.as_ref()
+    }
+
+    /// Who owns the eyes at `t` (always [`GazeClaim::Game`] without a gaze lane).
+    pub fn gaze_claim(&self, t: f64) -> GazeClaim {
+        GazeClaim::of(self.cutscene.gaze.key_at(t).map(|k| &k.look))
+    }
+
 
     /// The keys' expression weights at `t` (the interpolated part of [`PreparedCutscene::sample`]).
     pub fn expressions_into(&self, t: f64, out: &mut [[f32; crate::face::Expression::COUNT]; FaceRegion::COUNT]) {
@@ -263,6 +283,33 @@ mod tests {
         let prepared = PreparedCutscene::new(quiet, 4.0, None, TransitionLibrary::bundled()).unwrap();
         assert!(prepared.blinks().is_empty());
         assert!((0..40).all(|k| prepared.sample(k as f64 * 0.1).blink == [0.0; 2]));
+    }
+
+    #[test]
+    fn the_gaze_lane_is_sampled_with_the_pose_and_says_who_owns_the_eyes() {
+        use crate::cutscene::{GazeClaim, GazeKey, Look};
+        let mut c = cutscene();
+        assert!(PreparedCutscene::new(c.clone(), 4.0, None, TransitionLibrary::bundled()).unwrap().gaze().is_none());
+        assert_eq!(PreparedCutscene::new(c.clone(), 4.0, None, TransitionLibrary::bundled()).unwrap().sample(1.0).gaze, crate::face::EyeGaze::AHEAD);
+        c.gaze.insert_key(GazeKey { time: 1.0, look: Look::Direction { yaw: -12.0, pitch: 6.0 } });
+        c.gaze.insert_key(GazeKey { time: 2.0, look: Look::Entity("Player".into()) });
+        c.gaze.insert_key(GazeKey { time: 3.0, look: Look::Free });
+        let prepared = PreparedCutscene::new(c, 4.0, None, TransitionLibrary::bundled()).unwrap();
+        let lane = prepared.gaze().unwrap();
+        for k in 0..40 {
+            let t = k as f64 * 0.1;
+            assert_eq!(prepared.sample(t).gaze, lane.eyes(t));
+        }
+        let held = prepared.sample(1.8).gaze;
+        assert!((held.left[0] * crate::gaze::DEG + 12.0).abs() < 2.5, "{held:?}");
+        assert_eq!(prepared.gaze_claim(0.5), GazeClaim::Game);
+        assert_eq!(prepared.gaze_claim(1.5), GazeClaim::Lane);
+        assert_eq!(prepared.gaze_claim(2.5), GazeClaim::Live);
+        assert_eq!(prepared.gaze_claim(3.5), GazeClaim::Game);
+        // a gaze key past the end is refused like an expression key
+        let mut late = cutscene();
+        late.gaze.insert_key(GazeKey { time: 9.0, look: Look::Idle });
+        assert!(matches!(PreparedCutscene::new(late, 4.0, None, TransitionLibrary::bundled()), Err(CutsceneError::KeyOutside { .. })));
     }
 
     #[test]

@@ -1,6 +1,9 @@
 //! Per-frame weights as Live Link Face CSV (Epic's iPhone capture app; Unreal's Live Link Face
 //! importer reads it), for characters with an ARKit rig: `Timecode,BlendShapeCount,` then the 52
-//! ARKit weights in the app's order and its nine head and eye rotations (written as 0). The
+//! ARKit weights in the app's order and its nine head and eye rotations: the eyes' yaw and pitch
+//! from the cutscene's gaze (radians, the app's signs: yaw > 0 toward the subject's right, pitch
+//! > 0 down), the rolls and the head's rotation as 0 (the gaze lane's head turn goes to a baked
+//! `.glb`'s head and neck joints only; the file's head columns are left to the scene). The
 //! timecode is `HH:MM:SS:FF.fff` with `FF` at 60 per second, as the app writes it, from 00:00:00.
 //!
 //! A character whose rig splits an ARKit shape in halves (ICT-FaceKit's `browInnerUp_L/_R`)
@@ -87,8 +90,11 @@ pub fn live_link_face_csv(frames: &FaceFrames) -> Result<String, ExportError> {
             let value = targets.iter().map(|&i| weights[i]).fold(0.0f32, f32::max);
             let _ = write!(out, ",{value:.10}");
         }
-        for _ in BLEND_SHAPES..LIVE_LINK_FACE_CHANNELS.len() {
-            out.push_str(",0.0000000000");
+        let eyes = frames.gaze.get(k).copied().unwrap_or_default();
+        // HeadYaw, HeadPitch, HeadRoll, then each eye's yaw, pitch, roll
+        let rotations = [0.0, 0.0, 0.0, eyes.left[0], eyes.left[1], 0.0, eyes.right[0], eyes.right[1], 0.0];
+        for value in rotations {
+            let _ = write!(out, ",{value:.10}");
         }
         out.push('\n');
     }

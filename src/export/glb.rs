@@ -3,6 +3,13 @@
 //! drive each morph node's `weights` at the cutscene's frame rate, so any engine that plays glTF
 //! plays the face. Written with the `gltf` crate's JSON and GLB types.
 //!
+//! The gaze lane turns eye joints too, as the runtime does ([`crate::rig::GazeJointRole`], found
+//! by name), unless the rig turns the eyes by morph targets: each gets a `rotation` channel, its
+//! rest rotation turned about the character's own axes (+Y for yaw, +X for pitch, the character
+//! facing +Z). The lane holds the head still, so head and neck joints get none; eyes the lane
+//! never turns (no gaze lane) get none either, and a joint given by a `matrix` cannot be
+//! animated in glTF, so it is left as it is.
+//!
 //! The output is always a `.glb`: a `.gltf` input's buffers (data URIs or files beside it) and
 //! external images are gathered into the one binary chunk, so the result is self-contained.
 //! Unnamed nodes get a name (`node<index>`), since engines address animated nodes by name.
@@ -23,8 +30,87 @@ pub struct BakeReport {
     pub morph_nodes: usize,
     /// Weights per frame over all animated nodes.
     pub weights_per_frame: usize,
+    /// Eye joints given a rotation channel by the gaze lane.
+    pub joints: usize,
     /// Size of the written file, bytes.
     pub bytes: usize,
+}
+
+/// For every eye joint the gaze turns, its node and per-frame local rotations (`[x, y, z, w]`).
+fn gaze_joint_rotations(root: &json::Root, frames: &FaceFrames) -> Vec<(usize, Vec<f32>)> {
+    use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+    use crate::rig::{GazeDrive, GazeJointRole};
+    let nodes = &root.nodes;
+    let mut parent = vec![None; nodes.len()];
+    for (i, node) in nodes.iter().enumerate() {
+        for child in node.children.iter().flatten() {
+            if let Some(slot) = parent.get_mut(child.value()) {
+                *slot = Some(i);
+            }
+        }
+    }
+    let local = |i: usize| -> UnitQuaternion<f32> {
+        let node = &nodes[i];
+        if let Some(m) = node.matrix {
+            let m3 = Matrix3::new(m[0], m[4], m[8], m[1], m[5], m[9], m[2], m[6], m[10]);
+            // strip scale from the columns before taking the rotation
+            let cols: Vec<Vector3<f32>> = (0..3).map(|c| m3.column(c).normalize()).collect();
+            return UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&Matrix3::from_columns(&cols)));
+        }
+        node.rotation.map_or(UnitQuaternion::identity(), |r| {
+            let [x, y, z, w] = r.0;
+            UnitQuaternion::from_quaternion(Quaternion::new(w, x, y, z))
+        })
+    };
+    // the rotation of a node's parent in the scene's (the character's) frame
+    let parent_global = |mut i: usize| {
+        let mut q = UnitQuaternion::identity();
+        let mut guard = 0;
+        while let Some(p) = parent[i] {
+            q = local(p) * q;
+            i = p;
+            guard += 1;
+            if guard > nodes.len() {
+                break; // a cycle in a broken file: stop climbing
+            }
+        }
+        q
+    };
+    if matches!(frames.report.gaze, GazeDrive::MorphTargets(_)) {
+        return Vec::new(); // the rig's look targets turn the eyes; turning joints too would double it
+    }
+    let mut found: [Option<usize>; 2] = [None; 2];
+    for (i, node) in nodes.iter().enumerate() {
+        match node.name.as_deref().and_then(GazeJointRole::of) {
+            Some(GazeJointRole::LeftEye) => _ = found[0].get_or_insert(i),
+            Some(GazeJointRole::RightEye) => _ = found[1].get_or_insert(i),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    for (side, node) in found.into_iter().enumerate() {
+        let Some(node) = node else { continue };
+        if nodes[node].matrix.is_some() {
+            continue;
+        }
+        let angles: Vec<[f32; 2]> = (0..frames.times.len())
+            .map(|k| frames.gaze.get(k).map_or([0.0; 2], |g| if side == 0 { g.left } else { g.right }))
+            .collect();
+        if angles.iter().all(|a| *a == [0.0; 2]) {
+            continue;
+        }
+        let (rest, p) = (local(node), parent_global(node));
+        let mut values = Vec::with_capacity(angles.len() * 4);
+        for [yaw, pitch] in angles {
+            // yaw > 0 turns toward the character's right (-X), pitch > 0 down
+            let turn = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), -yaw) * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), pitch);
+            let q = p.inverse() * turn * p * rest;
+            let q = q.quaternion();
+            values.extend_from_slice(&[q.i, q.j, q.k, q.w]);
+        }
+        out.push((node, values));
+    }
+    out
 }
 
 /// Aligns `data` to `alignment` bytes with zeros.
@@ -97,7 +183,12 @@ pub fn bake_glb(character: &[u8], base: Option<&Path>, frames: &FaceFrames, name
     }
 
     // The animation: one input (times), one output per morph node.
-    let push_floats = |bin: &mut Vec<u8>, root: &mut json::Root, values: &[f32], count: usize, bounds: Option<(f32, f32)>| {
+    let push_floats = |bin: &mut Vec<u8>,
+                       root: &mut json::Root,
+                       values: &[f32],
+                       count: usize,
+                       kind: json::accessor::Type,
+                       bounds: Option<(f32, f32)>| {
         pad_to(bin, 4);
         let offset = bin.len();
         for v in values {
@@ -120,7 +211,7 @@ pub fn bake_glb(character: &[u8], base: Option<&Path>, frames: &FaceFrames, name
             component_type: Valid(json::accessor::GenericComponentType(json::accessor::ComponentType::F32)),
             extensions: None,
             extras: Default::default(),
-            type_: Valid(json::accessor::Type::Scalar),
+            type_: Valid(kind),
             min: bounds.map(|(lo, _)| json::Value::from(vec![lo])),
             max: bounds.map(|(_, hi)| json::Value::from(vec![hi])),
             name: None,
@@ -129,7 +220,8 @@ pub fn bake_glb(character: &[u8], base: Option<&Path>, frames: &FaceFrames, name
         })
     };
     let times = &frames.times;
-    let input = push_floats(&mut bin, &mut root, times, times.len(), Some((times[0], *times.last().unwrap_or(&0.0))));
+    let scalar = json::accessor::Type::Scalar;
+    let input = push_floats(&mut bin, &mut root, times, times.len(), scalar, Some((times[0], *times.last().unwrap_or(&0.0))));
     let mut animation = json::Animation {
         extensions: None,
         extras: Default::default(),
@@ -141,7 +233,7 @@ pub fn bake_glb(character: &[u8], base: Option<&Path>, frames: &FaceFrames, name
         if root.nodes.get(node.node).is_none() {
             return Err(ExportError::Gltf(format!("node {} is not in the file", node.node)));
         }
-        let output = push_floats(&mut bin, &mut root, &node.weights, node.weights.len(), None);
+        let output = push_floats(&mut bin, &mut root, &node.weights, node.weights.len(), scalar, None);
         animation.samplers.push(json::animation::Sampler {
             extensions: None,
             extras: Default::default(),
@@ -156,6 +248,28 @@ pub fn bake_glb(character: &[u8], base: Option<&Path>, frames: &FaceFrames, name
                 extras: Default::default(),
                 node: Index::new(node.node as u32),
                 path: Valid(json::animation::Property::MorphTargetWeights),
+            },
+            extensions: None,
+            extras: Default::default(),
+        });
+    }
+    let joints = gaze_joint_rotations(&root, frames);
+    for (node, rotations) in &joints {
+        let output = push_floats(&mut bin, &mut root, rotations, rotations.len() / 4, json::accessor::Type::Vec4, None);
+        animation.samplers.push(json::animation::Sampler {
+            extensions: None,
+            extras: Default::default(),
+            input,
+            interpolation: Valid(json::animation::Interpolation::Linear),
+            output,
+        });
+        animation.channels.push(json::animation::Channel {
+            sampler: Index::new(animation.samplers.len() as u32 - 1),
+            target: json::animation::Target {
+                extensions: None,
+                extras: Default::default(),
+                node: Index::new(*node as u32),
+                path: Valid(json::animation::Property::Rotation),
             },
             extensions: None,
             extras: Default::default(),
@@ -182,6 +296,7 @@ pub fn bake_glb(character: &[u8], base: Option<&Path>, frames: &FaceFrames, name
         frames: times.len(),
         morph_nodes: frames.nodes.len(),
         weights_per_frame: frames.nodes.iter().map(|n| n.targets).sum(),
+        joints: joints.len(),
         bytes: out.len(),
     };
     Ok((out, report))

@@ -1,6 +1,7 @@
 //! Exporting a cutscene for any engine or tool: the per-frame morph weights of a character
-//! ([`FaceFrames`], sampled from a [`PreparedCutscene`] through the character's own rig), baked
-//! into the character's glTF as an animation ([`glb`]), written as Live Link Face CSV for ARKit
+//! ([`FaceFrames`], sampled from a [`PreparedCutscene`] through the character's own rig, with
+//! the gaze lane's eye angles), baked into the character's glTF as an animation (morph weights,
+//! and rotations of the eye joints; [`glb`]), written as Live Link Face CSV for ARKit
 //! rigs ([`csv`]), and the mouth cues as Rhubarb TSV / JSON ([`cutscene_cues`]). The Bevy side
 //! (an `AnimationClip` built at run time) is [`clip`] (feature `bevy`).
 //!
@@ -71,6 +72,9 @@ pub struct FaceFrames {
     pub weights: Vec<f32>,
     /// Every morph node, with its own weights.
     pub nodes: Vec<NodeFrames>,
+    /// Both eyes' `[yaw, pitch]` per frame (radians; the cutscene's gaze lane, straight ahead
+    /// without one): for eye joints and the Live Link Face eye columns.
+    pub gaze: Vec<crate::face::EyeGaze>,
     /// What the rig can do on the character.
     pub report: RigReport,
 }
@@ -167,15 +171,17 @@ pub fn sample_frames_for_nodes(
     let mut pose = FacePose::NEUTRAL;
     let mut scratch = EvalScratch::default();
     let mut out = Vec::new();
+    let mut gaze = Vec::with_capacity(times.len());
     for &t in &times {
         prepared.sample_into(t as f64, &mut pose);
+        gaze.push(pose.gaze);
         compiled.evaluate(&pose, &mut scratch, &mut out);
         weights.extend_from_slice(&out);
         for (node, map) in node_frames.iter_mut().zip(&locals) {
             node.weights.extend(map.iter().map(|&i| out.get(i).copied().unwrap_or(0.0)));
         }
     }
-    Ok(FaceFrames { times, target_names: compiled.target_names().to_vec(), weights, nodes: node_frames, report })
+    Ok(FaceFrames { times, target_names: compiled.target_names().to_vec(), weights, nodes: node_frames, gaze, report })
 }
 
 /// The cutscene's mouth cues at `fps`, as this crate's lip-sync writes them: for an analysed line

@@ -45,7 +45,23 @@ pub mod stats;
 #[cfg(test)]
 mod tests;
 
+use std::sync::{Arc, OnceLock};
+
 use serde::{Deserialize, Serialize};
+
+/// The gaze model shipped with the crate, learned from the shared Live Link Face takes by
+/// `gaze_benchmark --write-model` (statistics only; see `assets/gaze/ATTRIBUTION.md`). One
+/// shared `Arc` for every character.
+pub fn bundled_model() -> Arc<model::GazeModel> {
+    static BUNDLED: OnceLock<Arc<model::GazeModel>> = OnceLock::new();
+    BUNDLED
+        .get_or_init(|| {
+            const TEXT: &str = include_str!("../../assets/gaze/default.gaze.ron");
+            // A test parses the shipped text; a broken asset here is a packaging bug.
+            Arc::new(ron::from_str(TEXT).unwrap_or_else(|e| panic!("the bundled gaze model is broken: {e}")))
+        })
+        .clone()
+}
 
 /// Degrees per radian.
 pub const DEG: f32 = 180.0 / std::f32::consts::PI;

@@ -59,12 +59,49 @@ pub type TargetPose = BTreeMap<String, f32>;
 /// How a character's eyes follow the gaze channel.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum GazeDrive {
-    /// Nothing turns them (no look targets; eye joints are not driven yet).
+    /// No look targets turn them (eye joints, where the skeleton has them, are turned by the
+    /// runtime's gaze and in bakes).
     #[default]
     None,
     /// This many look morph targets (ARKit `eyeLook*`: 8 for both eyes).
     MorphTargets(usize),
 }
+
+/// What a joint the gaze turns does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GazeJointRole {
+    /// The left eye (turned by the left eye's angles).
+    LeftEye,
+    /// The right eye.
+    RightEye,
+    /// The head (60 % of the look-at's head turn when there is a neck, all of it without).
+    Head,
+    /// The neck (40 % of the head turn).
+    Neck,
+}
+
+impl GazeJointRole {
+    /// Every role, in the order of [`GAZE_JOINT_NAMES`].
+    pub const ALL: [GazeJointRole; 4] = [GazeJointRole::LeftEye, GazeJointRole::RightEye, GazeJointRole::Head, GazeJointRole::Neck];
+
+    /// The role of a joint named `name`, if gaze turns it.
+    pub fn of(name: &str) -> Option<GazeJointRole> {
+        GazeJointRole::ALL.into_iter().find(|r| GAZE_JOINT_NAMES[*r as usize].contains(&name))
+    }
+}
+
+/// Joint names the gaze turns, by [`GazeJointRole`]: Ready Player Me's and Mixamo's
+/// `LeftEye`/`Head`, VRoid's `J_Adj_L_FaceEye`/`J_Bip_C_Head`, Blender's `eye_L`, and plain
+/// `Head`/`Neck`.
+pub const GAZE_JOINT_NAMES: [&[&str]; 4] = [
+    &["LeftEye", "mixamorig:LeftEye", "J_Adj_L_FaceEye", "eye_L", "Eye_L", "leftEye"],
+    &["RightEye", "mixamorig:RightEye", "J_Adj_R_FaceEye", "eye_R", "Eye_R", "rightEye"],
+    &["Head", "mixamorig:Head", "J_Bip_C_Head", "head"],
+    &["Neck", "mixamorig:Neck", "J_Bip_C_Neck", "neck"],
+];
+
+/// Share of the look-at's head turn the head joint takes when a neck joint takes the rest.
+pub const HEAD_SHARE_WITH_NECK: f32 = 0.6;
 
 /// Every pose of one character, in its own target names.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

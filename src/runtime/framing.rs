@@ -36,6 +36,14 @@ pub fn face_focus(min: Vec3, max: Vec3) -> (Vec3, Vec3) {
     }
 }
 
+/// Roughly where the point between the eyes of a face with these world-space bounds is (for
+/// gaze when nothing better is known): a little above the middle of the framed head and near
+/// its front (glTF faces +Z).
+pub fn estimated_eyes_center(min: Vec3, max: Vec3) -> Vec3 {
+    let (center, size) = face_focus(min, max);
+    center + Vec3::new(0.0, 0.1 * size.y, 0.35 * size.z)
+}
+
 /// Where a camera with vertical field of view `fov_y` (radians) and aspect `aspect` must stand,
 /// on the face's +Z side (glTF faces +Z), to fit a box of `size` at `center` with `margin`
 /// (1.0 = tight).

@@ -11,17 +11,14 @@
 //! turns by the head turn the look-at asks for beyond the eyes' reach ([`AutoGaze::head`]), on
 //! top of whatever an animation gave the joint this frame.
 
-use std::sync::{Arc, OnceLock};
-
 use bevy::prelude::*;
 
-use super::layers::{ComposedFacePose, GazeLayer, LipSyncLayer};
+use super::layers::{ComposedFacePose, CutsceneLayer, GazeLayer, LipSyncLayer};
 use super::FaceBinding;
 use crate::face::EyeGaze;
 use crate::gaze::look_at::{LookAtGaze, LookAtParams, LookTarget};
-use crate::gaze::model::GazeModel;
 use crate::gaze::GazeMode;
-use crate::rig::GazeDrive;
+use crate::rig::{GazeDrive, GazeJointRole, HEAD_SHARE_WITH_NECK};
 
 /// What a character looks at. Without it (or with [`LookAt::Idle`]) an [`AutoGaze`] wanders.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
@@ -43,9 +40,15 @@ pub enum LookAt {
     Idle,
 }
 
+/// A look target that takes precedence over [`LookAt`] while it holds one: the cutscene player
+/// sets it for gaze keys a game follows live (the camera, a named entity) and clears it after.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Reflect)]
+#[reflect(Component, Clone, Debug, Default)]
+pub struct CutsceneLookAt(pub Option<LookAt>);
+
 /// Moves a character's eyes every frame: the learned idle gaze, or toward its [`LookAt`]
-/// target. Talking or listening comes from its [`LipSyncLayer`] (speech strength above 0 is
-/// talking). Requires a [`GazeLayer`]; deterministic for a seed.
+/// target. Talking or listening comes from its [`LipSyncLayer`] or [`CutsceneLayer`] (speech
+/// above 0 is talking). Requires a [`GazeLayer`]; deterministic for a seed.
 #[derive(Component, Clone, Debug, Reflect)]
 #[reflect(Component, Clone, Debug)]
 #[require(GazeLayer)]
@@ -82,19 +85,6 @@ impl Default for AutoGaze {
     }
 }
 
-/// The gaze model shipped with the crate (learned from capture by `gaze_benchmark
-/// --write-model`; see `assets/gaze/ATTRIBUTION.md`).
-pub fn bundled_gaze_model() -> Arc<GazeModel> {
-    static BUNDLED: OnceLock<Arc<GazeModel>> = OnceLock::new();
-    BUNDLED
-        .get_or_init(|| {
-            const TEXT: &str = include_str!("../../assets/gaze/default.gaze.ron");
-            // A test parses the shipped text; a broken asset here is a packaging bug.
-            Arc::new(ron::from_str(TEXT).unwrap_or_else(|e| panic!("the bundled gaze model is broken: {e}")))
-        })
-        .clone()
-}
-
 /// The joints a character's gaze turns (see the module docs), found by [`find_gaze_joints`].
 #[derive(Component, Clone, Debug, Default, Reflect)]
 #[reflect(Component, Clone, Debug, Default)]
@@ -111,11 +101,6 @@ pub struct GazeJoints {
     turned: [Option<(Quat, Quat)>; 4],
 }
 
-const LEFT_EYE_NAMES: [&str; 6] = ["LeftEye", "mixamorig:LeftEye", "J_Adj_L_FaceEye", "eye_L", "Eye_L", "leftEye"];
-const RIGHT_EYE_NAMES: [&str; 6] = ["RightEye", "mixamorig:RightEye", "J_Adj_R_FaceEye", "eye_R", "Eye_R", "rightEye"];
-const HEAD_NAMES: [&str; 4] = ["Head", "mixamorig:Head", "J_Bip_C_Head", "head"];
-const NECK_NAMES: [&str; 4] = ["Neck", "mixamorig:Neck", "J_Bip_C_Neck", "neck"];
-
 /// Finds the [`GazeJoints`] of each [`AutoGaze`] character once its hierarchy exists, and again
 /// when its children change (a scene spawns all at once under the character).
 #[allow(clippy::type_complexity)]
@@ -129,17 +114,12 @@ pub fn find_gaze_joints(
         let mut joints = GazeJoints::default();
         for entity in children.iter_descendants(root) {
             let Ok(name) = names.get(entity) else { continue };
-            let name = name.as_str();
-            let slot = if LEFT_EYE_NAMES.contains(&name) {
-                &mut joints.eyes[0]
-            } else if RIGHT_EYE_NAMES.contains(&name) {
-                &mut joints.eyes[1]
-            } else if HEAD_NAMES.contains(&name) {
-                &mut joints.head
-            } else if NECK_NAMES.contains(&name) {
-                &mut joints.neck
-            } else {
-                continue;
+            let slot = match GazeJointRole::of(name.as_str()) {
+                Some(GazeJointRole::LeftEye) => &mut joints.eyes[0],
+                Some(GazeJointRole::RightEye) => &mut joints.eyes[1],
+                Some(GazeJointRole::Head) => &mut joints.head,
+                Some(GazeJointRole::Neck) => &mut joints.neck,
+                None => continue,
             };
             slot.get_or_insert(entity);
         }
@@ -164,8 +144,8 @@ pub fn turn_gaze_joints(
         let turns = [
             (found.eyes[0], (!morph_eyes).then_some(eyes.left)),
             (found.eyes[1], (!morph_eyes).then_some(eyes.right)),
-            (found.head, Some(if found.neck.is_some() { [0.6 * yaw, 0.6 * pitch] } else { [yaw, pitch] })),
-            (found.neck, Some([0.4 * yaw, 0.4 * pitch])),
+            (found.head, Some(if found.neck.is_some() { [HEAD_SHARE_WITH_NECK * yaw, HEAD_SHARE_WITH_NECK * pitch] } else { [yaw, pitch] })),
+            (found.neck, Some([(1.0 - HEAD_SHARE_WITH_NECK) * yaw, (1.0 - HEAD_SHARE_WITH_NECK) * pitch])),
         ];
         for (k, (joint, angles)) in turns.into_iter().enumerate() {
             let (Some(joint), Some([yaw, pitch])) = (joint, angles) else { continue };
@@ -189,19 +169,27 @@ pub fn turn_gaze_joints(
 /// when the angles change).
 pub fn drive_gaze(
     time: Res<Time>,
-    mut faces: Query<(&mut AutoGaze, Option<&LookAt>, Option<&GlobalTransform>, Option<&LipSyncLayer>, Option<&GazeJoints>, &mut GazeLayer)>,
+    mut faces: Query<(
+        &mut AutoGaze,
+        (Option<&LookAt>, Option<&CutsceneLookAt>),
+        Option<&GlobalTransform>,
+        (Option<&LipSyncLayer>, Option<&CutsceneLayer>),
+        Option<&GazeJoints>,
+        &mut GazeLayer,
+    )>,
     places: Query<&GlobalTransform>,
 ) {
     let dt = time.delta_secs();
-    for (mut gaze, look_at, place, lipsync, joints, mut layer) in &mut faces {
+    for (mut gaze, (look_at, scripted), place, (lipsync, cutscene), joints, mut layer) in &mut faces {
         if !gaze.playing {
             continue;
         }
         let gaze = &mut *gaze;
         let stepper = gaze.stepper.get_or_insert_with(|| {
-            Box::new(LookAtGaze::new(bundled_gaze_model(), LookAtParams::default(), gaze.seed).expect("the default look-at parameters are valid"))
+            Box::new(LookAtGaze::new(crate::gaze::bundled_model(), LookAtParams::default(), gaze.seed).expect("the default look-at parameters are valid"))
         });
-        let talking = lipsync.is_some_and(|l| l.0.weights.speech > 0.0 && l.0.pose.speech > 0.0);
+        let speaking = |l: &crate::face::LayerPose| l.weights.speech > 0.0 && l.pose.speech > 0.0;
+        let talking = lipsync.is_some_and(|l| speaking(&l.0)) || cutscene.is_some_and(|c| speaking(&c.0));
         stepper.set_mode(if talking { GazeMode::Talking } else { GazeMode::Listening });
         // The target in the head's rest frame: the character's space, from the eyes' centre.
         // The head's rest frame: the character's orientation, at the head joint where there is
@@ -214,7 +202,8 @@ pub fn drive_gaze(
         };
         let to_head = head.inverse();
         let local = |p: Vec3| to_head.transform_point3(p).to_array();
-        let target = match look_at.copied().unwrap_or(LookAt::Idle) {
+        let look = scripted.and_then(|s| s.0).or(look_at.copied()).unwrap_or(LookAt::Idle);
+        let target = match look {
             LookAt::Entity(entity) => places.get(entity).ok().map(|p| LookTarget::Point(local(p.translation()))),
             LookAt::Point(p) => Some(LookTarget::Point(local(p))),
             LookAt::Face { center, eye_separation } => Some(LookTarget::Face { center: local(center), eye_separation }),
@@ -222,7 +211,8 @@ pub fn drive_gaze(
         };
         // a target the stepper refuses (NaN) leaves the previous one in place
         let _ = stepper.set_look_target(target);
-        let out = stepper.step(dt);
+        // While a cutscene's gaze lane owns the eyes the head stays still, as the lane has it.
+        let out = if cutscene.is_some_and(|c| c.0.weights.gaze > 0.0) { stepper.step_with_head(dt, [0.0; 2]) } else { stepper.step(dt) };
         gaze.head = out.head;
         let eyes = EyeGaze { left: out.eyes.left, right: out.eyes.right };
         if layer.pose.gaze != eyes {
@@ -237,7 +227,7 @@ mod tests {
 
     #[test]
     fn the_bundled_gaze_model_parses_and_drives_a_look_at() {
-        let model = bundled_gaze_model();
+        let model = crate::gaze::bundled_model();
         assert_eq!(model.modes.len(), 3);
         let mut gaze = LookAtGaze::new(model, LookAtParams::default(), 1).unwrap();
         let out = (0..120).map(|_| gaze.step(1.0 / 60.0)).last().unwrap();

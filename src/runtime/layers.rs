@@ -50,8 +50,10 @@ layer_component!(
 );
 layer_component!(
     /// A playing cutscene's contribution (keys, its lip-sync and its blinks), written by the
-    /// cutscene player. Claims every channel but the gaze by default (a cutscene has no gaze
-    /// lane yet, so the eyes below it keep moving).
+    /// cutscene player. Claims every channel but the gaze by default; a cutscene with a gaze
+    /// lane claims the gaze while its lane owns the eyes (see
+    /// [`PreparedCutscene::gaze_claim`](crate::cutscene::PreparedCutscene::gaze_claim)), so
+    /// without one the eyes below it keep moving.
     CutsceneLayer,
     LayerWeights { gaze: 0.0, ..LayerWeights::ALL }
 );

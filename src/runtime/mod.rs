@@ -20,8 +20,8 @@ mod gaze;
 pub mod layers;
 
 pub use blinks::{AutoBlink, drive_auto_blinks};
-pub use gaze::{AutoGaze, GazeJoints, LookAt, bundled_gaze_model, drive_gaze, find_gaze_joints, turn_gaze_joints};
-pub use framing::{FaceMeshes, FrameFace, face_bounds, face_focus, face_front, frame_faces, framing_transform, framing_transform_from};
+pub use gaze::{AutoGaze, CutsceneLookAt, GazeJoints, LookAt, drive_gaze, find_gaze_joints, turn_gaze_joints};
+pub use framing::{FaceMeshes, FrameFace, estimated_eyes_center, face_bounds, face_focus, face_front, frame_faces, framing_transform, framing_transform_from};
 pub use layers::{BlinkLayer, ComposedFacePose, CutsceneLayer, GazeLayer, LipSyncLayer, SketchLayer, compose_face_layers};
 
 use std::path::Path;
@@ -295,6 +295,7 @@ impl Plugin for FaceRuntimePlugin {
             .register_type::<AutoBlink>()
             .register_type::<GazeLayer>()
             .register_type::<AutoGaze>()
+            .register_type::<CutsceneLookAt>()
             .register_type::<LookAt>()
             .register_type::<GazeJoints>()
             .register_type::<FaceLod>()

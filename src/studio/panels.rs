@@ -645,6 +645,12 @@ fn windows(ctx: &egui::Context, state: &mut StudioState) {
                     ui.monospace(ctx.format_shortcut(&s));
                     ui.end_row();
                 }
+                // pointer gestures, which have no keyboard shortcut
+                for (what, how) in [("Look there (gaze key at the playhead)", "Alt+click the 3D view"), ("Add, change or remove a look", "right-click the Gaze lane")] {
+                    ui.label(what);
+                    ui.monospace(how);
+                    ui.end_row();
+                }
             });
         });
         state.ui.show_shortcuts = open;

@@ -220,6 +220,7 @@ impl Plugin for StudioPlugin {
                     viewport::frame_when_ready,
                     viewport::orbit_from_framing,
                     viewport::orbit_camera.run_if(not(egui_wants_any_pointer_input)),
+                    viewport::click_to_look.run_if(not(egui_wants_any_pointer_input)),
                 )
                     .chain()
                     .in_set(StudioSystems::View),

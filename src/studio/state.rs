@@ -217,6 +217,8 @@ pub struct UiState {
     pub table_cache: super::registration::TableCache,
     /// Name typed for a new profile.
     pub new_profile_name: String,
+    /// Where the gaze lane's context menu was opened, seconds.
+    pub gaze_menu_at: Option<f64>,
 }
 
 /// An action waiting for "discard unsaved changes?".
@@ -972,6 +974,39 @@ impl StudioState {
             c.blinks.enabled = enabled;
             Ok(())
         });
+    }
+
+    // ----- gaze -----
+
+    /// Sets what the eyes look at from `time` on (a new gaze key, or the one at that time
+    /// replaced).
+    pub fn set_gaze_key(&mut self, time: f64, look: crate::cutscene::Look) -> bool {
+        let time = time.clamp(0.0, self.duration().max(0.0));
+        let label = format!("look: {}", look.label());
+        self.edit(&label, |c| {
+            c.gaze.insert_key(crate::cutscene::GazeKey { time, look });
+            Ok(())
+        })
+    }
+
+    /// Removes the gaze key at `time`.
+    pub fn remove_gaze_key(&mut self, time: f64) -> bool {
+        self.edit("remove look", |c| {
+            let before = c.gaze.keys.len();
+            c.gaze.keys.retain(|k| k.time != time);
+            if c.gaze.keys.len() == before { Err(format!("no gaze key at {time:.3} s")) } else { Ok(()) }
+        })
+    }
+
+    /// Makes the eyes look at `point` (the character's head frame, metres) from the playhead on:
+    /// what a click in the 3D view does.
+    pub fn look_at_point(&mut self, point: [f32; 3]) -> bool {
+        if !point.iter().all(|v| v.is_finite()) {
+            self.error("look here: the clicked point is not a number".to_string());
+            return false;
+        }
+        let rounded = point.map(|v| (v * 1000.0).round() / 1000.0);
+        self.set_gaze_key(self.transport.playhead, crate::cutscene::Look::Point(rounded))
     }
 
     // ----- sketching -----

@@ -1,7 +1,9 @@
 //! The timeline, as long as the voice line: transport controls, a time ruler, the waveform (the
-//! lowest and highest sample of each pixel column), the keys (click to select, drag to move), a
-//! lane of the lip-sync mouth shapes, the blinks, and the playhead. Clicking or dragging anywhere
-//! but on a key scrubs.
+//! lowest and highest sample of each pixel column), the keys (click to select, drag to move), the
+//! gaze lane (where the eyes look: its keys, and the eyes' left-right angle over time; right-click
+//! it to add, change or remove a look; Alt+click in the 3D view looks there from the playhead),
+//! a lane of the lip-sync mouth shapes, the blinks, and the playhead. Clicking or dragging
+//! anywhere but on a key scrubs.
 
 use bevy_egui::egui;
 
@@ -17,6 +19,7 @@ pub const KEY_GRAB_RADIUS: f32 = 7.0;
 const RULER: f32 = 18.0;
 const WAVE: f32 = 62.0;
 const KEYS: f32 = 30.0;
+const GAZE: f32 = 22.0;
 const MOUTH: f32 = 22.0;
 const BLINKS: f32 = 14.0;
 const GAP: f32 = 3.0;
@@ -32,6 +35,8 @@ pub struct TimelineGeometry {
     pub wave: egui::Rect,
     /// The keys lane.
     pub keys: egui::Rect,
+    /// The gaze lane.
+    pub gaze: egui::Rect,
     /// The lip-sync lane.
     pub mouth: egui::Rect,
     /// The blinks lane.
@@ -109,7 +114,7 @@ pub fn timeline_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     transport_ui(ui, state);
     ui.add_space(2.0);
     let width = ui.available_width();
-    let height = RULER + WAVE + KEYS + MOUTH + BLINKS + 4.0 * GAP;
+    let height = RULER + WAVE + KEYS + GAZE + MOUTH + BLINKS + 5.0 * GAP;
     let (rect, _response) = ui.allocate_exact_size(egui::vec2(width, height), egui::Sense::click_and_drag());
     let lanes_x = rect.left() + LABELS..=rect.right() - 8.0;
     let lane = |top: f32, h: f32| egui::Rect::from_x_y_ranges(lanes_x.clone(), top..=top + h);
@@ -120,25 +125,29 @@ pub fn timeline_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     y += WAVE + GAP;
     let keys = lane(y, KEYS);
     y += KEYS + GAP;
+    let gaze = lane(y, GAZE);
+    y += GAZE + GAP;
     let mouth = lane(y, MOUTH);
     y += MOUTH + GAP;
     let blinks = lane(y, BLINKS);
-    let geometry = TimelineGeometry { ruler, wave, keys, mouth, blinks, duration: state.duration() };
+    let geometry = TimelineGeometry { ruler, wave, keys, gaze, mouth, blinks, duration: state.duration() };
     state.ui.timeline = Some(geometry);
 
     handle_input(ui, state, &geometry);
+    gaze_menu(ui, state, &geometry);
 
     let painter = ui.painter_at(rect);
     let visuals = ui.visuals().clone();
     let lane_fill = visuals.extreme_bg_color;
     let weak = visuals.weak_text_color();
     let label_font = egui::FontId::proportional(12.0);
-    for (r, name) in [(wave, "Voice"), (keys, "Keys"), (mouth, "Mouth"), (blinks, "Blinks")] {
+    for (r, name) in [(wave, "Voice"), (keys, "Keys"), (gaze, "Gaze"), (mouth, "Mouth"), (blinks, "Blinks")] {
         painter.rect_filled(r, 3.0, lane_fill);
         painter.text(egui::pos2(rect.left() + 4.0, r.center().y), egui::Align2::LEFT_CENTER, name, label_font.clone(), weak);
     }
     paint_ruler(&painter, &geometry, weak);
     paint_waveform(&painter, state, &geometry);
+    paint_gaze_lane(ui, &painter, state, &geometry);
     paint_mouth_lane(&painter, state, &geometry);
     paint_blinks(&painter, state, &geometry);
     paint_keys(ui, &painter, state, &geometry);
@@ -337,6 +346,98 @@ fn paint_mouth_lane(painter: &egui::Painter, state: &StudioState, g: &TimelineGe
             }
             (None, Some(n)) => run = Some((n, x)),
             (None, None) => {}
+        }
+    }
+}
+
+/// The gaze lane's right-click menu: look at the camera, wander, straight ahead, give the eyes
+/// back to the game, or remove the key under the pointer.
+fn gaze_menu(ui: &mut egui::Ui, state: &mut StudioState, g: &TimelineGeometry) {
+    use crate::cutscene::Look;
+    let response = ui.interact(g.gaze, ui.id().with("gaze_lane"), egui::Sense::click());
+    if response.secondary_clicked()
+        && let Some(pos) = response.interact_pointer_pos()
+    {
+        state.ui.gaze_menu_at = Some(nearest_gaze_key(state, g, pos).unwrap_or_else(|| g.time_at(pos.x)));
+    }
+    let response = response.on_hover_text("where the eyes look: right-click to add a look, Alt+click the 3D view to look there");
+    response.context_menu(|ui| {
+        let Some(t) = state.ui.gaze_menu_at else { return };
+        let existing = state.cutscene().gaze.keys.iter().find(|k| k.time == t).map(|k| k.look.clone());
+        ui.label(match &existing {
+            Some(look) => format!("look at {t:.2} s: {}", look.label()),
+            None => format!("look from {t:.2} s"),
+        });
+        ui.separator();
+        for (text, look) in [
+            ("👁 At the camera", Look::Camera),
+            ("〰 Wander (idle)", Look::Idle),
+            ("⬆ Straight ahead", Look::Direction { yaw: 0.0, pitch: 0.0 }),
+            ("🎮 Free (the game's gaze)", Look::Free),
+        ] {
+            if ui.button(text).clicked() {
+                state.set_gaze_key(t, look);
+                ui.close();
+            }
+        }
+        if existing.is_some() && ui.button("🗑 Remove this look").clicked() {
+            state.remove_gaze_key(t);
+            ui.close();
+        }
+    });
+}
+
+/// The gaze key nearest to `at` within the grab radius.
+fn nearest_gaze_key(state: &StudioState, g: &TimelineGeometry, at: egui::Pos2) -> Option<f64> {
+    state
+        .cutscene()
+        .gaze
+        .keys
+        .iter()
+        .map(|k| (k.time, (g.x_of(k.time) - at.x).abs()))
+        .filter(|(_, d)| *d <= KEY_GRAB_RADIUS)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(t, _)| t)
+}
+
+/// The gaze lane: the eyes' left-right angle (up is the character's right) where the lane owns
+/// the eyes, and a marker per key with its target.
+fn paint_gaze_lane(ui: &egui::Ui, painter: &egui::Painter, state: &StudioState, g: &TimelineGeometry) {
+    let lane = &state.cutscene().gaze;
+    if lane.is_empty() {
+        let text = "eyes: the game's (right-click to add a look)";
+        painter.text(g.gaze.left_center() + egui::vec2(6.0, 0.0), egui::Align2::LEFT_CENTER, text, egui::FontId::proportional(10.0), egui::Color32::GRAY);
+        return;
+    }
+    if let Some(gaze) = state.prepared().and_then(|p| p.gaze()) {
+        let mid = g.gaze.center().y;
+        let half = g.gaze.height() * 0.45;
+        // ±30° fills the lane
+        let y_of = |yaw: f32| mid - (yaw * crate::gaze::DEG / 30.0).clamp(-1.0, 1.0) * half;
+        let columns = g.gaze.width().floor() as usize;
+        let points: Vec<egui::Pos2> = (0..=columns)
+            .map(|c| {
+                let x = g.gaze.left() + c as f32;
+                let e = gaze.eyes(g.time_at(x));
+                egui::pos2(x, y_of(0.5 * (e.left[0] + e.right[0])))
+            })
+            .collect();
+        painter.add(egui::Shape::line(points, egui::Stroke::new(1.2, egui::Color32::from_rgb(200, 170, 240))));
+    }
+    let hover = ui.input(|i| i.pointer.hover_pos());
+    for key in &lane.keys {
+        let c = egui::pos2(g.x_of(key.time), g.gaze.center().y);
+        let color = match key.look {
+            crate::cutscene::Look::Free => egui::Color32::from_gray(120),
+            crate::cutscene::Look::Idle => egui::Color32::from_rgb(140, 200, 255),
+            _ => egui::Color32::from_rgb(235, 200, 90),
+        };
+        painter.circle(c, 5.0, color, egui::Stroke::new(1.0, egui::Color32::from_gray(30)));
+        if let Some(h) = hover
+            && (h - c).length() <= KEY_GRAB_RADIUS + 2.0
+        {
+            let text = format!("{:.3} s: look {}", key.time, key.look.label());
+            painter.text(egui::pos2(c.x, g.gaze.top() - 1.0), egui::Align2::CENTER_BOTTOM, text, egui::FontId::proportional(11.0), ui.visuals().strong_text_color());
         }
     }
 }

@@ -9,6 +9,9 @@
 //! may spawn its own `StudioCamera` (the studio example does, with its light); otherwise the
 //! studio spawns one while it is open and removes it when it closes.
 //!
+//! Alt+click in the 3D view makes the eyes look there from the playhead (a gaze key at a point
+//! halfway between the face and the camera, under the pointer; see [`click_to_look`]).
+//!
 //! The orbit camera turns around the face with a left or right drag and zooms with the wheel,
 //! only while the pointer is over the 3D view: not over a panel (the panels' rectangle is known
 //! from the layout) and not while egui wants the pointer (a window, a popup, a widget drag).
@@ -258,6 +261,56 @@ pub fn orbit_camera(
         orbit.pitch = (orbit.pitch + turn.y * 0.008).clamp(-1.4, 1.4);
         orbit.distance = (orbit.distance * (1.0 - 0.1 * zoom).clamp(0.5, 1.5)).max(1e-3);
         *transform = orbit.transform();
+    }
+}
+
+/// The point an Alt+click at `cursor` (window, logical pixels) asks the eyes to look at, in the
+/// character's head frame (its own axes, from the point between its eyes): on the ray under the
+/// pointer, where it crosses the plane across the view halfway from the camera to the eyes, so a
+/// click beside the face looks aside at about the viewer's distance.
+pub fn look_point(camera: &Camera, camera_place: &GlobalTransform, cursor: Vec2, eyes: Vec3, character: &GlobalTransform) -> Option<[f32; 3]> {
+    let ray = camera.viewport_to_world(camera_place, cursor).ok()?;
+    let forward = camera_place.forward().as_vec3();
+    let depth = 0.5 * (eyes - camera_place.translation()).dot(forward);
+    let along = ray.direction.dot(forward);
+    if depth <= 0.0 || along <= 1e-6 {
+        return None; // the face is behind the camera
+    }
+    let world = ray.origin + ray.direction * (depth / along);
+    let to_character = character.affine().inverse();
+    let local = to_character.transform_point3(world) - to_character.transform_point3(eyes);
+    Some(local.to_array())
+}
+
+/// Alt+click in the 3D view: a gaze key at the playhead looking at the clicked point
+/// ([`look_point`]).
+#[allow(clippy::too_many_arguments)]
+pub fn click_to_look(
+    open: Res<StudioOpen>,
+    stage: Res<StudioStage>,
+    mut state: ResMut<StudioState>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    keys: Res<ButtonInput<KeyCode>>,
+    windows: Query<&Window, With<PrimaryWindow>>,
+    cameras: Query<(&Camera, &GlobalTransform), With<StudioCamera>>,
+    places: Query<&GlobalTransform>,
+    bindings: Query<&FaceBinding>,
+    children: Query<&Children>,
+    meshes: Query<(&bevy::camera::primitives::Aabb, &GlobalTransform)>,
+) {
+    if !open.0 || !buttons.just_pressed(MouseButton::Left) || !keys.any_pressed([KeyCode::AltLeft, KeyCode::AltRight]) {
+        return;
+    }
+    let (Ok(window), Some(character)) = (windows.single(), stage.character) else { return };
+    let Some(cursor) = window.cursor_position() else { return };
+    if !state.ui.viewport_rect.is_some_and(|r| r.contains(bevy_egui::egui::pos2(cursor.x, cursor.y))) {
+        return;
+    }
+    let (Ok((camera, camera_place)), Ok(place)) = (cameras.single(), places.get(character)) else { return };
+    let Some((min, max)) = face_bounds(character, &bindings, &children, &meshes) else { return };
+    let eyes = crate::runtime::estimated_eyes_center(min, max);
+    if let Some(point) = look_point(camera, camera_place, cursor, eyes, place) {
+        state.look_at_point(point);
     }
 }
 

@@ -60,12 +60,13 @@ fn bake(args: &BakeArgs, out: &Output) -> Result<serde_json::Value, String> {
     let (glb, baked) = export::bake_glb(&bytes, character.parent(), &frames, name).map_err(|e| e.to_string())?;
     write(&args.out, &glb)?;
     out.say(format!(
-        "wrote {}: animation {name:?}, {} frames at {fps} fps over {:.2} s on {} morph node(s), {} weights a frame ({} bytes)",
+        "wrote {}: animation {name:?}, {} frames at {fps} fps over {:.2} s on {} morph node(s), {} weights a frame, {} gaze joint(s) ({} bytes)",
         args.out.display(),
         baked.frames,
         prepared.duration(),
         baked.morph_nodes,
         baked.weights_per_frame,
+        baked.joints,
         baked.bytes
     ));
     if let Some(alignment) = &report.alignment {
@@ -74,7 +75,7 @@ fn bake(args: &BakeArgs, out: &Output) -> Result<serde_json::Value, String> {
     let mut document = json!({
         "cutscene": args.cutscene, "out": args.out, "animation": name, "frames": baked.frames, "fps": fps,
         "duration": prepared.duration(), "morph_nodes": baked.morph_nodes, "weights_per_frame": baked.weights_per_frame,
-        "bytes": baked.bytes, "cache_hit": report.cache_hit, "alignment": report.alignment,
+        "gaze_joints": baked.joints, "bytes": baked.bytes, "cache_hit": report.cache_hit, "alignment": report.alignment,
     });
     if let Some(path) = &args.csv {
         let text = live_link_face_csv(&frames).map_err(|e| e.to_string())?;
