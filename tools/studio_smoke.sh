@@ -44,6 +44,7 @@ seconds=$(( $(date +%s) - start ))
 grep -q "time: 1.0" "$saved" || { echo "studio_smoke: the saved cutscene has no key at 1.0 s" >&2; exit 1; }
 # the demo came from the binary: its script and the bundled character, written to the data folder
 grep -q "Draw my eyes and my mouth" "$saved" || { echo "studio_smoke: the saved cutscene is not the bundled demo" >&2; exit 1; }
+grep -q "look: Camera" "$saved" || { echo "studio_smoke: the saved cutscene lost the demo's gaze lane" >&2; exit 1; }
 grep -q "bundled/characters/kiko.glb" "$saved" || { echo "studio_smoke: the saved cutscene does not name the bundled Kiko" >&2; exit 1; }
 [ -s "$screenshot" ] || { echo "studio_smoke: the screenshot $screenshot is missing" >&2; exit 1; }
 head -c 8 "$screenshot" | od -An -tx1 | grep -q "89 50 4e 47" || { echo "studio_smoke: $screenshot is not a PNG" >&2; exit 1; }

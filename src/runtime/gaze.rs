@@ -64,12 +64,15 @@ pub struct AutoGaze {
     #[reflect(ignore)]
     stepper: Option<Box<LookAtGaze>>,
     seed: u64,
+    /// The stepper was made for a character that cannot turn its eyes (the head takes the whole
+    /// gaze shift).
+    eyeless: bool,
 }
 
 impl AutoGaze {
     /// Eyes driven by the bundled gaze model; the same seed moves them the same way.
     pub fn new(seed: u64) -> AutoGaze {
-        AutoGaze { eyes_center: Vec3::new(0.0, 1.6, 0.08), playing: true, head: [0.0; 2], stepper: None, seed }
+        AutoGaze { eyes_center: Vec3::new(0.0, 1.6, 0.08), playing: true, head: [0.0; 2], stepper: None, seed, eyeless: false }
     }
 
     /// With the point between the eyes at `center` (character space).
@@ -174,19 +177,30 @@ pub fn drive_gaze(
         (Option<&LookAt>, Option<&CutsceneLookAt>),
         Option<&GlobalTransform>,
         (Option<&LipSyncLayer>, Option<&CutsceneLayer>),
-        Option<&GazeJoints>,
+        (Option<&GazeJoints>, Option<&FaceBinding>),
         &mut GazeLayer,
     )>,
     places: Query<&GlobalTransform>,
 ) {
     let dt = time.delta_secs();
-    for (mut gaze, (look_at, scripted), place, (lipsync, cutscene), joints, mut layer) in &mut faces {
+    for (mut gaze, (look_at, scripted), place, (lipsync, cutscene), (joints, binding), mut layer) in &mut faces {
         if !gaze.playing {
             continue;
         }
         let gaze = &mut *gaze;
+        // A character with neither eye joints nor look targets (the shared robot) looks with its
+        // head alone: the head takes the whole gaze shift, not only what eyes cannot reach.
+        let eyeless = joints.is_some_and(|j| j.eyes == [None, None]) && binding.is_some_and(|b| b.report.gaze == GazeDrive::None);
+        if eyeless != gaze.eyeless {
+            gaze.eyeless = eyeless;
+            gaze.stepper = None;
+        }
         let stepper = gaze.stepper.get_or_insert_with(|| {
-            Box::new(LookAtGaze::new(crate::gaze::bundled_model(), LookAtParams::default(), gaze.seed).expect("the default look-at parameters are valid"))
+            let mut params = LookAtParams::default();
+            if eyeless {
+                params.head.share = 1.0;
+            }
+            Box::new(LookAtGaze::new(crate::gaze::bundled_model(), params, gaze.seed).expect("the default look-at parameters are valid"))
         });
         let speaking = |l: &crate::face::LayerPose| l.weights.speech > 0.0 && l.pose.speech > 0.0;
         let talking = lipsync.is_some_and(|l| speaking(&l.0)) || cutscene.is_some_and(|c| speaking(&c.0));

@@ -276,7 +276,9 @@ pub fn look_point(camera: &Camera, camera_place: &GlobalTransform, cursor: Vec2,
     if depth <= 0.0 || along <= 1e-6 {
         return None; // the face is behind the camera
     }
-    let world = ray.origin + ray.direction * (depth / along);
+    // the ray starts on the near plane, not at the camera
+    let from_origin = depth - (ray.origin - camera_place.translation()).dot(forward);
+    let world = ray.origin + ray.direction * (from_origin / along);
     let to_character = character.affine().inverse();
     let local = to_character.transform_point3(world) - to_character.transform_point3(eyes);
     Some(local.to_array())
@@ -328,5 +330,26 @@ mod tests {
         assert!(t.forward().dot((focus - eye).normalize()) > 0.9999);
         let front = OrbitCamera { focus, distance: 1.0, yaw: 0.0, pitch: 0.0 }.transform();
         assert!((front.translation - (focus + Vec3::Z)).length() < 1e-5, "yaw 0 looks from +Z");
+    }
+
+    #[test]
+    fn a_click_beside_the_face_looks_aside_halfway_to_the_viewer() {
+        let mut camera = Camera::default();
+        camera.computed.clip_from_view = Mat4::perspective_infinite_reverse_rh(30f32.to_radians(), 1280.0 / 720.0, 0.05);
+        camera.computed.target_info = Some(bevy::camera::RenderTargetInfo { physical_size: UVec2::new(1280, 720), scale_factor: 1.0 });
+        let eyes = Vec3::new(0.0, 0.2, 0.06);
+        let place = GlobalTransform::from(Transform::from_translation(eyes + Vec3::Z).looking_at(eyes, Vec3::Y));
+        let character = GlobalTransform::from(Transform::from_xyz(0.0, 0.0, 0.0));
+        // the middle of the view: straight at the viewer, halfway
+        let p = look_point(&camera, &place, Vec2::new(640.0, 360.0), eyes, &character).unwrap();
+        assert!(p[0].abs() < 1e-4 && p[1].abs() < 1e-4 && (p[2] - 0.5).abs() < 1e-3, "{p:?}");
+        // the viewer's left is the character's right (-X): a positive yaw; the top is up
+        let p = look_point(&camera, &place, Vec2::new(200.0, 150.0), eyes, &character).unwrap();
+        let [yaw, pitch] = crate::gaze::look_at::yaw_pitch_from_dir(p).unwrap();
+        assert!(yaw > 0.2 && pitch < -0.1, "yaw {yaw} pitch {pitch} from {p:?}");
+        // a character turned to face +X: the same click is in its own frame
+        let turned = GlobalTransform::from(Transform::from_rotation(Quat::from_rotation_y(std::f32::consts::FRAC_PI_2)));
+        let q = look_point(&camera, &place, Vec2::new(640.0, 360.0), eyes, &turned).unwrap();
+        assert!((q[0] + 0.5).abs() < 1e-3, "the viewer is on the turned character's right (-X): {q:?}");
     }
 }
