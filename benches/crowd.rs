@@ -18,6 +18,9 @@
 //! `cargo bench --bench crowd` (ids `crowd/faces_10000_all_changed`, `crowd/faces_10000_unchanged`,
 //! `crowd/cutscenes_10000`, ...).
 
+// criterion's macros define the undocumented `main` and group functions
+#![allow(missing_docs)]
+
 use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};

@@ -5,6 +5,9 @@
 //!
 //! `cargo bench --bench cutscene`
 
+// criterion's macros define the undocumented `main` and group functions
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::path::Path;
 use std::sync::Arc;

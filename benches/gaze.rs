@@ -4,13 +4,18 @@
 //!
 //! `cargo bench --bench gaze` (ids `gaze/idle_1000`, `gaze/look_at_1000`).
 
+// criterion's macros define the undocumented `main` and group functions
+#![allow(missing_docs)]
+
 use std::time::Duration;
 
 use bevy_sketch_face::gaze::GazeSource;
 use bevy_sketch_face::gaze::arkit::ArkitLookMap;
 use bevy_sketch_face::gaze::look_at::{LookAtGaze, LookAtParams};
 use bevy_sketch_face::gaze::model::GazeGenerator;
-use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
 
 const CHARACTERS: usize = 1_000;
 const DT: f32 = 1.0 / 60.0;

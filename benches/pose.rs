@@ -4,6 +4,9 @@
 //!
 //! `cargo bench --bench pose`
 
+// criterion's macros define the undocumented `main` and group functions
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::sync::Arc;
 

@@ -1,6 +1,9 @@
 //! Recognizing the three face strokes against a profile of 7 expressions x 3 regions x 5
 //! templates (issue 4's criterion benchmark; the aim is under 50 us for all three strokes).
 
+// criterion's macros define the undocumented `main` and group functions
+#![allow(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use bevy_sketch_face::face::{Expression, FaceRegion};
 use bevy_sketch_face::sketch::profile::canonical_stroke;

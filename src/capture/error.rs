@@ -5,6 +5,7 @@ use std::path::PathBuf;
 /// What went wrong while reading or analysing a capture. Every variant says where (file, line,
 /// column) and what to do about it.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CaptureError {
     /// The file could not be opened or read.
     #[error("cannot read {path}: {source} (check the path and its permissions)")]

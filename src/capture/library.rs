@@ -4,7 +4,7 @@
 //! [`build_take`] turns one capture into curves (the paper's transition information on virtual
 //! markers, or on the weights directly) and per-region [`ProgressModel`]s; [`TransitionLibrary::assemble`]
 //! merges takes and computes statistics; [`build_from_live_link_face`] does all of it for a set of
-//! Live Link Face takes (the `build_transitions` example and `sketch-face transitions`). Saving
+//! Live Link Face takes (`sketch-face transitions`). Saving
 //! is atomic (temporary file, then rename).
 
 use std::path::{Path, PathBuf};

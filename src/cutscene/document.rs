@@ -389,6 +389,7 @@ pub struct Cutscene {
 
 /// What is wrong with a cutscene. Each message says what to do.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CutsceneError {
     /// The file (or one it names) cannot be read or written.
     #[error("{path}: {source}")]

@@ -11,7 +11,7 @@
 //!   the files a cutscene names (audio, cue file, calibration, analysis cache, transition library)
 //!   into one ([`sources`]);
 //! - [`player`] (feature `bevy`) is the thin Bevy layer: the asset and its loader, and
-//!   [`CutscenePlayer`](player::CutscenePlayer) on a character, in sync with its audio.
+//!   [`CutscenePlayer`] on a character, in sync with its audio.
 //!
 //! Everything but [`player`] is free of ECS types.
 

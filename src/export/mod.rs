@@ -26,6 +26,7 @@ pub use glb::{BakeReport, bake_glb};
 
 /// Why an export failed. Each message says what to do.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ExportError {
     /// The character file cannot be used.
     #[error("character: {0}")]

@@ -53,11 +53,17 @@ impl FaceRegion {
 pub enum Expression {
     /// The rest face: every region's `N` in the blend formula.
     Neutral,
+    /// Happiness (a smile, raised cheeks).
     Happy,
+    /// Sadness (inner brows up, lip corners down).
     Sad,
+    /// Anger (brows down and together, lips pressed).
     Angry,
+    /// Surprise (brows up, eyes wide, jaw dropped).
     Surprised,
+    /// Fear (brows up and together, eyes wide, lips stretched).
     Afraid,
+    /// Disgust (nose wrinkled, upper lip raised).
     Disgusted,
 }
 

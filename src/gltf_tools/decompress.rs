@@ -72,6 +72,7 @@ pub const MAX_DECODED_BYTES: u64 = u32::MAX as u64 - 1024 * 1024;
 
 /// Why a file could not be decompressed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DecompressError {
     /// The input could not be read.
     #[error("cannot read {path}: {source}")]

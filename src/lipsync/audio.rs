@@ -41,6 +41,7 @@ pub const CHUNK_FRAMES: usize = 4096;
 
 /// What can go wrong when reading audio.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum AudioError {
     /// The bytes are not a RIFF/WAVE file (or its header is malformed), on a WAV-only entry point.
     #[error(

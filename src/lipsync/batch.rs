@@ -61,6 +61,7 @@ fn walk(dir: &Path, files: &mut Vec<PathBuf>, errors: &mut Vec<ListError>) {
 
 /// Why one line failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum LineError {
     /// The audio could not be read.
     #[error(transparent)]

@@ -37,6 +37,7 @@ pub struct SpeakerCalibration {
 
 /// Calibration failures.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CalibrationError {
     /// Too little labelled speech.
     #[error("calibration needs at least {needed} labelled speech frames (10 ms each), got {got}; record a few more seconds")]

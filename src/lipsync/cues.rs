@@ -34,6 +34,7 @@ pub struct CueTrack {
 
 /// What can be wrong with a cue file.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CueError {
     /// A TSV line that is not `time<TAB>shape`.
     #[error("cue TSV line {line}: {detail} (expected `seconds<TAB>shape`, shape one of A-H or X)")]

@@ -212,6 +212,7 @@ const FILE_HEADER: usize = 8 + 4 + 32 + 8 + 4;
 
 /// Why a mouth curve file cannot be read.
 #[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum CurveFileError {
     /// Not a mouth curve file, or one cut short.
     #[error("not a mouth curve file ({0}); delete it and it is rebuilt from the audio")]

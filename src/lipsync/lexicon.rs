@@ -67,6 +67,7 @@ impl std::fmt::Display for Phone {
 
 /// A dictionary asset that cannot be used.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum LexiconError {
     /// Not a dictionary file.
     #[error("not a pronouncing dictionary file (bad magic); expected one written by tools/build_lexicon.py")]

@@ -184,6 +184,7 @@ pub struct ModelParams {
 
 /// A model file that cannot be used.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ModelError {
     /// Not a lip-sync model file.
     #[error("not a lip-sync model file (bad magic); expected a file written by ModelParams::to_bytes")]

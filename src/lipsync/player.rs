@@ -100,6 +100,7 @@ impl Plugin for LipSyncPlugin {
 
 /// Why a [`LipSyncAnalysis`] produced no curve.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum LipSyncSourceError {
     /// The audio could not be read.
     #[error(transparent)]

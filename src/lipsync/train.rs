@@ -18,6 +18,7 @@ use crate::rng::SplitMix64 as Rng;
 
 /// What can go wrong while training.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum TrainError {
     /// The manifest could not be read or is malformed.
     #[error("manifest {path}: {detail}")]

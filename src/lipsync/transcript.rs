@@ -79,6 +79,7 @@ pub struct Transcript {
 
 /// A script that cannot be used.
 #[derive(Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum TranscriptError {
     /// Nothing but whitespace.
     #[error("the transcript is empty; pass the line's text, or analyse without a transcript")]

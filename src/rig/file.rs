@@ -94,6 +94,7 @@ pub struct FaceRigFile {
 
 /// What can go wrong with a rig file.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum RigFileError {
     /// Not readable or writable.
     #[error("rig file {path}: {source}")]

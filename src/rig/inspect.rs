@@ -50,6 +50,7 @@ impl GltfTargets {
 
 /// Why a glTF file cannot be used.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum GltfInspectError {
     /// The file could not be read.
     #[error("cannot read {path}: {source}")]

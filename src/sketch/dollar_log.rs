@@ -31,6 +31,7 @@ pub struct GestureLog {
 
 /// What went wrong while reading a $1 log.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum DollarLogError {
     /// The file could not be read.
     #[error("cannot read {path}: {source}")]

@@ -76,7 +76,7 @@ pub struct TemplateStroke {
     pub stroke: Stroke,
     /// Whether a closed stroke matches it from any start point (the default profile's templates,
     /// made by code for anyone) or only from where it starts (false: a user's own stroke, who
-    /// starts the same way each time; see [`super::StrokeDescriptor::keeping_start`]). Files
+    /// starts the same way each time; see [`super::matcher::StrokeDescriptor::keeping_start`]). Files
     /// written before this field hold users' strokes and load with it false.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub any_start: bool,
@@ -118,6 +118,7 @@ pub struct AddedTemplate {
 
 /// Why a profile cannot be loaded or saved. Each message says what to do.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ProfileError {
     /// Reading or writing failed.
     #[error("cannot access sketch profile {path}: {source}")]

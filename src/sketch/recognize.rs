@@ -22,6 +22,7 @@ use crate::face::{Expression, FacePose, FaceRegion};
 
 /// Why a stroke could not be recognized.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RecognizeError {
     /// The stroke itself is unusable.
     #[error("the {region:?} stroke cannot be recognized: {error}")]

@@ -56,6 +56,7 @@ pub struct Stroke {
 
 /// Why a stroke cannot be analysed. Each message says what is wrong and what to do.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum StrokeError {
     /// The stroke has no points.
     #[error("the stroke has no points: draw a stroke before recognizing it")]

@@ -493,7 +493,7 @@ fn viewport_overlay(ctx: &egui::Context, state: &StudioState, rect: egui::Rect) 
         .interactable(false)
         .show(ctx, |ui| {
             overlay_frame().show(ui, |ui| {
-                ui.label(egui::RichText::new("drag: orbit    wheel: zoom    F: frame the face").small().color(egui::Color32::from_gray(190)));
+                ui.label(egui::RichText::new("drag: orbit    wheel: zoom    F: frame the face    Alt+click: look there").small().color(egui::Color32::from_gray(190)));
             });
         });
 }

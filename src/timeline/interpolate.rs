@@ -58,12 +58,13 @@ impl Interpolation {
 
 /// Why an interval cannot be prepared.
 #[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum InterpolateError {
     /// A data-driven method was asked for without a library.
     #[error("interpolation `{0}` needs a transition library (load assets/transitions/default.transitions.ron)")]
     NoLibrary(&'static str),
     /// The library has nothing for this region.
-    #[error("the transition library has no {what} for the {region} face (rebuild it with build_transitions)")]
+    #[error("the transition library has no {what} for the {region} face (rebuild it with `sketch-face transitions`)")]
     NothingForRegion {
         /// What is missing (curves, progress models).
         what: &'static str,

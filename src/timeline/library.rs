@@ -104,6 +104,7 @@ pub struct TransitionLibrary {
 
 /// Why a transition library cannot be read or written. Each message says what to do.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum LibraryError {
     /// The file cannot be read or written.
     #[error("transition library {path}: {source}")]
@@ -114,7 +115,7 @@ pub enum LibraryError {
         source: std::io::Error,
     },
     /// Not a transition library (damaged, or another kind of RON file).
-    #[error("{path}:{line}:{column}: not a transition library: {message} (rebuild it with build_transitions)")]
+    #[error("{path}:{line}:{column}: not a transition library: {message} (rebuild it with `sketch-face transitions`)")]
     Parse {
         /// The file.
         path: PathBuf,
@@ -126,7 +127,7 @@ pub enum LibraryError {
         message: String,
     },
     /// Written in another layout version.
-    #[error("{path}: format version {found} but this build reads {FORMAT_VERSION} (rebuild it with build_transitions)")]
+    #[error("{path}: format version {found} but this build reads {FORMAT_VERSION} (rebuild it with `sketch-face transitions`)")]
     Version {
         /// The file.
         path: PathBuf,
@@ -197,8 +198,8 @@ impl TransitionLibrary {
         Ok(library)
     }
 
-    /// The library shipped in `assets/transitions/default.transitions.ron` (built by the
-    /// `build_transitions` example from the MIT Live Link Face takes), compiled into the crate so
+    /// The library shipped in `assets/transitions/default.transitions.ron` (built by
+    /// `sketch-face transitions` from the MIT Live Link Face takes), compiled into the crate so
     /// the data-driven interpolators work without any file. Parsed on first use, then shared.
     pub fn bundled() -> Arc<TransitionLibrary> {
         static BUNDLED: OnceLock<Arc<TransitionLibrary>> = OnceLock::new();

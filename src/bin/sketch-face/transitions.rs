@@ -1,6 +1,6 @@
 //! `sketch-face transitions TAKE.csv... --out LIBRARY.transitions.ron`: the transition library
-//! from Live Link Face takes (`capture::library::build_from_live_link_face`, the call the
-//! `build_transitions` example makes).
+//! from Live Link Face takes (`capture::library::build_from_live_link_face`); it rebuilds the
+//! shipped `assets/transitions/default.transitions.ron` and prints what it learned.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -103,6 +103,35 @@ pub fn run(args: &TransitionsArgs, out: &Output) -> ExitCode {
                 if library.blink.is_some() { "learned" } else { "not learned (too few blinks)" },
                 library.takes.len()
             ));
+            for s in &library.statistics {
+                out.say(format!(
+                    "  {:<5} {:<4} {:>3} curves, duration p10/p50/p90 {:.2}/{:.2}/{:.2} s, {:.0} % under 1 s, median lead {:.2} s",
+                    s.region.name(),
+                    s.direction.name(),
+                    s.count,
+                    s.duration_quantiles[0],
+                    s.duration_quantiles[2],
+                    s.duration_quantiles[4],
+                    100.0 * s.share_under_one_second,
+                    s.median_lead
+                ));
+            }
+            if let Some(b) = &library.blink {
+                out.say(format!(
+                    "  blinks: {} measured, close {:.3} s, open {:.3} s, interval {:.2} s (medians)",
+                    b.blinks,
+                    b.close_seconds.median(),
+                    b.open_seconds.median(),
+                    b.interval_seconds.median()
+                ));
+            }
+            for m in &library.progress_models {
+                out.say(format!(
+                    "  progress model {:<5} {:<11} ln D = {:.2} {:+.2} ln|d| {:+.2} ln L {:+.2} out, spread {:.2}, linear share {:.2} {:+.2} out ({} intervals)",
+                    m.region.name(), m.performer, m.log_duration[0], m.log_duration[1], m.log_duration[2], m.log_duration[3],
+                    m.duration_spread, m.linear_share[0], m.linear_share[1], m.intervals
+                ));
+            }
             out.document(&json!({
                 "output": args.out,
                 "takes": library.takes,
