@@ -161,13 +161,36 @@ pub fn build_take(
     Ok(TakeContribution { name: name.to_string(), curves, progress_models })
 }
 
-/// The licence named in a capture folder's `ATTRIBUTION.md` (its first line mentioning a
-/// License, without list markers and trailing detail), to keep with data derived from it.
+/// The source and licence named in a capture folder's `ATTRIBUTION.md` (its `Source:` line and
+/// its first line mentioning a License, without list markers and the detail in parentheses after
+/// them, but keeping a copyright's `(c)`), to keep with data derived from it:
+/// `GitHub owner/repo; License: MIT, Copyright (c) 2021 Name`.
 pub fn attribution_licence(folder: &Path) -> Option<String> {
     let attribution = std::fs::read_to_string(folder.join("ATTRIBUTION.md")).ok()?;
-    attribution.lines().find(|l| l.contains("License")).map(|l| {
-        let l = l.trim_start_matches(['-', ' ']);
-        l.split(" (").next().unwrap_or(l).trim_end_matches('.').to_string()
+    let clean = |line: &str| {
+        let line = line.trim_start_matches(['-', ' ']);
+        // cut at the first parenthesis that is not a copyright sign
+        let mut end = line.len();
+        let mut from = 0;
+        while let Some(i) = line[from..].find(" (") {
+            let at = from + i;
+            if !line[at + 2..].to_ascii_lowercase().starts_with("c)") {
+                end = at;
+                break;
+            }
+            from = at + 2;
+        }
+        line[..end].trim_end_matches('.').trim().to_string()
+    };
+    let licence = attribution.lines().find(|l| l.contains("License")).map(clean)?;
+    let source = attribution
+        .lines()
+        .map(clean)
+        .find_map(|l| l.strip_prefix("Source:").map(|s| s.trim().to_string()))
+        .filter(|s| !s.is_empty());
+    Some(match source {
+        Some(source) => format!("{source}; {licence}"),
+        None => licence,
     })
 }
 
@@ -294,6 +317,23 @@ mod tests {
         }
         assert!(library.blink.as_ref().is_some_and(|b| b.blinks > 0));
         assert_eq!(library.statistics, library.compute_statistics());
+    }
+
+
+    #[test]
+    fn attribution_keeps_the_source_and_the_copyright_holder() {
+        let dir = std::env::temp_dir().join(format!("bsf_attribution_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("ATTRIBUTION.md"),
+            "# Takes\n\n- Source: GitHub someone/takes (6492a4a1, 2022-02-11).\n- License: MIT, Copyright (c) 2021 Some One (LICENSE.txt covers it).\n",
+        )
+        .unwrap();
+        assert_eq!(attribution_licence(&dir).as_deref(), Some("GitHub someone/takes; License: MIT, Copyright (c) 2021 Some One"));
+        std::fs::write(dir.join("ATTRIBUTION.md"), "License: CC0.\n").unwrap();
+        assert_eq!(attribution_licence(&dir).as_deref(), Some("License: CC0"));
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert_eq!(attribution_licence(&dir), None);
     }
 
 }
