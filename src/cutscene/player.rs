@@ -385,7 +385,7 @@ pub fn sample_cutscenes(
 /// are followed by the character's own look-at. A name no entity has leaves the eyes on the
 /// camera. Resolved once per key. The inserted `AutoGaze` places the eyes from the face's bounds
 /// ([`crate::runtime::estimated_eyes_center`]).
-#[allow(clippy::too_many_arguments)]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
 pub fn direct_live_gaze(
     assets: Res<Assets<CutsceneAsset>>,
     mut players: Query<(Entity, &mut CutscenePlayer, Option<&CutsceneLookAt>, Has<AutoGaze>, Option<&GlobalTransform>)>,

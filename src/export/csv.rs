@@ -1,9 +1,8 @@
 //! Per-frame weights as Live Link Face CSV (Epic's iPhone capture app; Unreal's Live Link Face
 //! importer reads it), for characters with an ARKit rig: `Timecode,BlendShapeCount,` then the 52
 //! ARKit weights in the app's order and its nine head and eye rotations: the eyes' yaw and pitch
-//! from the cutscene's gaze (radians, the app's signs: yaw > 0 toward the subject's right, pitch
-//! > 0 down), the rolls and the head's rotation as 0 (the gaze lane's head turn goes to a baked
-//! `.glb`'s head and neck joints only; the file's head columns are left to the scene). The
+//! from the cutscene's gaze (radians, the app's signs: yaw > 0 toward the subject's right,
+//! pitch > 0 down), the rolls and the head's rotation as 0 (a gaze lane holds the head still). The
 //! timecode is `HH:MM:SS:FF.fff` with `FF` at 60 per second, as the app writes it, from 00:00:00.
 //!
 //! A character whose rig splits an ARKit shape in halves (ICT-FaceKit's `browInnerUp_L/_R`)

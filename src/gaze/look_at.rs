@@ -60,8 +60,8 @@
 //!   while the head catches up. Eye angles are always passed through [`soft_clamp`] with the
 //!   learned [`EyeLimits`], so a target beyond reach parks the eyes smoothly at the limit.
 //! - **Cost**: per step O(1), allocation-free, no libm call on the usual path ([`fast_atan2`],
-//!   [`fast_sin_cos`], an Irwin-Hall normal for the drift); a still target seen from a resting
-//!   head reuses last step's solution.
+//!   [`fast_sin_cos`], an Irwin-Hall normal for the drift), both eyes solved in one set of four
+//!   SIMD lanes; a still target seen from a resting head reuses last step's solution.
 
 use std::sync::Arc;
 
@@ -150,38 +150,307 @@ fn fmax(a: f32, b: f32) -> f32 {
     if a > b { a } else { b }
 }
 
-/// Four [`fast_atan2`] at once, written branch-free so the compiler can use SIMD lanes.
-#[inline]
-fn atan2_x4(y: [f32; 4], x: [f32; 4]) -> [f32; 4] {
-    let mut r = [0.0f32; 4];
-    for i in 0..4 {
-        let (ax, ay) = (x[i].abs(), y[i].abs());
-        let a = fmin(ax, ay) / fmax(fmax(ax, ay), 1e-30);
-        let s = a * a;
-        let (s2, s4) = (s * s, s * s * (s * s));
-        // Estrin grouping of 0.999866 − 0.3302995 s + 0.180141 s² − 0.085133 s³ + 0.0208351 s⁴:
-        // a shorter dependency chain than Horner's.
-        let mut t =
-            a * ((0.999_866 - 0.330_299_5 * s) + s2 * (0.180_141 - 0.085_133 * s) + s4 * 0.020_835_1);
-        t = if ay > ax { std::f32::consts::FRAC_PI_2 - t } else { t };
-        t = if x[i] < 0.0 { std::f32::consts::PI - t } else { t };
-        r[i] = t.copysign(y[i]);
+/// Four `f32` lanes for the per-frame maths: SSE2 on x86_64 (part of its baseline), arrays
+/// elsewhere. Each operation is the same IEEE operation lane by lane on every target (min and max
+/// are the selects [`fmin`] / [`fmax`]), so results do not depend on the target. Spelled out
+/// because the compiler leaves the array form mostly scalar inside [`LookAtGaze::step`].
+mod f4 {
+    #[cfg(target_arch = "x86_64")]
+    use std::arch::x86_64::*;
+
+    /// Four lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[derive(Clone, Copy)]
+    pub struct F4(__m128);
+
+    /// Four lanes.
+    #[cfg(not(target_arch = "x86_64"))]
+    #[derive(Clone, Copy)]
+    pub struct F4([f32; 4]);
+
+    // SAFETY (every `unsafe` below): SSE and SSE2 are enabled on every x86_64 target, and
+    // `__m128` and `[f32; 4]` have the same size, any bits being valid for either.
+    #[cfg(target_arch = "x86_64")]
+    impl F4 {
+        #[inline(always)]
+        pub fn new(a: [f32; 4]) -> F4 {
+            F4(unsafe { std::mem::transmute::<[f32; 4], __m128>(a) })
+        }
+        #[inline(always)]
+        pub fn splat(x: f32) -> F4 {
+            F4(unsafe { _mm_set1_ps(x) })
+        }
+        #[inline(always)]
+        pub fn get(self) -> [f32; 4] {
+            unsafe { std::mem::transmute::<__m128, [f32; 4]>(self.0) }
+        }
+        #[inline(always)]
+        pub fn add(self, b: F4) -> F4 {
+            F4(unsafe { _mm_add_ps(self.0, b.0) })
+        }
+        #[inline(always)]
+        pub fn sub(self, b: F4) -> F4 {
+            F4(unsafe { _mm_sub_ps(self.0, b.0) })
+        }
+        #[inline(always)]
+        pub fn mul(self, b: F4) -> F4 {
+            F4(unsafe { _mm_mul_ps(self.0, b.0) })
+        }
+        #[inline(always)]
+        pub fn div(self, b: F4) -> F4 {
+            F4(unsafe { _mm_div_ps(self.0, b.0) })
+        }
+        #[inline(always)]
+        pub fn sqrt(self) -> F4 {
+            F4(unsafe { _mm_sqrt_ps(self.0) })
+        }
+        /// `if a < b { a } else { b }` per lane (`minps` is exactly that select).
+        #[inline(always)]
+        pub fn min(self, b: F4) -> F4 {
+            F4(unsafe { _mm_min_ps(self.0, b.0) })
+        }
+        /// `if a > b { a } else { b }` per lane.
+        #[inline(always)]
+        pub fn max(self, b: F4) -> F4 {
+            F4(unsafe { _mm_max_ps(self.0, b.0) })
+        }
+        #[inline(always)]
+        pub fn abs(self) -> F4 {
+            F4(unsafe { _mm_andnot_ps(_mm_set1_ps(-0.0), self.0) })
+        }
+        #[inline(always)]
+        pub fn neg(self) -> F4 {
+            F4(unsafe { _mm_xor_ps(_mm_set1_ps(-0.0), self.0) })
+        }
+        /// Magnitude of `self`, sign of `sign`.
+        #[inline(always)]
+        pub fn copysign(self, sign: F4) -> F4 {
+            unsafe {
+                let m = _mm_set1_ps(-0.0);
+                F4(_mm_or_ps(_mm_andnot_ps(m, self.0), _mm_and_ps(m, sign.0)))
+            }
+        }
+        /// Lane mask of `self < b`.
+        #[inline(always)]
+        pub fn lt(self, b: F4) -> M4 {
+            M4(unsafe { _mm_cmplt_ps(self.0, b.0) })
+        }
+        /// Lane mask of `self <= b`.
+        #[inline(always)]
+        pub fn le(self, b: F4) -> M4 {
+            M4(unsafe { _mm_cmple_ps(self.0, b.0) })
+        }
+        /// Lane mask of `self == b`.
+        #[inline(always)]
+        pub fn eq(self, b: F4) -> M4 {
+            M4(unsafe { _mm_cmpeq_ps(self.0, b.0) })
+        }
+        /// Lane `i` of the result is lane `(M >> 2i) & 3` of `self`.
+        #[inline(always)]
+        pub fn shuffle<const M: i32>(self) -> F4 {
+            F4(unsafe { _mm_shuffle_ps::<M>(self.0, self.0) })
+        }
+        /// `[a0, b0, a1, b1]`.
+        #[inline(always)]
+        pub fn unpack_lo(self, b: F4) -> F4 {
+            F4(unsafe { _mm_unpacklo_ps(self.0, b.0) })
+        }
     }
-    r
+
+    /// Lane mask of a comparison.
+    #[cfg(target_arch = "x86_64")]
+    #[derive(Clone, Copy)]
+    pub struct M4(__m128);
+
+    #[cfg(target_arch = "x86_64")]
+    impl M4 {
+        #[inline(always)]
+        pub fn and(self, b: M4) -> M4 {
+            M4(unsafe { _mm_and_ps(self.0, b.0) })
+        }
+        /// True when every lane is set.
+        #[inline(always)]
+        pub fn all(self) -> bool {
+            unsafe { _mm_movemask_ps(self.0) == 0b1111 }
+        }
+        /// `if mask { a } else { b }` per lane.
+        #[inline(always)]
+        pub fn select(self, a: F4, b: F4) -> F4 {
+            unsafe { F4(_mm_or_ps(_mm_and_ps(self.0, a.0), _mm_andnot_ps(self.0, b.0))) }
+        }
+    }
+
+    #[cfg(not(target_arch = "x86_64"))]
+    #[inline(always)]
+    fn lanes(f: impl Fn(usize) -> f32) -> F4 {
+        F4([f(0), f(1), f(2), f(3)])
+    }
+
+    #[cfg(not(target_arch = "x86_64"))]
+    impl F4 {
+        #[inline(always)]
+        pub fn new(a: [f32; 4]) -> F4 {
+            F4(a)
+        }
+        #[inline(always)]
+        pub fn splat(x: f32) -> F4 {
+            F4([x; 4])
+        }
+        #[inline(always)]
+        pub fn get(self) -> [f32; 4] {
+            self.0
+        }
+        #[inline(always)]
+        pub fn add(self, b: F4) -> F4 {
+            lanes(|i| self.0[i] + b.0[i])
+        }
+        #[inline(always)]
+        pub fn sub(self, b: F4) -> F4 {
+            lanes(|i| self.0[i] - b.0[i])
+        }
+        #[inline(always)]
+        pub fn mul(self, b: F4) -> F4 {
+            lanes(|i| self.0[i] * b.0[i])
+        }
+        #[inline(always)]
+        pub fn div(self, b: F4) -> F4 {
+            lanes(|i| self.0[i] / b.0[i])
+        }
+        #[inline(always)]
+        pub fn sqrt(self) -> F4 {
+            lanes(|i| self.0[i].sqrt())
+        }
+        #[inline(always)]
+        pub fn min(self, b: F4) -> F4 {
+            lanes(|i| super::fmin(self.0[i], b.0[i]))
+        }
+        #[inline(always)]
+        pub fn max(self, b: F4) -> F4 {
+            lanes(|i| super::fmax(self.0[i], b.0[i]))
+        }
+        #[inline(always)]
+        pub fn abs(self) -> F4 {
+            lanes(|i| self.0[i].abs())
+        }
+        #[inline(always)]
+        pub fn neg(self) -> F4 {
+            lanes(|i| -self.0[i])
+        }
+        #[inline(always)]
+        pub fn copysign(self, sign: F4) -> F4 {
+            lanes(|i| self.0[i].copysign(sign.0[i]))
+        }
+        #[inline(always)]
+        pub fn lt(self, b: F4) -> M4 {
+            M4([0, 1, 2, 3].map(|i| self.0[i] < b.0[i]))
+        }
+        #[inline(always)]
+        pub fn le(self, b: F4) -> M4 {
+            M4([0, 1, 2, 3].map(|i| self.0[i] <= b.0[i]))
+        }
+        #[inline(always)]
+        pub fn eq(self, b: F4) -> M4 {
+            M4([0, 1, 2, 3].map(|i| self.0[i] == b.0[i]))
+        }
+        #[inline(always)]
+        pub fn shuffle<const M: i32>(self) -> F4 {
+            lanes(|i| self.0[((M >> (2 * i)) & 3) as usize])
+        }
+        #[inline(always)]
+        pub fn unpack_lo(self, b: F4) -> F4 {
+            F4([self.0[0], b.0[0], self.0[1], b.0[1]])
+        }
+    }
+
+    /// Lane mask of a comparison.
+    #[cfg(not(target_arch = "x86_64"))]
+    #[derive(Clone, Copy)]
+    pub struct M4([bool; 4]);
+
+    #[cfg(not(target_arch = "x86_64"))]
+    impl M4 {
+        #[inline(always)]
+        pub fn and(self, b: M4) -> M4 {
+            M4([0, 1, 2, 3].map(|i| self.0[i] & b.0[i]))
+        }
+        #[inline(always)]
+        pub fn all(self) -> bool {
+            self.0 == [true; 4]
+        }
+        #[inline(always)]
+        pub fn select(self, a: F4, b: F4) -> F4 {
+            lanes(|i| if self.0[i] { a.0[i] } else { b.0[i] })
+        }
+    }
 }
 
-/// Both eyes' `[yaw, pitch]` toward `p` with [`atan2_x4`] (per-frame path of [`LookAtGaze`]);
-/// `None` when `p` sits on an eye or is not finite.
+use f4::F4;
+
+/// Four [`fast_atan2`] at once, branch-free.
+#[inline(always)]
+fn atan2_v(y: F4, x: F4) -> F4 {
+    let c = F4::splat;
+    let (ax, ay) = (x.abs(), y.abs());
+    let a = ax.min(ay).div(ax.max(ay).max(c(1e-30)));
+    let s = a.mul(a);
+    let s2 = s.mul(s);
+    let s4 = s2.mul(s2);
+    // Estrin grouping of 0.999866 − 0.3302995 s + 0.180141 s² − 0.085133 s³ + 0.0208351 s⁴:
+    // a shorter dependency chain than Horner's.
+    let p0 = c(0.999_866).sub(c(0.330_299_5).mul(s));
+    let p1 = c(0.180_141).sub(c(0.085_133).mul(s));
+    let t = a.mul(p0.add(s2.mul(p1)).add(s4.mul(c(0.020_835_1))));
+    let t = ax.lt(ay).select(c(std::f32::consts::FRAC_PI_2).sub(t), t);
+    let t = x.lt(c(0.0)).select(c(std::f32::consts::PI).sub(t), t);
+    t.copysign(y)
+}
+
+/// Four [`fast_atan2`] at once.
 #[inline]
+fn atan2_x4(y: [f32; 4], x: [f32; 4]) -> [f32; 4] {
+    atan2_v(F4::new(y), F4::new(x)).get()
+}
+
+/// Both eyes' `[yaw, pitch]` toward `p` with [`atan2_v`] (per-frame path of [`LookAtGaze`]);
+/// `None` when `p` sits on an eye or is not finite. (The step uses [`eyes_toward_v`].)
+#[cfg(test)]
 fn eyes_toward_fast(p: [f32; 3], le: [f32; 3], re: [f32; 3]) -> Option<[[f32; 2]; 2]> {
-    let (l, r) = (sub(p, le), sub(p, re));
-    let (hl2, hr2) = (l[0] * l[0] + l[2] * l[2], r[0] * r[0] + r[2] * r[2]);
-    let (nl, nr) = (hl2 + l[1] * l[1], hr2 + r[1] * r[1]);
-    if !(nl > 1e-20 && nr > 1e-20 && nl.is_finite() && nr.is_finite()) {
+    let (pxy, pz) = (F4::new([p[0], p[1], p[0], p[1]]), F4::splat(p[2]));
+    Some(pairs(eyes_toward_v(pxy, pz, le, re)?.get()))
+}
+
+/// [`eyes_toward_fast`] for `p` given as `[x, y, x, y]` and `[z; 4]`, in lanes
+/// `[left yaw, left pitch, right yaw, right pitch]`.
+#[inline(always)]
+fn eyes_toward_v(pxy: F4, pz: F4, le: [f32; 3], re: [f32; 3]) -> Option<F4> {
+    // Lanes [left x, left y, right x, right y], and each eye's z offset in both of its lanes.
+    let d = pxy.sub(F4::new([le[0], le[1], re[0], re[1]]));
+    let z = pz.sub(F4::new([le[2], le[2], re[2], re[2]]));
+    let d2 = d.mul(d);
+    // Squared horizontal and full lengths, each eye's in both of its lanes.
+    let h = d2.shuffle::<0b10_10_00_00>().add(z.mul(z));
+    let n = h.add(d2.shuffle::<0b11_11_01_01>());
+    if !(F4::splat(1e-20).lt(n).and(n.lt(F4::splat(f32::INFINITY))).all()) {
         return None;
     }
-    let a = atan2_x4([-l[0], -l[1], -r[0], -r[1]], [l[2], hl2.sqrt(), r[2], hr2.sqrt()]);
-    Some([[a[0], a[1]], [a[2], a[3]]])
+    // Lanes 0 and 2 (yaw) take z, 1 and 3 (pitch) the horizontal length.
+    let x = F4::new([0.0, 1.0, 0.0, 1.0]).lt(F4::splat(0.5)).select(z, h.sqrt());
+    Some(atan2_v(d.neg(), x))
+}
+
+/// [`unrotate_sc`] in lanes, from `sc = [sin yaw, cos yaw, sin pitch, cos pitch]`: the turned
+/// point as `[x, y, x, y]` and `[z; 4]` (what [`eyes_toward_v`] takes). The same products and
+/// sums as [`unrotate_sc`], so the same values.
+#[inline(always)]
+fn unrotate_v(sc: F4, v: [f32; 3]) -> (F4, F4) {
+    // Yaw: [x, z] = [v0, −v0]·[cos, sin] + v2·[sin, cos], the pair repeated.
+    let (cos_sin, sin_cos) = (sc.shuffle::<0b00_01_00_01>(), sc.shuffle::<0b01_00_01_00>());
+    let xz = F4::new([v[0], -v[0], v[0], -v[0]]).mul(cos_sin).add(F4::splat(v[2]).mul(sin_cos));
+    // Pitch: [y, z] = [v1, −v1]·[cos, sin] + z·[sin, cos].
+    let (cos_sin, sin_cos) = (sc.shuffle::<0b10_11_10_11>(), sc.shuffle::<0b11_10_11_10>());
+    let z = xz.shuffle::<0b01_01_01_01>();
+    let yz = F4::new([v[1], -v[1], v[1], -v[1]]).mul(cos_sin).add(z.mul(sin_cos));
+    (xz.unpack_lo(yz).shuffle::<0b01_00_01_00>(), yz.shuffle::<0b01_01_01_01>())
 }
 
 /// Precomputed branch-free [`soft_clamp`] of the four eye angles `[Lyaw, Lpitch, Ryaw, Rpitch]`.
@@ -210,17 +479,17 @@ impl SoftClamp4 {
     }
 
     /// Same values as [`soft_clamp`] for finite `x`.
-    #[inline]
-    fn apply(&self, x: [f32; 4]) -> [f32; 4] {
-        let mut y = [0.0f32; 4];
-        for i in 0..4 {
-            // Signed excess past the inner range in knees (at most one side is non-zero).
-            let u = (fmax(x[i] - self.inner_hi[i], 0.0) - fmax(self.inner_lo[i] - x[i], 0.0)) * self.inv_knee[i];
-            let u = fmin(fmax(u, -1e12), 1e12);
-            let inner = fmin(fmax(x[i], self.inner_lo[i]), self.inner_hi[i]);
-            y[i] = inner + self.knee[i] * u / (1.0 + u.abs());
-        }
-        y
+    #[inline(always)]
+    fn apply(&self, x: F4) -> F4 {
+        let (lo, hi, k) = (F4::new(self.inner_lo), F4::new(self.inner_hi), F4::new(self.knee));
+        let zero = F4::splat(0.0);
+        // Signed excess past the inner range in knees (at most one side is non-zero).
+        let u = x.sub(hi).max(zero).sub(lo.sub(x).max(zero)).mul(F4::new(self.inv_knee));
+        let u = u.max(F4::splat(-1e12)).min(F4::splat(1e12));
+        let (inner, ku) = (x.max(lo).min(hi), k.mul(u));
+        // Inside the inner range (u = 0 in every lane, the usual case) the knee term is
+        // k·u / 1 = k·u exactly: no division.
+        if u.eq(F4::splat(0.0)).all() { inner.add(ku) } else { inner.add(ku.div(F4::splat(1.0).add(u.abs()))) }
     }
 }
 
@@ -237,6 +506,49 @@ pub fn fast_sin_cos(x: f32) -> (f32, f32) {
     let sin = x * ((1.0 - s * (1.0 / 6.0)) + s2 * ((1.0 / 120.0) - s * (1.0 / 5040.0)));
     let cos = (1.0 - 0.5 * s) + s2 * ((1.0 / 24.0 - s * (1.0 / 720.0)) + s2 * (1.0 / 40_320.0));
     (sin, cos)
+}
+
+/// `[sin yaw, cos yaw, sin pitch, cos pitch]` of a head turn: the values of [`fast_sin_cos`],
+/// both angles in one pass of the polynomials.
+#[inline(always)]
+fn head_sin_cos(h: [f32; 2]) -> F4 {
+    let x = F4::new([h[0], h[0], h[1], h[1]]);
+    if !x.abs().le(F4::splat(1.25)).all() {
+        return F4::new(head_sin_cos_libm(h));
+    }
+    let (s, k) = (x.mul(x), |sin: f32, cos: f32| F4::new([sin, cos, sin, cos]));
+    let s2 = s.mul(s);
+    // Lanes [sin, cos, sin, cos] share one polynomial shape: sine's missing s⁴ term is a zero
+    // coefficient (adding +0 is exact), and its factor x is 1 for cosine.
+    let inner = k(1.0 / 120.0, 1.0 / 24.0).sub(s.mul(k(1.0 / 5040.0, 1.0 / 720.0))).add(s2.mul(k(0.0, 1.0 / 40_320.0)));
+    let q = k(1.0, 1.0).sub(s.mul(k(1.0 / 6.0, 0.5))).add(s2.mul(inner));
+    q.mul(F4::new([h[0], 1.0, h[1], 1.0]))
+}
+
+/// [`head_sin_cos`] beyond the polynomials' range (libm), out of the per-frame path.
+#[cold]
+#[inline(never)]
+fn head_sin_cos_libm(h: [f32; 2]) -> [f32; 4] {
+    let ((sy, cy), (sp, cp)) = (fast_sin_cos(h[0]), fast_sin_cos(h[1]));
+    [sy, cy, sp, cp]
+}
+
+/// Both eyes' `[yaw, pitch]` pairs as one four-lane row, and back.
+#[inline(always)]
+fn flat(a: [[f32; 2]; 2]) -> [f32; 4] {
+    [a[0][0], a[0][1], a[1][0], a[1][1]]
+}
+
+#[inline(always)]
+fn pairs(a: [f32; 4]) -> [[f32; 2]; 2] {
+    [[a[0], a[1]], [a[2], a[3]]]
+}
+
+/// `x.sqrt()` out of line, for a rarely taken branch.
+#[cold]
+#[inline(never)]
+fn cold_sqrt(x: f32) -> f32 {
+    x.sqrt()
 }
 
 #[inline]
@@ -447,6 +759,7 @@ pub enum LookTarget {
 }
 
 impl LookTarget {
+    #[inline]
     fn validate(&self) -> Result<(), GazeError> {
         let ok = match *self {
             LookTarget::Point(p) => p.iter().all(|v| v.is_finite()),
@@ -518,14 +831,25 @@ pub struct LookAtGaze {
     fix_t: f32,
     fix_len: f32,
     drift: [f32; 2],
+    /// Drift spread, degrees (learned sd times `drift_scale`; both fixed).
+    drift_sd: f32,
     drift_dt: f32,
+    /// For `drift_dt`: decay per step and the innovation's sd in radians.
     drift_decay: [f32; 2],
     head: [f32; 2],
     head_vel: [f32; 2],
     head_goal: [f32; 2],
+    /// The head goal planned from `gaze` when it was set, ready for the next step's head.
+    head_plan: [f32; 2],
     head_hold: f32,
     /// Cyclopean eye range the head planning keeps the eyes in, `[lo, hi]` yaw and pitch.
     comfort: [[f32; 2]; 2],
+    /// `[dt, squared catch-up saccade threshold (deg²)]` of the last `dt` seen by the jump test.
+    jump_thr: [f32; 2],
+    /// Squared head error (rad²) below which the head's desired speed is surely on the settle
+    /// cap (`gain·|e|`, under the speed limit and the braking curve, with a 1 % margin) while
+    /// `(gain·|e|)/|e|` is exactly the gain (a power of two, like the default 8); −1 otherwise.
+    settle_e2: f32,
     clamp: SoftClamp4,
     /// `[sin yaw, cos yaw, sin pitch, cos pitch]` of `head_sc_of` (cached while the head rests).
     head_sc: [f32; 4],
@@ -554,6 +878,13 @@ impl LookAtGaze {
         };
         let comfort = [range(l.left_yaw, l.right_yaw), range(l.left_pitch, l.right_pitch)];
         let model_limits = model.limits;
+        let drift_sd = model.drift.sd_deg * params.drift_scale;
+        let settle_e2 = {
+            let (h, g) = (params.head, params.head.settle_gain);
+            let en = 0.99 * (h.max_speed / g).min(2.0 * h.max_accel / (g * g));
+            let pow2 = g.to_bits() & 0x007F_FFFF == 0 && (1e-12..=1e12).contains(&g);
+            if pow2 && en.is_finite() { en * en } else { -1.0 }
+        };
         let mut rng = SplitMix64::new(seed ^ 0x4C4F_4F4B_4154); // "LOOKAT": apart from the idle stream
         let fix_len = model.modes[GazeMode::Idle.index()].fixation_s.sample(&mut rng);
         Ok(LookAtGaze {
@@ -576,13 +907,17 @@ impl LookAtGaze {
             fix_t: 0.0,
             fix_len,
             drift: [0.0; 2],
+            drift_sd,
             drift_dt: -1.0,
             drift_decay: [0.0; 2],
             head: [0.0; 2],
             head_vel: [0.0; 2],
             head_goal: [0.0; 2],
+            head_plan: [0.0; 2],
             head_hold: 0.0,
             comfort,
+            jump_thr: [-1.0, 0.0],
+            settle_e2,
             clamp: SoftClamp4::new(&model_limits, params.knee),
             head_sc: [0.0, 1.0, 0.0, 1.0],
             head_sc_of: [0.0; 2],
@@ -604,16 +939,19 @@ impl LookAtGaze {
     /// with a moving point is the intended use: motion is pursued, jumps faster than
     /// [`LookAtParams::pursuit_max_deg_s`] trigger a saccade. A non-finite point is refused
     /// (the previous target is kept).
+    #[inline]
     pub fn set_target(&mut self, target: Option<[f32; 3]>) -> Result<(), GazeError> {
         self.set_look_target(target.map(LookTarget::Point))
     }
 
     /// Sets a face target (see [`LookTarget::Face`]).
+    #[inline]
     pub fn set_target_face(&mut self, center: [f32; 3], eye_separation: f32) -> Result<(), GazeError> {
         self.set_look_target(Some(LookTarget::Face { center, eye_separation }))
     }
 
     /// Sets any target; a change of kind (none, point, face) starts a saccade at the next step.
+    #[inline]
     pub fn set_look_target(&mut self, target: Option<LookTarget>) -> Result<(), GazeError> {
         if let Some(t) = &target {
             t.validate()?;
@@ -696,7 +1034,9 @@ impl LookAtGaze {
         }
     }
 
-    fn start_saccade(&mut self, out: &mut EyeAngles) {
+    /// Starts a saccade; returns its amplitude (degrees) and whether a blink is cued (returned,
+    /// not written through a reference, so the step's output can stay in registers).
+    fn start_saccade(&mut self) -> (f32, bool) {
         let (o, g) = (self.out, self.goal);
         let r = [[o[0][0] - g[0][0], o[0][1] - g[0][1]], [o[1][0] - g[1][0], o[1][1] - g[1][1]]];
         self.residual = r;
@@ -707,50 +1047,52 @@ impl LookAtGaze {
         self.sac_len = self.model.main_sequence.duration(amp);
         self.saccading = true;
         self.head_hold = self.params.head.latency_s;
-        out.saccade_onset_deg = amp;
-        out.blink_cue = self.rng.uniform() < self.model.blink.probability_at(amp);
+        (amp, self.rng.uniform() < self.model.blink.probability_at(amp))
     }
 
-    fn update_head(&mut self, dt: f32) {
+    /// Moves the internal head; returns its new position and velocity (the step goes on with
+    /// these values, not with reads of the fields just written: those would stall on x86).
+    #[inline(always)]
+    fn update_head(&mut self, dt: f32) -> ([f32; 2], [f32; 2]) {
         let h = self.params.head;
-        if self.head_hold > 0.0 {
+        let goal = if self.head_hold > 0.0 {
             self.head_hold -= dt;
+            self.head_goal
         } else if self.target.is_some() && self.gaze_valid {
-            // Head takes what the eyes cannot reach plus `share` of the rest. (Computed in
-            // locals and stored whole: element-wise stores read back as a pair stall the
-            // store-forwarding on x86.)
-            let (g, c) = (self.gaze, self.comfort);
-            let cy = fmin(fmax(g[0], c[0][0]), c[0][1]);
-            let cp = fmin(fmax(g[1], c[1][0]), c[1][1]);
-            self.head_goal = [
-                fmin(fmax(g[0] - cy + h.share * cy, -h.yaw_limit), h.yaw_limit),
-                fmin(fmax(g[1] - cp + h.share * cp, -h.pitch_limit), h.pitch_limit),
-            ];
+            self.head_plan
         } else {
-            self.head_goal = [0.0; 2];
-        }
+            [0.0; 2]
+        };
+        self.head_goal = goal;
         if dt <= 0.0 {
-            return;
+            return (self.head, self.head_vel);
         }
-        let (goal, head) = (self.head_goal, self.head);
+        let head = self.head;
         let e = [goal[0] - head[0], goal[1] - head[1]];
         let e2 = e[0] * e[0] + e[1] * e[1];
         let v0 = self.head_vel;
         if e2 < 1e-14 && v0[0] * v0[0] + v0[1] * v0[1] < 1e-12 {
             // Settled: no motion, no arithmetic.
-            self.head = self.head_goal;
+            self.head = goal;
             self.head_vel = [0.0; 2];
-            return;
+            return (goal, [0.0; 2]);
         }
         // Desired velocity: the fastest that can still stop at the goal, sqrt(2·a·|e|), capped
         // by the speed limit and the settle gain (k·|e|); the velocity moves toward it at most
         // max_accel·dt. Square roots only where a cap is active.
         let vd = if e2 > 1e-14 {
-            let en = e2.sqrt();
-            let brake2 = 2.0 * h.max_accel * en;
-            let cap = fmin(h.max_speed, h.settle_gain * en);
-            let speed = if brake2 < cap * cap { brake2.sqrt() } else { cap };
-            let k = speed / en;
+            // k = speed / |e|; near the goal exactly the gain (`settle_e2`), with no root or
+            // division for the rest of the step to wait on.
+            let k = if e2 <= self.settle_e2 {
+                h.settle_gain
+            } else {
+                let en = e2.sqrt();
+                let brake2 = 2.0 * h.max_accel * en;
+                let cap = fmin(h.max_speed, h.settle_gain * en);
+                // (The braking curve lies above the caps for the default parameters: its
+                // root is out of line.)
+                if brake2 < cap * cap { cold_sqrt(brake2) / en } else { cap / en }
+            };
             [e[0] * k, e[1] * k]
         } else {
             [0.0; 2]
@@ -758,8 +1100,13 @@ impl LookAtGaze {
         let dv = [vd[0] - v0[0], vd[1] - v0[1]];
         let dv2 = dv[0] * dv[0] + dv[1] * dv[1];
         let amax = h.max_accel * dt;
-        let k = if dv2 > amax * amax { amax / dv2.sqrt() } else { 1.0 };
-        let mut v = [v0[0] + dv[0] * k, v0[1] + dv[1] * k];
+        // (v0 + dv·1 is v0 + dv exactly: no multiply on the usual path.)
+        let mut v = if dv2 > amax * amax {
+            let k = amax / dv2.sqrt();
+            [v0[0] + dv[0] * k, v0[1] + dv[1] * k]
+        } else {
+            [v0[0] + dv[0], v0[1] + dv[1]]
+        };
         let v2 = v[0] * v[0] + v[1] * v[1];
         if v2 > h.max_speed * h.max_speed {
             let k = h.max_speed / v2.sqrt();
@@ -774,36 +1121,52 @@ impl LookAtGaze {
         }
         self.head = p;
         self.head_vel = v;
+        (p, v)
     }
 
+    /// Head goal for the rest-frame gaze `g`: what the eyes cannot reach plus `share` of the
+    /// rest. (Planned when the gaze is set, so the next step's head does not wait on it.)
+    #[inline(always)]
+    fn plan_head(&self, g: [f32; 2]) -> [f32; 2] {
+        let (h, c) = (self.params.head, self.comfort);
+        let cy = fmin(fmax(g[0], c[0][0]), c[0][1]);
+        let cp = fmin(fmax(g[1], c[1][0]), c[1][1]);
+        [
+            fmin(fmax(g[0] - cy + h.share * cy, -h.yaw_limit), h.yaw_limit),
+            fmin(fmax(g[1] - cp + h.share * cp, -h.pitch_limit), h.pitch_limit),
+        ]
+    }
+
+    #[inline(always)]
     fn update_drift(&mut self, dt: f32) {
-        let d = self.model.drift;
-        let sd = d.sd_deg * self.params.drift_scale;
+        let sd = self.drift_sd;
         if dt <= 0.0 || sd <= 0.0 {
             return;
         }
         if dt != self.drift_dt {
-            let a = (-dt / d.tau_s.max(1e-3)).exp();
+            let a = (-dt / self.model.drift.tau_s.max(1e-3)).exp();
+            let s = (1.0 - a * a).sqrt();
             self.drift_dt = dt;
-            self.drift_decay = [a, (1.0 - a * a).sqrt()];
+            self.drift_decay = [a, s * sd / DEG];
         }
-        let [a, s] = self.drift_decay;
-        let r = s * sd / DEG;
+        let [a, r] = self.drift_decay;
         let d = self.drift;
         let (n0, n1) = (approx_normal(self.rng.next_u64()), approx_normal(self.rng.next_u64()));
         self.drift = [a * d[0] + r * n0, a * d[1] + r * n1];
     }
 
+    #[inline(always)] // one copy each for `step` and `step_with_head`
     fn step_inner(&mut self, dt: f32, head_in: Option<[f32; 2]>) -> LookOutput {
-        let dt = if dt.is_finite() && dt > 0.0 { dt } else { 0.0 };
+        let dt = if dt > 0.0 && dt < f32::INFINITY { dt } else { 0.0 };
         let mut eyes = EyeAngles::default();
         // 1. Head (planned from last step's gaze goal), or the caller's actual head.
-        self.update_head(dt);
+        let (mut head, head_vel) = self.update_head(dt);
         if let Some(h) = head_in
             && h[0].is_finite()
             && h[1].is_finite()
         {
             self.head = h;
+            head = h;
         }
         // 2. Eye goals against this step's head.
         let prev_gaze = self.gaze;
@@ -818,29 +1181,29 @@ impl LookAtGaze {
                 self.drift = [0.0; 2];
             }
             Some(t) => {
-                let head = self.head;
                 let aim = self.aim_point(&t);
+                // (Non-short-circuit tests: one branch, not five.)
+                let (o, a) = (self.head_sc_of, self.aim_of);
+                let head_moved = (head[0] != o[0]) | (head[1] != o[1]);
                 // A still target seen from a resting head keeps last step's goal (no maths).
-                let g = if head != self.head_sc_of || aim != self.aim_of {
-                    let sc = if head != self.head_sc_of {
-                        let (sy, cy) = fast_sin_cos(head[0]);
-                        let (sp, cp) = fast_sin_cos(head[1]);
-                        self.head_sc = [sy, cy, sp, cp];
-                        self.head_sc_of = head;
-                        [sy, cy, sp, cp]
-                    } else {
-                        self.head_sc
-                    };
-                    self.aim_of = aim;
-                    let p = unrotate_sc(sc, aim);
+                let g = if head_moved | (aim[0] != a[0]) | (aim[1] != a[1]) | (aim[2] != a[2]) {
+                    let sc = if head_moved { head_sin_cos(head) } else { F4::new(self.head_sc) };
+                    (self.head_sc, self.head_sc_of, self.aim_of) = (sc.get(), head, aim);
+                    let (pxy, pz) = unrotate_v(sc, aim);
                     // A target on an eye keeps the previous goal.
-                    eyes_toward_fast(p, self.params.left_eye, self.params.right_eye).unwrap_or(self.goal)
+                    match eyes_toward_v(pxy, pz, self.params.left_eye, self.params.right_eye) {
+                        Some(g) => g,
+                        None => F4::new(flat(self.goal)),
+                    }
                 } else {
-                    self.goal
+                    F4::new(flat(self.goal))
                 };
-                self.goal = g;
-                // Rest-frame gaze goal (angle sum: exact in yaw, close enough for planning).
-                self.gaze = [0.5 * (g[0][0] + g[1][0]) + head[0], 0.5 * (g[0][1] + g[1][1]) + head[1]];
+                self.goal = pairs(g.get());
+                // Rest-frame gaze goal (angle sum: exact in yaw, close enough for planning):
+                // lanes 0 and 1 of the sum with the halves swapped are the two eyes' sums.
+                let m = g.add(g.shuffle::<0b01_00_11_10>()).mul(F4::splat(0.5)).get();
+                self.gaze = [m[0] + head[0], m[1] + head[1]];
+                self.head_plan = self.plan_head(self.gaze);
                 self.gaze_valid = true;
                 self.update_drift(dt);
             }
@@ -850,12 +1213,15 @@ impl LookAtGaze {
         let mut start = self.retarget;
         if !start && !self.saccading && had_gaze && self.gaze_valid {
             let (dy, dp) = ((self.gaze[0] - prev_gaze[0]) * DEG, (self.gaze[1] - prev_gaze[1]) * DEG);
-            let thr = self.params.min_saccade_deg.max(self.params.pursuit_max_deg_s * dt);
-            start = dy * dy + dp * dp > thr * thr;
+            if dt != self.jump_thr[0] {
+                let thr = self.params.min_saccade_deg.max(self.params.pursuit_max_deg_s * dt);
+                self.jump_thr = [dt, thr * thr];
+            }
+            start = dy * dy + dp * dp > self.jump_thr[1];
         }
         if start && (!self.saccading || self.retarget) {
             self.retarget = false;
-            self.start_saccade(&mut eyes);
+            (eyes.saccade_onset_deg, eyes.blink_cue) = self.start_saccade();
         }
         let fade = if self.saccading {
             self.sac_t += dt;
@@ -884,19 +1250,15 @@ impl LookAtGaze {
             }
         }
         // 5. Output: goal + fading residual (+ drift), soft-clamped to the eye limits.
-        let (g, r, dr) = (self.goal, self.residual, self.drift);
-        let c = self.clamp.apply([
-            g[0][0] + r[0][0] * fade + dr[0],
-            g[0][1] + r[0][1] * fade + dr[1],
-            g[1][0] + r[1][0] * fade + dr[0],
-            g[1][1] + r[1][1] * fade + dr[1],
-        ]);
-        eyes.left = [c[0], c[1]];
-        eyes.right = [c[2], c[3]];
+        let (g, r, d) = (F4::new(flat(self.goal)), F4::new(flat(self.residual)), self.drift);
+        let dr = F4::new([d[0], d[1], d[0], d[1]]);
+        let c = self.clamp.apply(g.add(r.mul(F4::splat(fade))).add(dr));
+        let e = pairs(c.get());
+        (eyes.left, eyes.right) = (e[0], e[1]);
         // The next saccade starts from where the eyes are (the clamp included, drift excluded,
         // since the drift goes on across it).
-        self.out = [[c[0] - dr[0], c[1] - dr[1]], [c[2] - dr[0], c[3] - dr[1]]];
-        LookOutput { eyes, head: self.head, head_velocity: self.head_vel }
+        self.out = pairs(c.sub(dr).get());
+        LookOutput { eyes, head, head_velocity: head_vel }
     }
 }
 
@@ -974,7 +1336,7 @@ mod tests {
             let c = SoftClamp4::new(&lim, knee);
             for i in -100..=100 {
                 let x = i as f32 * 0.01;
-                let y = c.apply([x; 4]);
+                let y = c.apply(F4::splat(x)).get();
                 let (sl, sr) = soft_clamp_eyes(&lim, [x, x], [x, x], knee);
                 for (a, b) in y.iter().zip([sl[0], sl[1], sr[0], sr[1]]) {
                     assert!(close(*a, b, 1e-6), "knee {knee} x {x}: {a} vs {b}");

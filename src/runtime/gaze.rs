@@ -170,6 +170,7 @@ pub fn turn_gaze_joints(
 
 /// Steps every [`AutoGaze`] and writes its eyes into its [`GazeLayer`] (marked changed only
 /// when the angles change).
+#[allow(clippy::type_complexity)]
 pub fn drive_gaze(
     time: Res<Time>,
     mut faces: Query<(
