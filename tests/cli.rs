@@ -97,10 +97,21 @@ fn inspect_reports_the_ict_head_and_the_morph_test_model() {
     let out = sketch_face(&["inspect", s(&morph)]);
     assert_eq!(code(&out), 0);
     assert!(String::from_utf8_lossy(&out.stdout).contains("8 targets"));
+    // the joints the gaze turns: the ICT head has none, the robot its head and neck
+    assert_eq!(doc_gaze_joints(&json(&sketch_face(&["inspect", s(&ict), "--json"]))), Vec::<String>::new());
+    assert!(text.contains("gaze joints none"), "{text}");
+    let robot = data.join("characters/robot_expressive/RobotExpressive.glb");
+    let doc = json(&sketch_face(&["inspect", s(&robot), "--json"]));
+    assert_eq!(doc_gaze_joints(&doc), ["Head Head", "Neck Neck"]);
     // a file that is no glTF
     let out = sketch_face(&["inspect", s(&fixture("line.wav")), "--json"]);
     assert_eq!(code(&out), 1);
     assert!(json(&out)["error"].as_str().unwrap().contains("not a glTF"));
+}
+
+/// `role node` of each gaze joint `inspect --json` lists.
+fn doc_gaze_joints(doc: &Value) -> Vec<String> {
+    doc["gaze_joints"].as_array().unwrap().iter().map(|j| format!("{} {}", j["role"].as_str().unwrap(), j["node"].as_str().unwrap())).collect()
 }
 
 /// MorphStressTest as an exporter that sets `KHR_mesh_quantization` required writes it (here

@@ -31,6 +31,9 @@ pub struct MeshTargets {
 pub struct GltfTargets {
     /// Meshes with at least one morph target, in file order.
     pub meshes: Vec<MeshTargets>,
+    /// Nodes the gaze turns ([`super::GazeJointRole`], found by name), the first of each role:
+    /// `(role, node name)`.
+    pub gaze_joints: Vec<(super::GazeJointRole, String)>,
 }
 
 impl GltfTargets {
@@ -113,6 +116,14 @@ pub fn inspect_gltf_bytes(bytes: &[u8]) -> Result<GltfTargets, GltfInspectError>
         }
     }
     let mut out = GltfTargets::default();
+    for node in root.get("nodes").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]) {
+        let Some(name) = node.get("name").and_then(Value::as_str) else { continue };
+        if let Some(role) = super::GazeJointRole::of(name)
+            && !out.gaze_joints.iter().any(|(r, _)| *r == role)
+        {
+            out.gaze_joints.push((role, name.to_string()));
+        }
+    }
     let meshes = root.get("meshes").and_then(Value::as_array).map(Vec::as_slice).unwrap_or(&[]);
     for (mesh_index, mesh) in meshes.iter().enumerate() {
         let first_primitive = mesh.get("primitives").and_then(|p| p.get(0));

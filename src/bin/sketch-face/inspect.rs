@@ -78,6 +78,13 @@ pub fn run(character: &Path, rig: Option<&Path>, out: &Output) -> ExitCode {
         ));
     }
     out.say(report.to_string().trim_end());
+    // the joints the gaze turns (look targets are in the report above)
+    let joints: Vec<String> = targets.gaze_joints.iter().map(|(role, name)| format!("{role:?} {name:?}")).collect();
+    out.say(if joints.is_empty() {
+        "  gaze joints none (no eye, head or neck joints by a known name)".to_string()
+    } else {
+        format!("  gaze joints {}", joints.join(", "))
+    });
     if let Some((_, fix)) = &needs {
         out.say(format!("needs decompression: {fix}"));
     }
@@ -93,6 +100,7 @@ pub fn run(character: &Path, rig: Option<&Path>, out: &Output) -> ExitCode {
         "fix": needs.as_ref().map(|(_, f)| f),
         "meshes": meshes,
         "report": report,
+        "gaze_joints": targets.gaze_joints.iter().map(|(role, name)| json!({"role": format!("{role:?}"), "node": name})).collect::<Vec<_>>(),
     }));
     exit(needs.is_none())
 }
