@@ -21,7 +21,8 @@ use bevy_sketch_face::capture::livelinkface::read_live_link_face;
 use bevy_sketch_face::capture::protocol::{self, ProtocolConfig, RegionTrack, ScoredRegion};
 use bevy_sketch_face::capture::transition::{self, SegmentConfig, TransitionRegion};
 use bevy_sketch_face::capture::virtual_markers::VirtualMarkerRig;
-use bevy_sketch_face::timeline::interpolate::{Interpolation, IntervalShape, PreparedInterval};
+use bevy_sketch_face::timeline::interpolate::{Interpolation, PreparedInterval};
+use bevy_sketch_face::timeline::progress::IntervalShape;
 
 #[derive(Parser)]
 #[command(about = "Draw Fig. 8 and Fig. 10 from real capture")]

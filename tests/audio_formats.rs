@@ -6,7 +6,7 @@
 use std::io::Cursor;
 use std::path::PathBuf;
 
-use bevy_sketch_face::lipsync::audio::{AudioFormat, MonoStream};
+use bevy_sketch_face::lipsync::{AudioFormat, MonoStream};
 use bevy_sketch_face::lipsync::{AudioError, LipSyncTrack, ModelParams, MouthCurve};
 
 fn fixture(name: &str) -> PathBuf {

@@ -11,7 +11,8 @@ use super::protocol::{
 };
 use super::virtual_markers::VirtualMarkerRig;
 use super::{CaptureError, WeightCapture};
-use crate::timeline::interpolate::{Interpolation, IntervalShape, PreparedInterval, smoothstep};
+use crate::timeline::interpolate::{Interpolation, PreparedInterval};
+use crate::timeline::progress::{IntervalShape, smoothstep};
 
 /// A method of the benchmark.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

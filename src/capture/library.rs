@@ -19,7 +19,7 @@ use super::transition::{
 };
 use super::virtual_markers::VirtualMarkerRig;
 use super::{CaptureError, WeightCapture};
-use crate::timeline::interpolate::ProgressModel;
+use crate::timeline::progress::ProgressModel;
 use crate::timeline::library::round3;
 pub use crate::timeline::library::{CurveStatistics, FORMAT_VERSION, LibraryError, TransitionCurve, TransitionLibrary};
 

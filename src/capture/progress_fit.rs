@@ -3,7 +3,7 @@
 //! intervals the capture protocol observes in one performer's takes.
 
 use super::protocol::{ObservedInterval, ScoredRegion};
-use crate::timeline::interpolate::{IntervalShape, ProgressModel};
+use crate::timeline::progress::{IntervalShape, ProgressModel};
 
 /// Fits a model to observed intervals (one performer's takes): coordinate descent on the
 /// |Δ|²-weighted squared progress error over their valid inner frames, which is exactly the part
@@ -87,7 +87,7 @@ pub fn fit_progress_model(region: ScoredRegion, performer: &str, intervals: &[&O
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::timeline::interpolate::smoothstep;
+    use crate::timeline::progress::smoothstep;
 
     #[test]
     fn fit_recovers_a_late_ramp() {

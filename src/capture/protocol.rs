@@ -93,7 +93,7 @@ fn distance(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt()
 }
 
-pub use crate::timeline::interpolate::outwardness;
+pub use crate::timeline::progress::outwardness;
 
 /// Smoothed speed: v(t) = |w(t+1) - w(t-1)| / 2 (0 at both ends), then a centred moving average
 /// over `smoothing_frames` with zero padding.

@@ -42,8 +42,6 @@ pub mod random;
 pub mod stats;
 
 
-#[cfg(test)]
-mod tests;
 
 use std::sync::{Arc, OnceLock};
 
@@ -519,3 +517,6 @@ pub fn eyes_from_cyclopean(pos_deg: [f32; 2], vergence_deg: f32) -> ([f32; 2], [
     let (y, p, h) = (pos_deg[0] / DEG, pos_deg[1] / DEG, 0.5 * vergence_deg / DEG);
     ([y - h, p], [y + h, p])
 }
+
+#[cfg(test)]
+mod tests;

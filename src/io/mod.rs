@@ -30,6 +30,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// Reads a whole Bevy asset as UTF-8 text (the RON asset loaders' first step); text that is not
+/// UTF-8 is an `InvalidData` I/O error.
+#[cfg(feature = "bevy")]
+pub async fn read_asset_text(reader: &mut dyn bevy::asset::io::Reader) -> std::io::Result<String> {
+    let mut bytes = Vec::new();
+    reader.read_to_end(&mut bytes).await?;
+    String::from_utf8(bytes).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -52,13 +61,4 @@ mod tests {
         let path = std::env::temp_dir().join("bsf_io_missing_dir/x/y.txt");
         assert!(write_atomic(&path, b"x").is_err());
     }
-}
-
-/// Reads a whole Bevy asset as UTF-8 text (the RON asset loaders' first step); text that is not
-/// UTF-8 is an `InvalidData` I/O error.
-#[cfg(feature = "bevy")]
-pub async fn read_asset_text(reader: &mut dyn bevy::asset::io::Reader) -> std::io::Result<String> {
-    let mut bytes = Vec::new();
-    reader.read_to_end(&mut bytes).await?;
-    String::from_utf8(bytes).map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))
 }

@@ -14,7 +14,7 @@
 //!
 //! Non-finite samples (NaN, +-inf, only possible in float files) are replaced by silence (0.0)
 //! and counted in [`MonoStream::non_finite_samples`]; they never reach the analysis. Float
-//! samples beyond +-[`SAMPLE_LIMIT`] (36 dB over full scale: a broken file, not a recording) are
+//! samples beyond +-[`SAMPLE_LIMIT`](super::samples::SAMPLE_LIMIT) (36 dB over full scale: a broken file, not a recording) are
 //! clipped to it, because sums of such values overflow `f32` inside the resampler's and the
 //! features' FFTs (a fuzzer found a file that made `rubato` panic that way).
 
@@ -25,8 +25,8 @@ use std::path::Path;
 use audioadapter_buffers::direct::InterleavedSlice;
 use rubato::{Fft, FixedSync, Indexing, Resampler};
 
-pub use super::coded::{AudioFormat, SNIFF_BYTES, SUPPORTED_FORMATS, detect_format};
-use super::coded::CodedSource;
+use super::coded::{AudioError, AudioFormat, CodedSource, SNIFF_BYTES, detect_format};
+use super::samples::clean_sample;
 
 /// Sample rate of everything after decoding: 16 kHz keeps all the speech formants (up to 8 kHz)
 /// at the lowest cost.
@@ -39,84 +39,6 @@ pub const RESAMPLER_CHUNK: usize = 256;
 /// Mono samples per chunk handed out by [`MonoStream::read_chunk`] (before resampling).
 pub const CHUNK_FRAMES: usize = 4096;
 
-/// What can go wrong when reading audio.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum AudioError {
-    /// The bytes are not a RIFF/WAVE file (or its header is malformed), on a WAV-only entry point.
-    #[error(
-        "not a WAV file ({detail}); supply a RIFF/WAVE file (PCM or 32-bit float), or read Ogg Vorbis, FLAC \
-         and MP3 through the any-format entry points (`analyze_file`, `analyze_reader`)"
-    )]
-    NotWav {
-        /// hound's description of what was wrong.
-        detail: String,
-    },
-    /// The file ends before the length its header declares.
-    #[error("truncated WAV: the data chunk ends after {frames_read} of {frames_declared} frames; re-export or re-download the file")]
-    Truncated {
-        /// Frames decoded before the data ran out.
-        frames_read: u64,
-        /// Frames the header announced.
-        frames_declared: u64,
-    },
-    /// The file holds no samples at all.
-    #[error("the audio file holds no audio (zero frames); record or export some speech")]
-    Empty,
-    /// The bytes are none of the formats this crate reads.
-    #[error("not a supported audio file ({detail}); supported formats: {}", SUPPORTED_FORMATS)]
-    UnknownFormat {
-        /// What the first bytes look like.
-        detail: String,
-    },
-    /// A recognised format or codec this crate does not decode (Opus, AAC, AIFF, ...).
-    #[error(
-        "unsupported audio format: {detail}; supported formats: {}; convert it first, e.g. \
-         `sox IN OUT.wav` or `ffmpeg -i IN OUT.flac`",
-        SUPPORTED_FORMATS
-    )]
-    UnsupportedFormat {
-        /// Which format or codec was found.
-        detail: String,
-    },
-    /// A compressed file (Ogg Vorbis, FLAC, MP3) whose data does not decode.
-    #[error("damaged {format} file: {detail}; re-export or re-download it")]
-    Corrupt {
-        /// The file's format.
-        format: AudioFormat,
-        /// What the decoder found wrong.
-        detail: String,
-    },
-    /// A compressed file that ends early: in the middle of a packet, or before the length its
-    /// container declares.
-    #[error(
-        "truncated {format} file: the audio ends after {frames_read} frames{}; re-export or re-download the file",
-        frames_declared.map_or(String::new(), |n| format!(" of the {n} its header declares"))
-    )]
-    StreamTruncated {
-        /// The file's format.
-        format: AudioFormat,
-        /// Frames decoded before the data ran out.
-        frames_read: u64,
-        /// Frames the container declared, when it does.
-        frames_declared: Option<u64>,
-    },
-    /// A valid WAV in an encoding this reader does not decode.
-    #[error("unsupported WAV encoding: {detail}; convert to PCM 8/16/24/32-bit integer or 32-bit float")]
-    Unsupported {
-        /// Which encoding was found.
-        detail: String,
-    },
-    /// A sample rate or channel count the resampler cannot handle (e.g. 0 Hz).
-    #[error("invalid audio format: {detail}")]
-    InvalidFormat {
-        /// What was invalid.
-        detail: String,
-    },
-    /// Opening or reading the file failed.
-    #[error("reading audio failed: {0}")]
-    Io(#[from] std::io::Error),
-}
 
 /// The encoding of an audio file, as found in its header.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -325,19 +247,6 @@ enum SampleSource<R: Read> {
     Packed { reader: R, bytes: Vec<u8> },
 }
 
-/// Largest magnitude a sample keeps (full scale is 1.0); larger ones are clipped.
-pub const SAMPLE_LIMIT: f32 = 64.0;
-
-/// A sample the analysis can take: NaN and infinities become 0.0 (counted in `non_finite`),
-/// magnitudes beyond [`SAMPLE_LIMIT`] are clipped.
-pub fn clean_sample(v: f32, non_finite: &mut u64) -> f32 {
-    if v.is_finite() {
-        v.clamp(-SAMPLE_LIMIT, SAMPLE_LIMIT)
-    } else {
-        *non_finite += 1;
-        0.0
-    }
-}
 
 /// Decodes packed little-endian samples: 8-bit unsigned, 16/24/32-bit signed, 32-bit float.
 fn decode_packed(bytes: &[u8], bits: u16, float: bool, out: &mut Vec<f32>, non_finite: &mut u64) {
@@ -384,7 +293,7 @@ pub struct MonoStream<R: Read> {
 }
 
 impl MonoStream<BufReader<File>> {
-    /// Opens an audio file on disk in any supported format ([`SUPPORTED_FORMATS`]), chosen by
+    /// Opens an audio file on disk in any supported format ([`SUPPORTED_FORMATS`](super::coded::SUPPORTED_FORMATS)), chosen by
     /// its content. A WAV is read exactly as [`MonoStream::new`] reads it.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, AudioError> {
         let mut reader = BufReader::new(File::open(path)?);
@@ -404,7 +313,7 @@ impl MonoStream<BufReader<File>> {
 }
 
 impl<R: Read + Send + Sync + 'static> MonoStream<Sniffed<R>> {
-    /// Reads audio in any supported format ([`SUPPORTED_FORMATS`]) from `reader`, chosen by its
+    /// Reads audio in any supported format ([`SUPPORTED_FORMATS`](super::coded::SUPPORTED_FORMATS)) from `reader`, chosen by its
     /// first bytes. A WAV is read exactly as [`MonoStream::new`] reads it; the compressed
     /// formats' decoder needs a reader it can own and send, hence the bounds.
     pub fn any_format(mut reader: R) -> Result<Self, AudioError> {
@@ -656,6 +565,7 @@ pub fn resample(input: &[f32], from: u32, to: u32) -> Result<Vec<f32>, AudioErro
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lipsync::samples::SAMPLE_LIMIT;
     use std::io::Cursor;
 
     /// A test signal: two tones, amplitude below 0.6.

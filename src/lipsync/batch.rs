@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
 
-use super::audio::{AudioError, AudioFormat};
+use super::coded::{AudioError, AudioFormat};
 use super::cues::CueTrack;
 use super::model::ModelParams;
 use super::track::LipSyncTrack;

@@ -18,7 +18,86 @@ use symphonia::core::formats::{FormatOptions, FormatReader, TrackType};
 use symphonia::core::io::{MediaSource, MediaSourceStream};
 use symphonia::core::meta::MetadataOptions;
 
-use super::audio::{AudioError, clean_sample};
+use super::samples::clean_sample;
+
+/// What can go wrong when reading audio.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AudioError {
+    /// The bytes are not a RIFF/WAVE file (or its header is malformed), on a WAV-only entry point.
+    #[error(
+        "not a WAV file ({detail}); supply a RIFF/WAVE file (PCM or 32-bit float), or read Ogg Vorbis, FLAC \
+         and MP3 through the any-format entry points (`analyze_file`, `analyze_reader`)"
+    )]
+    NotWav {
+        /// hound's description of what was wrong.
+        detail: String,
+    },
+    /// The file ends before the length its header declares.
+    #[error("truncated WAV: the data chunk ends after {frames_read} of {frames_declared} frames; re-export or re-download the file")]
+    Truncated {
+        /// Frames decoded before the data ran out.
+        frames_read: u64,
+        /// Frames the header announced.
+        frames_declared: u64,
+    },
+    /// The file holds no samples at all.
+    #[error("the audio file holds no audio (zero frames); record or export some speech")]
+    Empty,
+    /// The bytes are none of the formats this crate reads.
+    #[error("not a supported audio file ({detail}); supported formats: {}", SUPPORTED_FORMATS)]
+    UnknownFormat {
+        /// What the first bytes look like.
+        detail: String,
+    },
+    /// A recognised format or codec this crate does not decode (Opus, AAC, AIFF, ...).
+    #[error(
+        "unsupported audio format: {detail}; supported formats: {}; convert it first, e.g. \
+         `sox IN OUT.wav` or `ffmpeg -i IN OUT.flac`",
+        SUPPORTED_FORMATS
+    )]
+    UnsupportedFormat {
+        /// Which format or codec was found.
+        detail: String,
+    },
+    /// A compressed file (Ogg Vorbis, FLAC, MP3) whose data does not decode.
+    #[error("damaged {format} file: {detail}; re-export or re-download it")]
+    Corrupt {
+        /// The file's format.
+        format: AudioFormat,
+        /// What the decoder found wrong.
+        detail: String,
+    },
+    /// A compressed file that ends early: in the middle of a packet, or before the length its
+    /// container declares.
+    #[error(
+        "truncated {format} file: the audio ends after {frames_read} frames{}; re-export or re-download the file",
+        frames_declared.map_or(String::new(), |n| format!(" of the {n} its header declares"))
+    )]
+    StreamTruncated {
+        /// The file's format.
+        format: AudioFormat,
+        /// Frames decoded before the data ran out.
+        frames_read: u64,
+        /// Frames the container declared, when it does.
+        frames_declared: Option<u64>,
+    },
+    /// A valid WAV in an encoding this reader does not decode.
+    #[error("unsupported WAV encoding: {detail}; convert to PCM 8/16/24/32-bit integer or 32-bit float")]
+    Unsupported {
+        /// Which encoding was found.
+        detail: String,
+    },
+    /// A sample rate or channel count the resampler cannot handle (e.g. 0 Hz).
+    #[error("invalid audio format: {detail}")]
+    InvalidFormat {
+        /// What was invalid.
+        detail: String,
+    },
+    /// Opening or reading the file failed.
+    #[error("reading audio failed: {0}")]
+    Io(#[from] std::io::Error),
+}
 
 /// The formats the any-format entry points read, for error messages and `--help`.
 pub const SUPPORTED_FORMATS: &str = "WAV (PCM 8/16/24/32-bit integer or 32-bit float), Ogg Vorbis, FLAC, MP3 (MPEG-1/2 layer III)";

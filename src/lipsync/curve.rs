@@ -11,7 +11,7 @@ use std::path::Path;
 use crate::face::MouthShape;
 
 use super::align::AlignmentReport;
-use super::audio::AudioError;
+use super::coded::AudioError;
 use super::transcript::Transcript;
 use super::cues::{CueError, CueTrack};
 use super::features::{FRAME_SECONDS, HOP};

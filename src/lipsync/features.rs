@@ -167,7 +167,7 @@ impl FrontEnd {
         self.samples_in += samples.len() as u64;
         // Samples handed in directly (not from a file) get the same cleaning as decoded ones.
         let mut non_finite = 0;
-        self.buffer.extend(samples.iter().map(|&s| super::audio::clean_sample(s, &mut non_finite)));
+        self.buffer.extend(samples.iter().map(|&s| super::samples::clean_sample(s, &mut non_finite)));
         self.drain(&mut emit);
     }
 

@@ -4,7 +4,11 @@
 //!
 //! - [`audio`]: WAV decoding (PCM 8-32 bit, float 32, any channels and rate) and resampling to
 //!   16 kHz, streamed in bounded memory, with typed errors; the format chosen by content.
-//! - [`coded`]: Ogg Vorbis, FLAC and MP3 decoding (`symphonia`), and format detection.
+//! - [`coded`]: Ogg Vorbis, FLAC and MP3 decoding (`symphonia`), format detection, and
+//!   [`AudioError`], every reader's error.
+//! - [`samples`]: the one rule for raw samples (non-finite ones silenced, huge ones clipped).
+//!
+//!   Readers import one way: `samples` <- `coded` <- `audio`.
 //! - [`batch`]: many files to cues on several threads (the `sketch-face lipsync` command).
 //! - [`features`]: 10 ms frames of MFCCs, energy, zero-crossing rate and voicing.
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
@@ -39,6 +43,7 @@ pub mod features;
 pub mod lexicon;
 pub mod model;
 pub mod phones;
+pub mod samples;
 #[cfg(feature = "bevy")]
 pub mod player;
 #[cfg(feature = "training")]
@@ -50,8 +55,8 @@ pub mod track;
 pub mod train;
 
 pub use align::{AlignParams, AlignmentReport, FallbackReason, Stretch, StretchSource};
-pub use audio::{AudioError, MonoStream};
-pub use coded::{AudioFormat, SUPPORTED_FORMATS};
+pub use audio::MonoStream;
+pub use coded::{AudioError, AudioFormat, SUPPORTED_FORMATS};
 pub use calibration::SpeakerCalibration;
 #[cfg(feature = "bevy")]
 pub use calibration::SpeakerCalibrationLoader;

@@ -56,7 +56,7 @@ use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 
 use crate::runtime::LipSyncLayer;
 
-use super::audio::AudioError;
+use super::coded::AudioError;
 use super::cues::{CueError, CueTrack};
 use super::curve::MouthCurve;
 use super::model::{FrameOutput, ModelParams};

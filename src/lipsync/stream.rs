@@ -6,9 +6,10 @@
 //! The live path is the offline path: the same resampler (fixed internal chunking) and the same
 //! [`Analyzer`], so once a frame is emitted it equals the frame an offline analysis of the whole
 //! recording produces, however the input was chunked. Input samples are cleaned as files are
-//! ([`super::audio::clean_sample`]: non-finite ones become silence, huge ones are clipped).
+//! ([`super::samples::clean_sample`]: non-finite ones become silence, huge ones are clipped).
 
-use super::audio::{AudioError, INTERNAL_RATE, StreamResampler};
+use super::audio::{INTERNAL_RATE, StreamResampler};
+use super::coded::AudioError;
 use super::model::{Analyzer, FrameOutput, ModelParams};
 
 /// Streaming analyser for live voice or text-to-speech output.
@@ -41,7 +42,7 @@ impl LiveLipSync {
     pub fn push(&mut self, samples: &[f32], out: &mut Vec<FrameOutput>) {
         self.clean.clear();
         let mut non_finite = 0;
-        self.clean.extend(samples.iter().map(|&s| super::audio::clean_sample(s, &mut non_finite)));
+        self.clean.extend(samples.iter().map(|&s| super::samples::clean_sample(s, &mut non_finite)));
         self.resampled.clear();
         self.resampler.push(&self.clean, &mut self.resampled);
         self.analyzer.push(&self.resampled, |f| out.push(*f));

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use crate::face::MouthShape;
 
-use super::audio::{AudioError, MonoStream, PREALLOCATE_LIMIT, Sniffed};
+use super::audio::{MonoStream, PREALLOCATE_LIMIT, Sniffed};
+use super::coded::AudioError;
 use super::features::HOP;
 use super::align::{AlignParams, AlignmentReport};
 use super::transcript::Transcript;

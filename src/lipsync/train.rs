@@ -6,7 +6,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::audio::{AudioError, INTERNAL_RATE, read_wav_16k};
+use super::audio::{INTERNAL_RATE, read_wav_16k};
+use super::coded::AudioError;
 use super::model::{
     DecisionParams, INPUT_DIM, ModelParams, OUTPUT_DIM, STATIC_DIM, assemble_input, dot, sigmoid, softmax_into,
     statics_warped,

@@ -334,53 +334,6 @@ pub fn export(kind: ExportKind, prepared: &PreparedCutscene, out: &Path) -> Resu
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn paths_round_trip_between_absolute_and_relative() {
-        assert_eq!(normalize(Path::new("/a/b/../c/./d.glb")), PathBuf::from("/a/c/d.glb"));
-        assert_eq!(relative_to(Path::new("/w/assets/characters/kiko.glb"), Path::new("/w/assets/cutscenes")), PathBuf::from("../characters/kiko.glb"));
-        assert_eq!(relative_to(Path::new("/w/x/line.wav"), Path::new("/w/x")), PathBuf::from("line.wav"));
-        assert_eq!(relative_to(Path::new("/data/ict.glb"), Path::new("/tmp/out")), PathBuf::from("/data/ict.glb"));
-        let mut c = Cutscene::new("../characters/kiko.glb");
-        c.audio = Some("../audio/kiko_hello.wav".into());
-        c.lip_sync = LipSyncSource::Analyze { calibration: Some("/abs/me.calibration.ron".into()), cache: Some("line.mouth".into()) };
-        let original = c.clone();
-        absolutize(&mut c, Path::new("/w/assets/cutscenes"));
-        assert_eq!(c.character, "/w/assets/characters/kiko.glb");
-        assert_eq!(c.audio.as_deref(), Some("/w/assets/audio/kiko_hello.wav"));
-        let back = relativize(&c, Path::new("/w/assets/cutscenes"));
-        assert_eq!(back.character, original.character);
-        assert_eq!(back.audio, original.audio);
-        assert_eq!(
-            back.lip_sync,
-            LipSyncSource::Analyze { calibration: Some("/abs/me.calibration.ron".into()), cache: Some("line.mouth".into()) }
-        );
-    }
-
-    #[test]
-    fn settings_survive_damage_and_remember_recent_files() {
-        let dir = std::env::temp_dir().join(format!("bsf_studio_config_{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        assert_eq!(StudioConfig::load(&dir), (StudioConfig::default(), None));
-        let mut config = StudioConfig::default();
-        for i in 0..12 {
-            config.remember(Path::new(&format!("/f{i}")));
-        }
-        config.remember(Path::new("/f5"));
-        assert_eq!(config.recent.len(), RECENT_LIMIT);
-        assert_eq!(config.recent[0], PathBuf::from("/f5"));
-        config.save(&dir).unwrap();
-        assert_eq!(StudioConfig::load(&dir).0, config);
-        std::fs::write(StudioConfig::path(&dir), "(version: 1, recent: [").unwrap();
-        let (fallback, message) = StudioConfig::load(&dir);
-        assert_eq!(fallback, StudioConfig::default());
-        assert!(message.unwrap().contains("damaged"));
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-}
 
 /// Checks that a document read from `path` can be opened: every file it names is there and
 /// readable, its audio is a WAV, and its keys fit the audio and can be planned. Fast: the
@@ -770,5 +723,53 @@ impl StudioState {
             }
             DialogPurpose::Export(kind) => self.export(kind, path),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_round_trip_between_absolute_and_relative() {
+        assert_eq!(normalize(Path::new("/a/b/../c/./d.glb")), PathBuf::from("/a/c/d.glb"));
+        assert_eq!(relative_to(Path::new("/w/assets/characters/kiko.glb"), Path::new("/w/assets/cutscenes")), PathBuf::from("../characters/kiko.glb"));
+        assert_eq!(relative_to(Path::new("/w/x/line.wav"), Path::new("/w/x")), PathBuf::from("line.wav"));
+        assert_eq!(relative_to(Path::new("/data/ict.glb"), Path::new("/tmp/out")), PathBuf::from("/data/ict.glb"));
+        let mut c = Cutscene::new("../characters/kiko.glb");
+        c.audio = Some("../audio/kiko_hello.wav".into());
+        c.lip_sync = LipSyncSource::Analyze { calibration: Some("/abs/me.calibration.ron".into()), cache: Some("line.mouth".into()) };
+        let original = c.clone();
+        absolutize(&mut c, Path::new("/w/assets/cutscenes"));
+        assert_eq!(c.character, "/w/assets/characters/kiko.glb");
+        assert_eq!(c.audio.as_deref(), Some("/w/assets/audio/kiko_hello.wav"));
+        let back = relativize(&c, Path::new("/w/assets/cutscenes"));
+        assert_eq!(back.character, original.character);
+        assert_eq!(back.audio, original.audio);
+        assert_eq!(
+            back.lip_sync,
+            LipSyncSource::Analyze { calibration: Some("/abs/me.calibration.ron".into()), cache: Some("line.mouth".into()) }
+        );
+    }
+
+    #[test]
+    fn settings_survive_damage_and_remember_recent_files() {
+        let dir = std::env::temp_dir().join(format!("bsf_studio_config_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        assert_eq!(StudioConfig::load(&dir), (StudioConfig::default(), None));
+        let mut config = StudioConfig::default();
+        for i in 0..12 {
+            config.remember(Path::new(&format!("/f{i}")));
+        }
+        config.remember(Path::new("/f5"));
+        assert_eq!(config.recent.len(), RECENT_LIMIT);
+        assert_eq!(config.recent[0], PathBuf::from("/f5"));
+        config.save(&dir).unwrap();
+        assert_eq!(StudioConfig::load(&dir).0, config);
+        std::fs::write(StudioConfig::path(&dir), "(version: 1, recent: [").unwrap();
+        let (fallback, message) = StudioConfig::load(&dir);
+        assert_eq!(fallback, StudioConfig::default());
+        assert!(message.unwrap().contains("damaged"));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

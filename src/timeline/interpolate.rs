@@ -8,7 +8,7 @@
 //!   movement keeps its own duration and ends on the key ([`fit_curve`]).
 //! - [`Interpolation::Learned`] is this project's improvement: the *expected* progress given the
 //!   interval's length, the size of the change and whether it moves away from or back to rest,
-//!   learned from capture ([`ProgressModel`]). Real movements end at the key but start at an
+//!   learned from capture ([`ProgressModel`](super::progress::ProgressModel)). Real movements end at the key but start at an
 //!   uncertain time, so the model averages smooth ramps over a learned log-normal distribution of
 //!   movement durations, plus a learned share of slow drift (linear); one model is fitted per
 //!   performer and the models are averaged, so no single performer's style dominates.
@@ -18,7 +18,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::library::{TransitionCurve, TransitionLibrary};
-use super::regions::{ScoredRegion, TransitionDirection};
+use super::progress::{DURATION_QUANTILES, IntervalShape, LearnedRamp, MIN_DURATION, smoothstep};
 
 /// How to interpolate from a key to the next one (selectable per key).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -76,42 +76,6 @@ pub enum InterpolateError {
     BadLength(f32),
 }
 
-/// What an interpolator may know about an interval: its region, its length, and the change.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct IntervalShape {
-    /// Face region (upper: brows/eyes; lower: mouth/cheeks).
-    pub region: ScoredRegion,
-    /// Length in seconds.
-    pub seconds: f32,
-    /// |B - A| in ARKit-style weight units of the region's channels.
-    pub magnitude: f32,
-    /// (|B| - |A|) / |B - A| in -1..1: away from rest (+) or back to rest (-).
-    pub outwardness: f32,
-}
-
-impl IntervalShape {
-    /// The shape of an interval between two poses (weights, rest = all zeros).
-    pub fn between(region: ScoredRegion, seconds: f32, pose_a: &[f32], pose_b: &[f32]) -> IntervalShape {
-        IntervalShape {
-            region,
-            seconds,
-            magnitude: pose_a.iter().zip(pose_b).map(|(a, b)| (b - a) * (b - a)).sum::<f32>().sqrt(),
-            outwardness: outwardness(pose_a, pose_b),
-        }
-    }
-}
-
-/// (|b| - |a|) / |b - a|: +1 when the change moves straight away from the rest pose (all weights 0),
-/// -1 straight back to it, 0 when the poses coincide.
-pub fn outwardness(a: &[f32], b: &[f32]) -> f32 {
-    let d = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt();
-    if d < 1e-6 {
-        return 0.0;
-    }
-    let norm = |p: &[f32]| p.iter().map(|x| x * x).sum::<f32>().sqrt();
-    (norm(b) - norm(a)) / d
-}
-
 /// An interval's method with everything it needs chosen once, owning its data (no borrow of
 /// the library): what a cutscene keeps per pair of keys. Evaluate it against the library it was
 /// planned with ([`IntervalPlan::progress`]); [`PreparedInterval`] pairs the two.
@@ -131,13 +95,6 @@ enum PlanKind {
     Learned { length: f32, ramps: Vec<LearnedRamp> },
 }
 
-/// One progress model's expected ramp for one interval: its eight movement durations and its
-/// linear share, computed once (the per-sample cost is eight smoothsteps, no `exp`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct LearnedRamp {
-    durations: [f32; DURATION_QUANTILES.len()],
-    linear: f32,
-}
 
 impl IntervalPlan {
     /// Plans `method` for an interval of the given shape.
@@ -261,12 +218,6 @@ pub fn blend(a: &[f32], b: &[f32], u: f32, out: &mut [f32]) {
     }
 }
 
-/// Cubic ease-in-out, 3s² - 2s³.
-pub fn smoothstep(s: f32) -> f32 {
-    let s = s.clamp(0.0, 1.0);
-    s * s * (3.0 - 2.0 * s)
-}
-
 /// A library curve fitted to an interval length (the paper's rule).
 #[derive(Clone, Copy, Debug)]
 pub struct FittedCurve<'l> {
@@ -306,86 +257,85 @@ impl FittedCurve<'_> {
     }
 }
 
-/// Standard-normal quantiles at (k + 0.5) / 8, k = 0..8: the duration distribution is averaged
-/// over these eight equally likely durations.
-const DURATION_QUANTILES: [f32; 8] = [-1.534, -0.887, -0.489, -0.157, 0.157, 0.489, 0.887, 1.534];
+/// The face's key poses on this crate's vocabulary ([`FacePose`](crate::face::FacePose)): which timing region a face
+/// region uses, interval shapes and pose blending.
+pub mod face_pose {
+    use super::IntervalShape;
+    use crate::timeline::regions::ScoredRegion;
+    use crate::face::{FacePose, FaceRegion};
 
-/// Shortest movement the model considers (one frame at 30 fps), seconds.
-const MIN_DURATION: f32 = 1.0 / 30.0;
-
-/// The learned expected-progress model of one performer and region.
-///
-/// A movement of duration D that ends at the key gives a smoothstep ramp over the last D seconds.
-/// D is log-normal: ln D = `log_duration[0]` + `log_duration[1]` ln|Δ| + `log_duration[2]` ln L +
-/// `log_duration[3]` outwardness, spread `duration_spread`; a share λ = `linear_share[0]` +
-/// `linear_share[1]` outwardness (clamped to 0..1) of the change is slow drift over the whole
-/// interval. The progress is the expectation of that mixture.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ProgressModel {
-    /// Region the model was fitted on.
-    pub region: ScoredRegion,
-    /// Which capture (performer/take) it was fitted on.
-    pub performer: String,
-    /// Coefficients of ln D (seconds): constant, ln magnitude, ln interval seconds, outwardness.
-    pub log_duration: [f32; 4],
-    /// Standard deviation of ln D.
-    pub duration_spread: f32,
-    /// Linear-drift share: constant, outwardness.
-    pub linear_share: [f32; 2],
-    /// Number of intervals it was fitted on.
-    pub intervals: usize,
-}
-
-impl ProgressModel {
-    /// Progress at `fraction` (0..1) of an interval of the given shape.
-    pub fn progress(&self, shape: &IntervalShape, fraction: f32) -> f32 {
-        self.progress_with(&self.parameters(), shape, fraction)
-    }
-
-    /// This model's expected ramp for one interval, with its durations computed once (the same
-    /// arithmetic as [`ProgressModel::progress_with`], so the two agree exactly).
-    fn ramp(&self, shape: &IntervalShape) -> LearnedRamp {
-        let p = self.parameters();
-        let length = shape.seconds.max(MIN_DURATION);
-        let mu = p[0] + p[1] * shape.magnitude.max(1e-3).ln() + p[2] * length.ln() + p[3] * shape.outwardness;
-        let linear = (p[4] + p[5] * shape.outwardness).clamp(0.0, 1.0);
-        let spread = p[6].abs();
-        LearnedRamp { durations: DURATION_QUANTILES.map(|z| (mu + spread * z).exp().clamp(MIN_DURATION, length)), linear }
-    }
-
-    /// The seven parameters in the order [`ProgressModel::progress_with`] takes them.
-    pub fn parameters(&self) -> [f32; 7] {
-        let d = self.log_duration;
-        [d[0], d[1], d[2], d[3], self.linear_share[0], self.linear_share[1], self.duration_spread]
-    }
-
-    /// Progress with explicit parameters (the fitter tries candidates this way).
-    pub fn progress_with(&self, p: &[f32; 7], shape: &IntervalShape, fraction: f32) -> f32 {
-        let length = shape.seconds.max(MIN_DURATION);
-        let mu = p[0] + p[1] * shape.magnitude.max(1e-3).ln() + p[2] * length.ln() + p[3] * shape.outwardness;
-        let linear = (p[4] + p[5] * shape.outwardness).clamp(0.0, 1.0);
-        let spread = p[6].abs();
-        let t = fraction * length;
-        let mut ramp = 0.0;
-        for z in DURATION_QUANTILES {
-            let d = (mu + spread * z).exp().clamp(MIN_DURATION, length);
-            ramp += smoothstep((t - (length - d)) / d);
+    /// The capture region whose timing a face region's keys follow: eyes and brows move like the
+    /// upper face, the mouth like the lower face.
+    pub fn timing_region(region: FaceRegion) -> ScoredRegion {
+        match region {
+            FaceRegion::LeftEye | FaceRegion::RightEye => ScoredRegion::Upper,
+            FaceRegion::Mouth => ScoredRegion::Lower,
         }
-        ramp /= DURATION_QUANTILES.len() as f32;
-        (1.0 - linear) * ramp + linear * fraction
     }
-}
 
-/// The direction of a transition of the region signal implied by a key change: away from rest
-/// raises the distance from neutral.
-pub fn direction_of(shape: &IntervalShape) -> TransitionDirection {
-    if shape.outwardness >= 0.0 { TransitionDirection::Rise } else { TransitionDirection::Fall }
+    /// The shape of an interval for one face region: the change of that region's expression
+    /// weights (the neutral column, the origin, is left out), plus the mouth shapes for the mouth.
+    /// Expression weights stand in for the capture's ARKit weights, both being 0..1 offsets from rest.
+    pub fn interval_shape(region: FaceRegion, seconds: f32, a: &FacePose, b: &FacePose) -> IntervalShape {
+        let weights = |p: &FacePose| -> Vec<f32> {
+            let mut w: Vec<f32> = p.expressions[region.index()][1..].to_vec();
+            if region == FaceRegion::Mouth {
+                w.extend_from_slice(&p.mouth_shapes);
+            }
+            w
+        };
+        IntervalShape::between(timing_region(region), seconds, &weights(a), &weights(b))
+    }
+
+    /// Blends two face poses with one progress per face region (`progress[region.index()]`):
+    /// expression weights per region, mouth shapes with the mouth's progress, and overrides by
+    /// name with the largest progress (a name missing on one side counts as 0 there).
+    pub fn blend_face_pose(a: &FacePose, b: &FacePose, progress: [f32; FaceRegion::COUNT]) -> FacePose {
+        let mut out = FacePose::NEUTRAL;
+        for region in FaceRegion::ALL {
+            let r = region.index();
+            super::blend(&a.expressions[r], &b.expressions[r], progress[r], &mut out.expressions[r]);
+        }
+        let mouth = progress[FaceRegion::Mouth.index()];
+        super::blend(&a.mouth_shapes, &b.mouth_shapes, mouth, &mut out.mouth_shapes);
+        let u = progress.iter().fold(0.0f32, |m, p| m.max(*p));
+        let mut names: Vec<&str> = a.overrides.iter().chain(&b.overrides).map(|(n, _)| n.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        let value = |p: &FacePose, n: &str| p.overrides.iter().find(|(m, _)| m == n).map_or(0.0, |(_, w)| *w);
+        out.overrides = names.into_iter().map(|n| (n.to_string(), (1.0 - u) * value(a, n) + u * value(b, n))).collect();
+        out
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+        use crate::face::Expression;
+
+        #[test]
+        fn face_poses_blend_exactly_to_both_keys() {
+            let a = FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised);
+            let mut b = FacePose::uniform(Expression::Angry);
+            b.overrides.push(("eyeBlink_L".into(), 1.0));
+            let at_a = blend_face_pose(&a, &b, [0.0; 3]);
+            assert_eq!(at_a.expressions, a.expressions);
+            assert_eq!(at_a.overrides, vec![("eyeBlink_L".to_string(), 0.0)]);
+            let at_b = blend_face_pose(&a, &b, [1.0; 3]);
+            assert_eq!(at_b.expressions, b.expressions);
+            assert_eq!(at_b.mouth_shapes, b.mouth_shapes);
+            assert_eq!(at_b.overrides, b.overrides);
+            let shape = interval_shape(FaceRegion::Mouth, 1.0, &a, &b);
+            assert_eq!(shape.region, ScoredRegion::Lower);
+            assert!((shape.magnitude - 2f32.sqrt()).abs() < 1e-6);
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::timeline::regions::TransitionRegion;
+    use crate::timeline::progress::ProgressModel;
+    use crate::timeline::regions::{ScoredRegion, TransitionDirection, TransitionRegion};
 
     fn curve() -> TransitionCurve {
         // 0.5 s flat (at 0), then a 0.2 s linear rise, sampled at 10 Hz: 8 samples over 0.7 s.
@@ -498,79 +448,5 @@ mod tests {
         p.fill(&mut u);
         assert!(u.windows(2).all(|w| w[1] >= w[0] - 1e-6));
         assert!(u[15] < 0.5, "a long interval's movement is concentrated at its end: {}", u[15]);
-    }
-}
-
-/// The face's key poses on this crate's vocabulary ([`FacePose`](crate::face::FacePose)): which timing region a face
-/// region uses, interval shapes and pose blending.
-pub mod face_pose {
-    use super::IntervalShape;
-    use crate::timeline::regions::ScoredRegion;
-    use crate::face::{FacePose, FaceRegion};
-
-    /// The capture region whose timing a face region's keys follow: eyes and brows move like the
-    /// upper face, the mouth like the lower face.
-    pub fn timing_region(region: FaceRegion) -> ScoredRegion {
-        match region {
-            FaceRegion::LeftEye | FaceRegion::RightEye => ScoredRegion::Upper,
-            FaceRegion::Mouth => ScoredRegion::Lower,
-        }
-    }
-
-    /// The shape of an interval for one face region: the change of that region's expression
-    /// weights (the neutral column, the origin, is left out), plus the mouth shapes for the mouth.
-    /// Expression weights stand in for the capture's ARKit weights, both being 0..1 offsets from rest.
-    pub fn interval_shape(region: FaceRegion, seconds: f32, a: &FacePose, b: &FacePose) -> IntervalShape {
-        let weights = |p: &FacePose| -> Vec<f32> {
-            let mut w: Vec<f32> = p.expressions[region.index()][1..].to_vec();
-            if region == FaceRegion::Mouth {
-                w.extend_from_slice(&p.mouth_shapes);
-            }
-            w
-        };
-        IntervalShape::between(timing_region(region), seconds, &weights(a), &weights(b))
-    }
-
-    /// Blends two face poses with one progress per face region (`progress[region.index()]`):
-    /// expression weights per region, mouth shapes with the mouth's progress, and overrides by
-    /// name with the largest progress (a name missing on one side counts as 0 there).
-    pub fn blend_face_pose(a: &FacePose, b: &FacePose, progress: [f32; FaceRegion::COUNT]) -> FacePose {
-        let mut out = FacePose::NEUTRAL;
-        for region in FaceRegion::ALL {
-            let r = region.index();
-            super::blend(&a.expressions[r], &b.expressions[r], progress[r], &mut out.expressions[r]);
-        }
-        let mouth = progress[FaceRegion::Mouth.index()];
-        super::blend(&a.mouth_shapes, &b.mouth_shapes, mouth, &mut out.mouth_shapes);
-        let u = progress.iter().fold(0.0f32, |m, p| m.max(*p));
-        let mut names: Vec<&str> = a.overrides.iter().chain(&b.overrides).map(|(n, _)| n.as_str()).collect();
-        names.sort_unstable();
-        names.dedup();
-        let value = |p: &FacePose, n: &str| p.overrides.iter().find(|(m, _)| m == n).map_or(0.0, |(_, w)| *w);
-        out.overrides = names.into_iter().map(|n| (n.to_string(), (1.0 - u) * value(a, n) + u * value(b, n))).collect();
-        out
-    }
-
-    #[cfg(test)]
-    mod tests {
-        use super::*;
-        use crate::face::Expression;
-
-        #[test]
-        fn face_poses_blend_exactly_to_both_keys() {
-            let a = FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised);
-            let mut b = FacePose::uniform(Expression::Angry);
-            b.overrides.push(("eyeBlink_L".into(), 1.0));
-            let at_a = blend_face_pose(&a, &b, [0.0; 3]);
-            assert_eq!(at_a.expressions, a.expressions);
-            assert_eq!(at_a.overrides, vec![("eyeBlink_L".to_string(), 0.0)]);
-            let at_b = blend_face_pose(&a, &b, [1.0; 3]);
-            assert_eq!(at_b.expressions, b.expressions);
-            assert_eq!(at_b.mouth_shapes, b.mouth_shapes);
-            assert_eq!(at_b.overrides, b.overrides);
-            let shape = interval_shape(FaceRegion::Mouth, 1.0, &a, &b);
-            assert_eq!(shape.region, ScoredRegion::Lower);
-            assert!((shape.magnitude - 2f32.sqrt()).abs() < 1e-6);
-        }
     }
 }

@@ -16,7 +16,7 @@ use bevy::reflect::TypePath;
 use serde::{Deserialize, Serialize};
 
 use super::blink::BlinkTiming;
-use super::interpolate::{IntervalShape, ProgressModel, direction_of};
+use super::progress::{IntervalShape, ProgressModel, direction_of};
 use super::regions::{TransitionDirection, TransitionRegion};
 
 /// Version of the RON layout written by this code.

@@ -4,11 +4,14 @@
 //! [`interpolate`] computes the progress from one key pose to the next with a method chosen per key
 //! (linear, smoothstep, the paper's data-driven curve, or the learned expected progress),
 //! [`blink`] is a procedural blink layer whose timing is learned from capture, [`library`] is the
-//! transition library asset they read (curves, progress models, blink timing) and [`regions`] the
-//! face regions whose timing is learned. [`crate::capture`] builds the library from capture and
+//! transition library asset they read (curves, progress models, blink timing), [`progress`] the
+//! shape of an interval and the learned progress model both read, and [`regions`] the face regions
+//! whose timing is learned. Inside, imports point one way: `regions` <- `progress` <- `library`
+//! (with `blink`) <- `interpolate`. [`crate::capture`] builds the library from capture and
 //! depends on this module, never the reverse; [`crate::cutscene`] builds keyed animations on it.
 
 pub mod blink;
 pub mod interpolate;
 pub mod library;
+pub mod progress;
 pub mod regions;
