@@ -302,16 +302,7 @@ impl GazeLane {
 
     /// Adds a key, or replaces the one at the same time; keeps the keys sorted. Returns its index.
     pub fn insert_key(&mut self, key: GazeKey) -> usize {
-        match self.keys.binary_search_by(|k| k.time.total_cmp(&key.time)) {
-            Ok(i) => {
-                self.keys[i] = key;
-                i
-            }
-            Err(i) => {
-                self.keys.insert(i, key);
-                i
-            }
-        }
+        insert_timed(&mut self.keys, key)
     }
 
     /// Where `look` points in bakes and previews (head frame), or `None` for the wander.
@@ -385,6 +376,50 @@ pub struct Cutscene {
     /// The keys, sorted by time.
     #[serde(default)]
     pub keys: Vec<CutsceneKey>,
+}
+
+/// Keys placed on the timeline at a time (expression keys, gaze keys).
+trait Timed {
+    fn time(&self) -> f64;
+}
+
+impl Timed for CutsceneKey {
+    fn time(&self) -> f64 {
+        self.time
+    }
+}
+
+impl Timed for GazeKey {
+    fn time(&self) -> f64 {
+        self.time
+    }
+}
+
+/// Adds `key` to sorted `keys`, or replaces the one at the same time. Returns its index.
+fn insert_timed<K: Timed>(keys: &mut Vec<K>, key: K) -> usize {
+    match keys.binary_search_by(|k| k.time().total_cmp(&key.time())) {
+        Ok(i) => {
+            keys[i] = key;
+            i
+        }
+        Err(i) => {
+            keys.insert(i, key);
+            i
+        }
+    }
+}
+
+/// Checks that every time is finite (the index is as written), sorts, and refuses two keys at
+/// one time.
+fn sort_timed<K: Timed>(keys: &mut [K]) -> Result<(), CutsceneError> {
+    if let Some((index, key)) = keys.iter().enumerate().find(|(_, k)| !k.time().is_finite()) {
+        return Err(CutsceneError::BadTime { index, time: key.time() });
+    }
+    keys.sort_by(|a, b| a.time().total_cmp(&b.time()));
+    match keys.windows(2).find(|pair| pair[0].time() == pair[1].time()) {
+        Some(pair) => Err(CutsceneError::DuplicateTime { time: pair[0].time() }),
+        None => Ok(()),
+    }
 }
 
 /// What is wrong with a cutscene. Each message says what to do.
@@ -540,17 +575,7 @@ impl Cutscene {
     /// `duration` is known) inside `0..=duration`; weights in `0..1`; frame rate and speech
     /// strength sensible.
     pub fn validate(&mut self, duration: Option<f64>) -> Result<(), CutsceneError> {
-        for (index, key) in self.keys.iter().enumerate() {
-            if !key.time.is_finite() {
-                return Err(CutsceneError::BadTime { index, time: key.time });
-            }
-        }
-        self.keys.sort_by(|a, b| a.time.total_cmp(&b.time));
-        for pair in self.keys.windows(2) {
-            if pair[0].time == pair[1].time {
-                return Err(CutsceneError::DuplicateTime { time: pair[0].time });
-            }
-        }
+        sort_timed(&mut self.keys)?;
         let limit = duration.unwrap_or(MAX_DURATION_SECONDS);
         for key in &self.keys {
             if key.time < 0.0 || key.time > limit {
@@ -591,17 +616,7 @@ impl Cutscene {
     /// timeline, finite directions and points.
     fn validate_gaze(&mut self, limit: f64) -> Result<(), CutsceneError> {
         let lane = &mut self.gaze;
-        for (index, key) in lane.keys.iter().enumerate() {
-            if !key.time.is_finite() {
-                return Err(CutsceneError::BadTime { index, time: key.time });
-            }
-        }
-        lane.keys.sort_by(|a, b| a.time.total_cmp(&b.time));
-        for pair in lane.keys.windows(2) {
-            if pair[0].time == pair[1].time {
-                return Err(CutsceneError::DuplicateTime { time: pair[0].time });
-            }
-        }
+        sort_timed(&mut lane.keys)?;
         let point = |what: String, p: &[f32; 3]| match p.iter().find(|v| !v.is_finite()) {
             Some(v) => Err(CutsceneError::BadValue { what, value: *v as f64, range: "finite metres" }),
             None => Ok(()),
@@ -647,16 +662,7 @@ impl Cutscene {
 
     /// Adds a key, or replaces the one at the same time; keeps the keys sorted. Returns its index.
     pub fn insert_key(&mut self, key: CutsceneKey) -> usize {
-        match self.keys.binary_search_by(|k| k.time.total_cmp(&key.time)) {
-            Ok(i) => {
-                self.keys[i] = key;
-                i
-            }
-            Err(i) => {
-                self.keys.insert(i, key);
-                i
-            }
-        }
+        insert_timed(&mut self.keys, key)
     }
 
     /// Resolves a path written in the cutscene against the cutscene file's folder.
@@ -727,7 +733,7 @@ mod tests {
         // straight ahead is +Z
         let ahead = back.gaze.stand_in_point(&Look::Direction { yaw: 0.0, pitch: 0.0 }).unwrap();
         assert!(ahead[0].abs() < 1e-6 && ahead[1].abs() < 1e-6 && ahead[2] > 1.0);
-        // unsorted keys in a hand-edited file are sorted
+        // the file says which version wrote it
         let text = c.to_ron();
         assert!(text.contains("version: 2"), "{text}");
         // a version 1 file (no gaze lane) loads, empty lane, and saves as the current version

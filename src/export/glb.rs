@@ -229,51 +229,33 @@ pub fn bake_glb(character: &[u8], base: Option<&Path>, frames: &FaceFrames, name
         name: Some(name.to_string()),
         samplers: Vec::new(),
     };
+    // One linear sampler over the shared times and one channel per animated node property.
+    let add_channel = |animation: &mut json::Animation, output, node: usize, path| {
+        animation.samplers.push(json::animation::Sampler {
+            extensions: None,
+            extras: Default::default(),
+            input,
+            interpolation: Valid(json::animation::Interpolation::Linear),
+            output,
+        });
+        animation.channels.push(json::animation::Channel {
+            sampler: Index::new(animation.samplers.len() as u32 - 1),
+            target: json::animation::Target { extensions: None, extras: Default::default(), node: Index::new(node as u32), path: Valid(path) },
+            extensions: None,
+            extras: Default::default(),
+        });
+    };
     for node in &frames.nodes {
         if root.nodes.get(node.node).is_none() {
             return Err(ExportError::Gltf(format!("node {} is not in the file", node.node)));
         }
         let output = push_floats(&mut bin, &mut root, &node.weights, node.weights.len(), scalar, None);
-        animation.samplers.push(json::animation::Sampler {
-            extensions: None,
-            extras: Default::default(),
-            input,
-            interpolation: Valid(json::animation::Interpolation::Linear),
-            output,
-        });
-        animation.channels.push(json::animation::Channel {
-            sampler: Index::new(animation.samplers.len() as u32 - 1),
-            target: json::animation::Target {
-                extensions: None,
-                extras: Default::default(),
-                node: Index::new(node.node as u32),
-                path: Valid(json::animation::Property::MorphTargetWeights),
-            },
-            extensions: None,
-            extras: Default::default(),
-        });
+        add_channel(&mut animation, output, node.node, json::animation::Property::MorphTargetWeights);
     }
     let joints = gaze_joint_rotations(&root, frames);
     for (node, rotations) in &joints {
         let output = push_floats(&mut bin, &mut root, rotations, rotations.len() / 4, json::accessor::Type::Vec4, None);
-        animation.samplers.push(json::animation::Sampler {
-            extensions: None,
-            extras: Default::default(),
-            input,
-            interpolation: Valid(json::animation::Interpolation::Linear),
-            output,
-        });
-        animation.channels.push(json::animation::Channel {
-            sampler: Index::new(animation.samplers.len() as u32 - 1),
-            target: json::animation::Target {
-                extensions: None,
-                extras: Default::default(),
-                node: Index::new(*node as u32),
-                path: Valid(json::animation::Property::Rotation),
-            },
-            extensions: None,
-            extras: Default::default(),
-        });
+        add_channel(&mut animation, output, *node, json::animation::Property::Rotation);
     }
     root.animations.push(animation);
 

@@ -236,16 +236,18 @@ fn release(state: &mut StudioState) {
     state.ui.timeline_gesture = None;
 }
 
-/// The key nearest to `at` within the grab radius.
-fn nearest_key(state: &StudioState, geometry: &TimelineGeometry, at: egui::Pos2) -> Option<f64> {
-    state
-        .cutscene()
-        .keys
-        .iter()
-        .map(|k| (k.time, (geometry.x_of(k.time) - at.x).abs()))
+/// The time among `times` whose x is nearest to `at`, within the grab radius.
+fn nearest_time(times: impl Iterator<Item = f64>, geometry: &TimelineGeometry, at: egui::Pos2) -> Option<f64> {
+    times
+        .map(|t| (t, (geometry.x_of(t) - at.x).abs()))
         .filter(|(_, d)| *d <= KEY_GRAB_RADIUS)
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(t, _)| t)
+}
+
+/// The key nearest to `at` within the grab radius.
+fn nearest_key(state: &StudioState, geometry: &TimelineGeometry, at: egui::Pos2) -> Option<f64> {
+    nearest_time(state.cutscene().keys.iter().map(|k| k.time), geometry, at)
 }
 
 fn paint_ruler(painter: &egui::Painter, g: &TimelineGeometry, color: egui::Color32) {
@@ -389,15 +391,7 @@ fn gaze_menu(ui: &mut egui::Ui, state: &mut StudioState, g: &TimelineGeometry) {
 
 /// The gaze key nearest to `at` within the grab radius.
 fn nearest_gaze_key(state: &StudioState, g: &TimelineGeometry, at: egui::Pos2) -> Option<f64> {
-    state
-        .cutscene()
-        .gaze
-        .keys
-        .iter()
-        .map(|k| (k.time, (g.x_of(k.time) - at.x).abs()))
-        .filter(|(_, d)| *d <= KEY_GRAB_RADIUS)
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(t, _)| t)
+    nearest_time(state.cutscene().gaze.keys.iter().map(|k| k.time), g, at)
 }
 
 /// The gaze lane: the eyes' left-right angle (up is the character's right) where the lane owns
