@@ -25,9 +25,9 @@ use bevy_sketch_face::face::MouthShape;
 use bevy_sketch_face::lipsync::phones::{phone_openness, shape_openness};
 use bevy_sketch_face::lipsync::phones::{parse_phones, phone_at};
 use bevy_sketch_face::lipsync::score::{ScoreAccumulator, boundary_agreement, pearson};
-use bevy_sketch_face::lipsync::{AlignParams, Transcript};
+use bevy_sketch_face::lipsync::{AlignParams, StretchSource, Transcript};
 use bevy_sketch_face::lipsync::train::read_manifest;
-use bevy_sketch_face::lipsync::{LipSyncTrack, SpeakerCalibration};
+use bevy_sketch_face::lipsync::{LipSync, SpeakerCalibration};
 use clap::Parser;
 
 #[derive(Parser)]
@@ -153,7 +153,6 @@ struct ClosureCounts {
 impl ClosureCounts {
     fn add(&mut self, fps: f64, phones: &[bevy_sketch_face::lipsync::phones::PhoneInterval], plain: &[MouthShape], script: &[MouthShape], report: &bevy_sketch_face::lipsync::AlignmentReport) {
         use bevy_sketch_face::lipsync::phones::{is_closed, is_vowel};
-        use bevy_sketch_face::lipsync::StretchSource;
         let n = plain.len().min(script.len());
         let closed_near = |shown: &[MouthShape], f: usize| shown[f.saturating_sub(1)..(f + 2).min(n)].iter().any(|&s| is_closed(s));
         for f in 0..n {
@@ -219,16 +218,17 @@ fn fail(message: String) -> ! {
 
 fn main() {
     let args = Args::parse();
-    let mut model = match &args.model {
+    let model = match &args.model {
         Some(path) => {
             let bytes = std::fs::read(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
             ModelParams::from_bytes(&bytes).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())))
         }
         None => ModelParams::builtin(),
     };
+    let mut options = LipSync::new().with_model(model);
     if let Some(path) = &args.calibration {
         let calibration = SpeakerCalibration::load(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
-        model = calibration.apply(&model);
+        options = options.with_calibration(calibration);
     }
     let entries = read_manifest(&args.manifest).unwrap_or_else(|e| fail(e.to_string()));
     std::fs::create_dir_all(&args.out).unwrap_or_else(|e| fail(format!("{}: {e}", args.out.display())));
@@ -264,6 +264,8 @@ fn main() {
     let (mut spoken, mut jaw, mut blended) = (Vec::new(), Vec::new(), Vec::new());
     let (mut boundary_pairs, mut boundary_within) = (0usize, 0usize);
     let mut fallback_seconds = 0.0;
+    // speech time (the reference's non-silent phones) and how much of it fell back, by reason
+    let (mut speech_seconds, mut speech_fallback) = (0.0f64, std::collections::BTreeMap::<String, f64>::new());
     let mut fit_lines = String::new();
     let mut aligned_lines = String::new();
     let mut closure_counts = ClosureCounts::default();
@@ -276,8 +278,8 @@ fn main() {
         let mut result = None;
         for _ in 0..args.repeat.max(1) {
             let started = Instant::now();
-            let t = LipSyncTrack::analyze_wav(&model, &entry.audio)
-                .unwrap_or_else(|e| fail(format!("{}: {e}", entry.audio.display())));
+            // the script is aligned apart below, so the two costs are timed apart
+            let t = options.analyze(&entry.audio).unwrap_or_else(|e| fail(format!("{}: {e}", entry.audio.display()))).output;
             let plain_cues = t.to_cues(args.fps);
             plain_busy += started.elapsed().as_secs_f64();
             let started = Instant::now();
@@ -317,6 +319,15 @@ fn main() {
                 closure_counts.add(args.fps, &phones, &shown(&plain_written), &shown(&written), report);
             }
             fallback_seconds += report.fallback_seconds();
+            for ph in phones.iter().filter(|p| p.phone != "sil") {
+                speech_seconds += ph.end - ph.start;
+                for st in &report.stretches {
+                    if let StretchSource::Fallback(reason) = st.source {
+                        let overlap = (st.end.min(ph.end) - st.start.max(ph.start)).max(0.0);
+                        *speech_fallback.entry(format!("{reason:?}")).or_default() += overlap;
+                    }
+                }
+            }
             if let Some(script) = &transcript {
                 for a in &report.phones {
                     let word = script.words.get(a.word).map_or("", |w| w.text.as_str());
@@ -374,6 +385,15 @@ fn main() {
             audio_seconds / args.repeat.max(1) as f64
         );
         print_intervals("with transcript", &pooled);
+        let fell: f64 = speech_fallback.values().sum();
+        let reasons: Vec<String> = speech_fallback.iter().map(|(r, t)| format!("{r} {t:.1} s")).collect();
+        println!(
+            "speech time from the script: {:.1} % ({:.1} of {:.1} s of reference speech; fallback {})",
+            100.0 * (1.0 - fell / speech_seconds.max(1e-9)),
+            speech_seconds - fell,
+            speech_seconds,
+            if reasons.is_empty() { "none".to_string() } else { reasons.join(", ") }
+        );
         match pooled.paired_difference_intervals(&plain, block, 2000, 1) {
             Some(d) => {
                 let names = ["set_acc", "closed_f1", "pbm_rec", "vow_closed", "open_r"];

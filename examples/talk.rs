@@ -135,7 +135,7 @@ fn setup(
         // paused: the mouth starts with the audio, in `start_speaking`
         let analysis = match &line.cues {
             Some(cues) => LipSyncAnalysis::cue_file(cues.clone()),
-            None => LipSyncAnalysis::bytes(line.bytes.clone(), model),
+            None => LipSyncAnalysis::new(line.bytes.clone(), LipSync::new()),
         };
         commands.entity(kiko).insert(analysis.paused());
     }

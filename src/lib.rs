@@ -91,7 +91,7 @@ pub mod prelude {
     };
     pub use crate::face::{EyeGaze, Expression, FacePose, FaceRegion, LayerPose, LayerWeights, MouthShape};
     pub use crate::lipsync::{
-        LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
+        LipSync, LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
         LiveVoiceMouth, MouthCurve, VoiceEnded, VoiceSamples,
     };
     pub use crate::rig::{FaceRig, FaceRigFile, RigReport};

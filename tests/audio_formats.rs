@@ -7,7 +7,7 @@ use std::io::Cursor;
 use std::path::PathBuf;
 
 use bevy_sketch_face::lipsync::{AudioFormat, MonoStream};
-use bevy_sketch_face::lipsync::{AudioError, LipSyncTrack, ModelParams, MouthCurve};
+use bevy_sketch_face::lipsync::{AudioError, LipSync, LipSyncTrack, MouthCurve, SpeechSource};
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/voice").join(name)
@@ -117,19 +117,20 @@ fn lossy_formats_decode_to_the_wav_samples_within_the_codec_tolerance() {
 }
 
 #[test]
-fn wav_results_are_identical_on_every_entry_point() {
-    let model = ModelParams::builtin();
+fn wav_results_are_identical_on_every_source() {
+    let line = LipSync::new();
     let wav = bytes("line.wav");
-    let reference = LipSyncTrack::analyze_wav_reader(&model, Cursor::new(wav.clone())).unwrap();
-    assert_eq!(LipSyncTrack::analyze_file(&model, fixture("line.wav")).unwrap(), reference);
-    assert_eq!(LipSyncTrack::analyze_wav(&model, fixture("line.wav")).unwrap(), reference);
-    assert_eq!(LipSyncTrack::analyze_reader(&model, Cursor::new(wav.clone())).unwrap(), reference);
-    let cues = LipSyncTrack::cues_from_wav_reader(&model, Cursor::new(wav.clone()), 30.0).unwrap();
+    let reference = line.analyze_stream(MonoStream::new(Cursor::new(wav.clone())).unwrap()).unwrap().output;
+    assert_eq!(line.analyze(fixture("line.wav")).unwrap().output, reference);
+    assert_eq!(line.analyze(wav.clone()).unwrap().output, reference);
+    assert_eq!(line.analyze(SpeechSource::Reader(Box::new(Cursor::new(wav.clone())))).unwrap().output, reference);
+    let cues = line.cues(wav.clone(), 30.0).unwrap().output;
     assert_eq!(cues, reference.to_cues(30.0));
-    assert_eq!(LipSyncTrack::cues_from_file(&model, fixture("line.wav"), 30.0).unwrap(), cues);
-    let curve = MouthCurve::analyze_wav_reader(&model, Cursor::new(wav.clone())).unwrap();
-    assert_eq!(MouthCurve::analyze_file(&model, fixture("line.wav")).unwrap(), curve);
-    assert_eq!(MouthCurve::analyze_reader(&model, Cursor::new(wav)).unwrap(), curve);
+    assert_eq!(line.cues(fixture("line.wav"), 30.0).unwrap().output, cues);
+    let curve = line.curve(wav.clone()).unwrap().output;
+    assert_eq!(curve, MouthCurve::from(&reference));
+    assert_eq!(line.curve(fixture("line.wav")).unwrap().output, curve);
+    assert_eq!(line.curve(SpeechSource::Reader(Box::new(Cursor::new(wav)))).unwrap().output, curve);
 }
 
 /// Largest and mean absolute difference between two curves' weights at every 10 ms frame centre.
@@ -167,16 +168,16 @@ fn correlation(a: &[f32], b: &[f32]) -> f64 {
 /// (the others sit at shape changes, where a small difference tips the decision).
 #[test]
 fn every_format_gives_the_wav_mouth_curve() {
-    let model = ModelParams::builtin();
-    let wav = MouthCurve::analyze_file(&model, fixture("line.wav")).unwrap();
-    let wav_track = LipSyncTrack::analyze_file(&model, fixture("line.wav")).unwrap();
-    assert_eq!(MouthCurve::analyze_file(&model, fixture("line.flac")).unwrap(), wav, "FLAC: the identical curve");
+    let line = LipSync::new();
+    let wav = line.curve(fixture("line.wav")).map(|r| r.output).unwrap();
+    let wav_track = line.analyze(fixture("line.wav")).map(|r| r.output).unwrap();
+    assert_eq!(line.curve(fixture("line.flac")).map(|r| r.output).unwrap(), wav, "FLAC: the identical curve");
     for (name, max_mean, min_same) in [("line.ogg", 0.03, 0.85), ("line.mp3", 0.03, 0.85)] {
-        let curve = MouthCurve::analyze_file(&model, fixture(name)).unwrap();
+        let curve = line.curve(fixture(name)).map(|r| r.output).unwrap();
         assert_eq!(curve.len(), wav.len(), "{name}");
         assert!((curve.duration() - wav.duration()).abs() < 1e-9, "{name}: {} s vs {} s", curve.duration(), wav.duration());
         let (worst, mean) = curve_difference(&wav, &curve);
-        let track = LipSyncTrack::analyze_reader(&model, Cursor::new(bytes(name))).unwrap();
+        let track = line.analyze(bytes(name)).map(|r| r.output).unwrap();
         assert_eq!(MouthCurve::from(&track), curve, "{name}: reader and file agree");
         let frames = wav_track.frame_count(30.0);
         let same = (0..frames).filter(|&k| track.shape_at_frame(k, 30.0) == wav_track.shape_at_frame(k, 30.0)).count();
@@ -197,16 +198,16 @@ fn every_format_gives_the_wav_mouth_curve() {
 /// not a silently shorter analysis where the file says how long it is.
 #[test]
 fn damaged_files_of_every_format_are_typed_errors() {
-    let model = ModelParams::builtin();
+    let line = LipSync::new();
     for name in ["line.flac", "line.ogg", "line.mp3"] {
         let whole = bytes(name);
         // Cut at several places: mid-stream and inside the headers.
         for cut in [whole.len() * 2 / 3, whole.len() / 3, 60, 12] {
             let file = std::env::temp_dir().join(format!("audio_formats_cut_{}_{cut}_{name}", std::process::id()));
             std::fs::write(&file, &whole[..cut]).unwrap();
-            let from_file = MouthCurve::analyze_file(&model, &file);
+            let from_file = line.curve(&file).map(|r| r.output);
             std::fs::remove_file(&file).unwrap();
-            let from_reader = MouthCurve::analyze_reader(&model, Cursor::new(whole[..cut].to_vec()));
+            let from_reader = line.curve(whole[..cut].to_vec()).map(|r| r.output);
             for (how, result) in [("file", from_file), ("reader", from_reader)] {
                 match result {
                     Err(AudioError::StreamTruncated { .. } | AudioError::Corrupt { .. } | AudioError::Empty) => {}
@@ -218,7 +219,7 @@ fn damaged_files_of_every_format_are_typed_errors() {
         // Garbage after the format's magic bytes.
         let mut garbage = whole[..4].to_vec();
         garbage.extend((0..4000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8));
-        let err = MouthCurve::analyze_reader(&model, Cursor::new(garbage)).unwrap_err();
+        let err = line.curve(garbage).map(|r| r.output).unwrap_err();
         assert!(
             matches!(err, AudioError::Corrupt { .. } | AudioError::StreamTruncated { .. } | AudioError::UnsupportedFormat { .. }),
             "{name} garbage: {err}"
@@ -229,7 +230,7 @@ fn damaged_files_of_every_format_are_typed_errors() {
 
 #[test]
 fn an_id3_tag_before_mp3_frames_is_skipped() {
-    let model = ModelParams::builtin();
+    let line = LipSync::new();
     // An ID3v2.3 tag with one title frame, as taggers write it.
     let title = b"\x03Maybe we should meet for food";
     let mut frame = b"TIT2".to_vec();
@@ -242,24 +243,24 @@ fn an_id3_tag_before_mp3_frames_is_skipped() {
     tagged.extend_from_slice(&syncsafe);
     tagged.extend_from_slice(&frame);
     tagged.extend_from_slice(&bytes("line.mp3"));
-    let plain = MouthCurve::analyze_file(&model, fixture("line.mp3")).unwrap();
-    assert_eq!(MouthCurve::analyze_reader(&model, Cursor::new(tagged)).unwrap(), plain);
+    let plain = line.curve(fixture("line.mp3")).map(|r| r.output).unwrap();
+    assert_eq!(line.curve(tagged).map(|r| r.output).unwrap(), plain);
 }
 
 #[test]
 fn unsupported_and_unknown_inputs_name_the_supported_formats() {
-    let model = ModelParams::builtin();
+    let line = LipSync::new();
     for (input, expect_unknown) in [(&b"plain text, not audio"[..], true), (b"FORM\0\0\0\x20AIFFCOMM", false)] {
-        let err = MouthCurve::analyze_reader(&model, Cursor::new(input.to_vec())).unwrap_err();
+        let err = line.curve(input.to_vec()).map(|r| r.output).unwrap_err();
         assert_eq!(matches!(err, AudioError::UnknownFormat { .. }), expect_unknown, "{err}");
         let text = err.to_string();
         for format in ["WAV", "Ogg Vorbis", "FLAC", "MP3"] {
             assert!(text.contains(format), "{text}");
         }
     }
-    // The WAV-only reader entry points say where the other formats go.
-    let err = MouthCurve::analyze_wav_reader(&model, Cursor::new(bytes("line.ogg"))).unwrap_err();
-    assert!(matches!(err, AudioError::NotWav { .. }) && err.to_string().contains("analyze_reader"), "{err}");
+    // The WAV-only stream says where the other formats go.
+    let Err(err) = MonoStream::new(Cursor::new(bytes("line.ogg"))) else { panic!("Ogg read as WAV") };
+    assert!(matches!(err, AudioError::NotWav { .. }) && err.to_string().contains("SpeechSource"), "{err}");
 }
 
 proptest::proptest! {
@@ -279,7 +280,7 @@ proptest::proptest! {
             data[i] ^= value;
         }
         data.truncate(cut % (data.len() + 1));
-        let _ = MouthCurve::analyze_reader(&ModelParams::builtin(), Cursor::new(data));
+        let _ = LipSync::new().curve(data);
     }
 }
 

@@ -11,7 +11,7 @@ use std::process::{Command, Output};
 
 use bevy_sketch_face::capture::library::TransitionLibrary;
 use bevy_sketch_face::lipsync::phones::parse_phones;
-use bevy_sketch_face::lipsync::{CueTrack, LipSyncTrack, ModelParams, SpeakerCalibration};
+use bevy_sketch_face::lipsync::{CueTrack, LipSync, ModelParams, SpeakerCalibration};
 use serde_json::Value;
 
 fn data() -> Option<PathBuf> {
@@ -186,7 +186,7 @@ fn lipsync_batch_reports_a_broken_file_and_finishes_the_rest() {
     assert_eq!(doc["summary"]["files"], 8);
     assert_eq!(doc["summary"]["failed"], 1);
     assert!(doc["summary"]["real_time_factor"].as_f64().unwrap() > 1.0);
-    let model = ModelParams::builtin();
+    let line = LipSync::new();
     let mut written = 0;
     for entry in doc["files"].as_array().unwrap() {
         let source = PathBuf::from(entry["input"].as_str().unwrap());
@@ -200,7 +200,7 @@ fn lipsync_batch_reports_a_broken_file_and_finishes_the_rest() {
         let relative = source.strip_prefix(&input).unwrap();
         assert_eq!(output, out_dir.join(relative).with_extension("tsv"), "named after the input, folders kept");
         let text = std::fs::read_to_string(&output).unwrap();
-        let expected = LipSyncTrack::cues_from_file(&model, &source, 30.0).unwrap();
+        let expected = line.cues(&source, 30.0).unwrap().output;
         assert_eq!(text, expected.to_tsv(), "{}: the library's cues", source.display());
         assert!(CueTrack::load(&output).is_ok());
         written += 1;
@@ -223,7 +223,7 @@ fn lipsync_formats_fps_and_calibration() {
     let dir = temp_dir("formats");
     let wav = data.join("speech/praatio/bobby.wav");
     let model = ModelParams::builtin();
-    let expected = LipSyncTrack::cues_from_file(&model, &wav, 30.0).unwrap();
+    let expected = LipSync::new().cues(&wav, 30.0).unwrap().output;
     for format in ["tsv", "json", "xml", "csv"] {
         let out = sketch_face(&["lipsync", s(&wav), "--out", s(&dir), "--format", format, "--quiet"]);
         assert_eq!(code(&out), 0, "{format}: {}", String::from_utf8_lossy(&out.stderr));
@@ -273,7 +273,7 @@ fn lipsync_formats_fps_and_calibration() {
     let out = sketch_face(&["lipsync", s(&wav), "--out", s(&dir.join("fps24")), "--fps", "24"]);
     assert_eq!(code(&out), 0);
     let at24 = std::fs::read_to_string(dir.join("fps24/bobby.tsv")).unwrap();
-    assert_eq!(at24, LipSyncTrack::cues_from_file(&model, &wav, 24.0).unwrap().to_tsv());
+    assert_eq!(at24, LipSync::new().cues(&wav, 24.0).unwrap().output.to_tsv());
     // A calibration (fitted on the longest shared recording; bobby is too short to fit one).
     let samples = bevy_sketch_face::lipsync::audio::read_wav_16k(data.join("speech/mfa/acoustic_corpus.wav")).unwrap();
     let phones = parse_phones(&std::fs::read_to_string(data.join("speech/mfa/acoustic_corpus.phones.tsv")).unwrap()).unwrap();
@@ -283,10 +283,18 @@ fn lipsync_formats_fps_and_calibration() {
     let out = sketch_face(&["lipsync", s(&wav), "--out", s(&dir.join("calibrated")), "--calibration", s(&calibration_path)]);
     assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
     let calibrated = std::fs::read_to_string(dir.join("calibrated/bobby.tsv")).unwrap();
-    assert_eq!(calibrated, LipSyncTrack::cues_from_file(&calibration.apply(&model), &wav, 30.0).unwrap().to_tsv());
+    assert_eq!(calibrated, LipSync::new().with_calibration(calibration.clone()).cues(&wav, 30.0).unwrap().output.to_tsv());
     assert_ne!(calibrated, expected.to_tsv(), "the calibration reached the analysis");
     let out = sketch_face(&["lipsync", s(&wav), "--calibration", s(&dir.join("missing.calibration.ron"))]);
     assert_eq!(code(&out), 1);
+    // --language: English tags run, others are a usage error naming the supported ones
+    let out = sketch_face(&["lipsync", s(&wav), "--out", s(&dir.join("en_gb")), "--language", "en-GB"]);
+    assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(std::fs::read_to_string(dir.join("en_gb/bobby.tsv")).unwrap(), expected.to_tsv());
+    let out = sketch_face(&["lipsync", s(&wav), "--language", "fr"]);
+    assert_eq!(code(&out), 2);
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert!(message.contains("\"fr\"") && message.contains("supported: en"), "{message}");
     // line.wav and line.ogg in one folder would both write line.tsv
     let same = dir.join("same");
     std::fs::create_dir_all(&same).unwrap();
@@ -379,7 +387,7 @@ fn lipsync_takes_the_lines_script() {
     let entry = &doc["files"][0];
     assert!(entry["script"].as_str().unwrap().contains("from the script"), "{entry}");
     let transcript = bevy_sketch_face::lipsync::Transcript::parse("Bobby ripped the ledger.").unwrap();
-    let (track, _) = LipSyncTrack::analyze_file_with_transcript(&ModelParams::builtin(), &wav, &transcript).unwrap();
+    let track = LipSync::new().with_transcript(transcript).analyze(&wav).unwrap().output;
     assert_eq!(std::fs::read_to_string(dir.join("bobby.tsv")).unwrap(), track.to_cues(30.0).to_tsv(), "the library's scripted cues");
     // a .txt beside the audio
     std::fs::remove_file(dir.join("bobby.tsv")).unwrap();

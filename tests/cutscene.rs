@@ -515,14 +515,9 @@ fn cues_of_the_demo_equal_the_lip_sync_librarys() {
     let cues = export::cutscene_cues(&prepared, &inputs, 30.0).unwrap();
     // the demo holds its line's script: the cues are those of the scripted analysis
     let script = bevy_sketch_face::lipsync::Transcript::parse(prepared.cutscene().transcript.as_deref().unwrap()).unwrap();
-    let (track, alignment) = bevy_sketch_face::lipsync::LipSyncTrack::analyze_file_with_transcript(
-        &bevy_sketch_face::lipsync::ModelParams::builtin(),
-        assets().join("audio/kiko_hello.wav"),
-        &script,
-    )
-    .unwrap();
-    assert_eq!(cues, track.to_cues(30.0));
-    eprintln!("the demo line and its script: {}", alignment.summary());
+    let scripted = bevy_sketch_face::lipsync::LipSync::new().with_transcript(script).analyze(assets().join("audio/kiko_hello.wav")).unwrap();
+    assert_eq!(cues, scripted.output.to_cues(30.0));
+    eprintln!("the demo line and its script: {}", scripted.alignment.unwrap().summary());
     assert!(cues.cues.len() > 10);
     // Rhubarb TSV round trip (TSV marks the end with an X line of its own)
     let back = bevy_sketch_face::lipsync::CueTrack::from_tsv(&cues.to_tsv()).unwrap();

@@ -5,11 +5,10 @@
 
 use std::path::PathBuf;
 
-use bevy_sketch_face::lipsync::model::ModelParams;
 use bevy_sketch_face::lipsync::phones::parse_phones;
 use bevy_sketch_face::lipsync::score::{ScoreAccumulator, Scores};
 use bevy_sketch_face::lipsync::train::read_manifest;
-use bevy_sketch_face::lipsync::{CueTrack, LipSyncTrack};
+use bevy_sketch_face::lipsync::{CueTrack, LipSync, LipSyncTrack};
 
 fn speech_dir() -> Option<PathBuf> {
     match std::env::var_os("SKETCH_FACE_DATA") {
@@ -60,11 +59,11 @@ fn rust_metrics_reproduce_the_reference_scores_of_rhubarb() {
 
 /// Analyses a manifest with the built-in model and scores the cues as written to TSV.
 fn analyse_manifest(manifest: &PathBuf) -> Scores {
-    let model = ModelParams::builtin();
+    let line = LipSync::new();
     let out = std::env::temp_dir().join(format!("lipsync_data_{}_{}", std::process::id(), manifest.file_stem().unwrap().to_string_lossy()));
     std::fs::create_dir_all(&out).unwrap();
     for entry in read_manifest(manifest).expect("manifest readable") {
-        let track = LipSyncTrack::analyze_wav(&model, &entry.audio).unwrap_or_else(|e| panic!("{}: {e}", entry.audio.display()));
+        let track = line.analyze(&entry.audio).unwrap_or_else(|e| panic!("{}: {e}", entry.audio.display())).output;
         assert!(!track.frames.is_empty());
         track.to_cues(30.0).save(out.join(format!("{}.tsv", entry.id))).unwrap();
     }
@@ -114,7 +113,6 @@ fn scripts(dir: &std::path::Path) -> Vec<(String, String)> {
 fn analyse_with_scripts(dir: &std::path::Path, manifest: &str, offset: usize) -> (Scores, Scores, f64) {
     use bevy_sketch_face::lipsync::score::boundary_agreement;
     use bevy_sketch_face::lipsync::Transcript;
-    let model = ModelParams::builtin();
     let table = scripts(dir);
     let entries = read_manifest(&dir.join(manifest)).expect("manifest readable");
     let (mut plain, mut scripted) = (ScoreAccumulator::new(30.0, 1), ScoreAccumulator::new(30.0, 1));
@@ -124,8 +122,9 @@ fn analyse_with_scripts(dir: &std::path::Path, manifest: &str, offset: usize) ->
         let text = &table.iter().find(|(k, _)| k == id).unwrap_or_else(|| panic!("no script for {id}")).1;
         let transcript = Transcript::parse(text).unwrap_or_else(|e| panic!("{id}: {e}"));
         let phones = parse_phones(&std::fs::read_to_string(&entry.phones).expect("alignment readable")).expect("alignment parses");
-        let track = LipSyncTrack::analyze_wav(&model, &entry.audio).unwrap_or_else(|e| panic!("{}: {e}", entry.audio.display()));
-        let (with, report) = LipSyncTrack::analyze_wav_with_transcript(&model, &entry.audio, &transcript).unwrap();
+        let track = LipSync::new().analyze(&entry.audio).unwrap_or_else(|e| panic!("{}: {e}", entry.audio.display())).output;
+        let aligned = LipSync::new().with_transcript(transcript).analyze(&entry.audio).unwrap();
+        let (with, report) = (aligned.output, aligned.alignment.expect("a script gives a report"));
         // what a cue file holds (two decimals), as the benchmark scores it
         let written = |t: &LipSyncTrack| CueTrack::from_tsv(&t.to_cues(30.0).to_tsv()).unwrap();
         plain.add(&phones, &written(&track).cues);

@@ -6,7 +6,7 @@
 use std::io::Read;
 
 use bevy_sketch_face::face::MouthShape;
-use bevy_sketch_face::lipsync::{LipSyncTrack, ModelParams};
+use bevy_sketch_face::lipsync::{LipSync, SpeechSource};
 
 const RATE: u32 = 16_000;
 const SECONDS: u64 = 2 * 60 * 60;
@@ -91,9 +91,9 @@ fn peak_resident_bytes() -> Option<u64> {
 
 #[test]
 fn a_two_hour_wav_becomes_cues_in_bounded_memory() {
-    let model = ModelParams::builtin();
     let before = peak_resident_bytes();
-    let cues = LipSyncTrack::cues_from_wav_reader(&model, SyntheticSpeech::new(), 30.0).expect("the stream decodes");
+    let source = SpeechSource::Reader(Box::new(SyntheticSpeech::new()));
+    let cues = LipSync::new().cues(source, 30.0).expect("the stream decodes").output;
     assert_eq!(cues.duration, SECONDS as f64);
     // Every 0.8 s syllable opens and closes the mouth: about two cues per syllable.
     let syllables = SECONDS as f64 / 0.8;

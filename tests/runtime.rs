@@ -209,9 +209,8 @@ fn the_bundled_line_moves_kikos_jaw() {
     let assets = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/assets"));
     let mut app = headless_app(&assets);
     let line = assets.join("audio/kiko_hello.wav");
-    let model = Arc::new(bevy_sketch_face::lipsync::ModelParams::builtin());
     let kiko = spawn_character(&mut app, "characters/kiko.glb", FacePose::default());
-    app.world_mut().entity_mut(kiko).insert(LipSyncAnalysis::wav_file(line, model).paused());
+    app.world_mut().entity_mut(kiko).insert(LipSyncAnalysis::new(line, LipSync::new()).paused());
     wait_bound(&mut app, kiko);
     update_until(&mut app, "the analysis of the bundled line", |world| world.get::<LipSyncPlayback>(kiko).is_some());
     let duration = app.world().get::<LipSyncPlayback>(kiko).unwrap().curve.duration();

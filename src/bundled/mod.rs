@@ -35,7 +35,7 @@ pub const ROBOT_EXPRESSIVE_RIG: &str = "embedded://bevy_sketch_face/rigs/robot_e
 pub const MORPH_STRESS_TEST_RIG: &str = "embedded://bevy_sketch_face/rigs/morph_stress_test.facerig.ron";
 
 /// The demo voice line's bytes (WAV), for analyses that read audio themselves
-/// (`LipSyncAnalysis::bytes`).
+/// (`LipSyncAnalysis::new(DEMO_VOICE_LINE_BYTES.to_vec(), LipSync::new())`).
 pub const DEMO_VOICE_LINE_BYTES: &[u8] = include_bytes!("../../assets/audio/kiko_hello.wav");
 
 /// The name of this crate's folder inside the `embedded://` source.

@@ -33,4 +33,4 @@ pub use player::{
 };
 pub use gaze_lane::{GazeClaim, PreparedGaze};
 pub use prepared::PreparedCutscene;
-pub use sources::{CutsceneInputs, InputKind, PrepareReport};
+pub use sources::{CutsceneInputs, InputKind, PrepareReport, lip_sync_options};

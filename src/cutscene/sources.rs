@@ -10,7 +10,8 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use crate::lipsync::{CueTrack, MonoStream, ModelParams, MouthCurve, SpeakerCalibration, Transcript};
+use crate::lipsync::align::summary_of;
+use crate::lipsync::{CueTrack, LipSync, MonoStream, MouthCurve, SpeakerCalibration, Stretch, Transcript};
 use crate::timeline::library::TransitionLibrary;
 
 use super::document::{Cutscene, CutsceneError, LipSyncSource};
@@ -53,6 +54,9 @@ pub struct PrepareReport {
     pub audio_hash: Option<[u8; 32]>,
     /// With a transcript: how much of the line followed the script (the alignment's summary).
     pub alignment: Option<String>,
+    /// With a transcript: the stretches of the line that followed it and those that fell back
+    /// to the analysis without it, and why (from the analysis or its cache).
+    pub stretches: Vec<Stretch>,
     /// Whether the lip-sync came from a valid cache (no analysis ran).
     pub cache_hit: bool,
     /// A fresh cache to write (its path as written in the cutscene, and its bytes) when the
@@ -120,6 +124,28 @@ fn text(bytes: &[u8], what: &str, path: &str) -> Result<String, CutsceneError> {
         .map_err(|_| CutsceneError::LipSync(format!("{what} {path} is not UTF-8 text")))
 }
 
+/// The lip-sync analysis a cutscene asks for: the shipped model, its speaker calibration (read
+/// from `inputs`) and its transcript. What preparing, the bake's cues and the studio all run, so
+/// a line is analysed the same way wherever it is played or exported.
+pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<LipSync, CutsceneError> {
+    let mut options = LipSync::new();
+    if let LipSyncSource::Analyze { calibration: Some(path), .. } = &cutscene.lip_sync {
+        let bytes = inputs
+            .calibration
+            .as_deref()
+            .ok_or_else(|| CutsceneError::LipSync(format!("the speaker calibration {path} was not read")))?;
+        let calibration = SpeakerCalibration::from_ron(&text(bytes, "speaker calibration", path)?)
+            .map_err(|e| CutsceneError::LipSync(format!("speaker calibration {path}: {e}")))?;
+        options = options.with_calibration(calibration);
+    }
+    if let Some(text) = &cutscene.transcript {
+        let transcript =
+            Transcript::parse(text).map_err(|e| CutsceneError::LipSync(format!("the cutscene's transcript: {e}")))?;
+        options = options.with_transcript(transcript);
+    }
+    Ok(options)
+}
+
 impl PreparedCutscene {
     /// Prepares `cutscene` from the bytes of the files it names (see [`CutsceneInputs`]),
     /// analysing the audio unless a valid cache or a cue file provides the curve.
@@ -160,7 +186,7 @@ impl PreparedCutscene {
                 let curve = MouthCurve::from_cues(&cues).map_err(|e| CutsceneError::LipSync(format!("cue file {file}: {e}")))?;
                 Some(Arc::new(curve))
             }
-            LipSyncSource::Analyze { calibration, cache } => {
+            LipSyncSource::Analyze { cache, .. } => {
                 let Some(audio) = &audio else {
                     return Err(CutsceneError::LipSync("lip-sync analysis needs audio; set `audio` or `lip_sync: None`".into()));
                 };
@@ -173,38 +199,34 @@ impl PreparedCutscene {
                     hasher.update(part.unwrap_or_default());
                 }
                 let hash = *hasher.finalize().as_bytes();
-                let cached = inputs.cache.as_deref().and_then(|bytes| MouthCurve::from_bytes(bytes).ok()).filter(|(_, h)| *h == hash);
+                // A scripted line's cache must also say where the script was followed (version 1
+                // files do not): without that it is rebuilt.
+                let scripted = cutscene.transcript.is_some();
+                let cached = inputs
+                    .cache
+                    .as_deref()
+                    .and_then(|bytes| MouthCurve::from_bytes(bytes).ok())
+                    .filter(|file| file.source_hash == hash && file.stretches.is_empty() != scripted);
                 match cached {
-                    Some((curve, _)) => {
+                    Some(file) => {
                         report.cache_hit = true;
-                        Some(Arc::new(curve))
+                        if scripted {
+                            report.alignment = Some(summary_of(&file.stretches, file.curve.duration()));
+                            report.stretches = file.stretches;
+                        }
+                        Some(Arc::new(file.curve))
                     }
                     None => {
-                        let mut model = ModelParams::builtin();
-                        if let Some(path) = calibration {
-                            let bytes = inputs
-                                .calibration
-                                .as_deref()
-                                .ok_or_else(|| CutsceneError::LipSync(format!("the speaker calibration {path} was not read")))?;
-                            let calibration = SpeakerCalibration::from_ron(&text(bytes, "speaker calibration", path)?)
-                                .map_err(|e| CutsceneError::LipSync(format!("speaker calibration {path}: {e}")))?;
-                            model = calibration.apply(&model);
+                        let result = lip_sync_options(&cutscene, inputs)?
+                            .curve(audio.clone())
+                            .map_err(|e| CutsceneError::Audio { path: audio_path(), message: e.to_string() })?;
+                        if let Some(alignment) = result.alignment {
+                            report.alignment = Some(alignment.summary());
+                            report.stretches = alignment.stretches;
                         }
-                        let audio_error = |e: crate::lipsync::AudioError| CutsceneError::Audio { path: audio_path(), message: e.to_string() };
-                        let curve = match &cutscene.transcript {
-                            Some(text) => {
-                                let transcript = Transcript::parse(text)
-                                    .map_err(|e| CutsceneError::LipSync(format!("the cutscene's transcript: {e}")))?;
-                                let (curve, alignment) =
-                                    MouthCurve::analyze_reader_with_transcript(&model, Cursor::new(audio.clone()), &transcript)
-                                        .map_err(audio_error)?;
-                                report.alignment = Some(alignment.summary());
-                                curve
-                            }
-                            None => MouthCurve::analyze_reader(&model, Cursor::new(audio.clone())).map_err(audio_error)?,
-                        };
+                        let curve = result.output;
                         if let Some(cache) = cache {
-                            report.cache_update = Some((cache.clone(), curve.to_bytes(&hash)));
+                            report.cache_update = Some((cache.clone(), curve.to_bytes(&hash, &report.stretches)));
                         }
                         Some(Arc::new(curve))
                     }

@@ -12,14 +12,13 @@ pub mod clip;
 pub mod csv;
 pub mod glb;
 
-use std::io::Cursor;
 use std::path::PathBuf;
 
 use serde_json::Value;
 
 use crate::cutscene::{CutsceneInputs, LipSyncSource, PreparedCutscene};
 use crate::face::FacePose;
-use crate::lipsync::{CueTrack, LipSyncTrack, ModelParams, SpeakerCalibration};
+use crate::lipsync::CueTrack;
 use crate::rig::{CompiledRig, EvalScratch, FaceRig, FaceRigFile, RigReport, inspect_gltf_bytes};
 
 pub use glb::{BakeReport, bake_glb};
@@ -186,8 +185,8 @@ pub fn sample_frames_for_nodes(
 }
 
 /// The cutscene's mouth cues at `fps`, as this crate's lip-sync writes them: for an analysed line
-/// the cues of the analysis itself (`LipSyncTrack::cues_from_reader`, or with the cutscene's
-/// transcript aligned, the speaker calibration applied), for a cue file its cues. `inputs` holds the files the cutscene
+/// the cues of the analysis itself (with the cutscene's transcript aligned and its speaker
+/// calibration applied, as [`crate::cutscene::lip_sync_options`] sets them), for a cue file its cues. `inputs` holds the files the cutscene
 /// names ([`CutsceneInputs::read_from_disk`]).
 pub fn cutscene_cues(prepared: &PreparedCutscene, inputs: &CutsceneInputs, fps: f64) -> Result<CueTrack, ExportError> {
     let cutscene = prepared.cutscene();
@@ -203,25 +202,11 @@ pub fn cutscene_cues(prepared: &PreparedCutscene, inputs: &CutsceneInputs, fps: 
             };
             parsed.map_err(|e| ExportError::Unsupported(format!("cue file {file}: {e}")))
         }
-        LipSyncSource::Analyze { calibration, .. } => {
+        LipSyncSource::Analyze { .. } => {
             let audio = inputs.audio.as_deref().ok_or_else(|| ExportError::Unsupported("the cutscene's audio was not read".into()))?;
-            let mut model = ModelParams::builtin();
-            if let (Some(path), Some(bytes)) = (calibration, inputs.calibration.as_deref()) {
-                let calibration = SpeakerCalibration::from_ron(&String::from_utf8_lossy(bytes))
-                    .map_err(|e| ExportError::Unsupported(format!("speaker calibration {path}: {e}")))?;
-                model = calibration.apply(&model);
-            }
-            let audio_error = |e: crate::lipsync::AudioError| ExportError::Unsupported(format!("the cutscene's audio: {e}"));
-            let reader = Cursor::new(audio.to_vec());
-            match &cutscene.transcript {
-                Some(text) => {
-                    let transcript = crate::lipsync::Transcript::parse(text)
-                        .map_err(|e| ExportError::Unsupported(format!("the cutscene's transcript: {e}")))?;
-                    let (track, _) = LipSyncTrack::analyze_reader_with_transcript(&model, reader, &transcript).map_err(audio_error)?;
-                    Ok(track.to_cues(fps))
-                }
-                None => LipSyncTrack::cues_from_reader(&model, reader, fps).map_err(audio_error),
-            }
+            let options = crate::cutscene::lip_sync_options(cutscene, inputs).map_err(|e| ExportError::Unsupported(e.to_string()))?;
+            let result = options.cues(audio.to_vec(), fps).map_err(|e| ExportError::Unsupported(format!("the cutscene's audio: {e}")))?;
+            Ok(result.output)
         }
     }
 }

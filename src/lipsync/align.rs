@@ -152,6 +152,30 @@ pub enum FallbackReason {
     TooLongToAlign,
 }
 
+impl FallbackReason {
+    /// Every reason, in declaration order.
+    pub const ALL: [FallbackReason; 6] = [
+        FallbackReason::PoorFit,
+        FallbackReason::UnscriptedSpeech,
+        FallbackReason::NonSpeech,
+        FallbackReason::Unpronounceable,
+        FallbackReason::ScriptTooLong,
+        FallbackReason::TooLongToAlign,
+    ];
+
+    /// What the reason means, for a user.
+    pub fn describe(self) -> &'static str {
+        match self {
+            FallbackReason::PoorFit => "the script's words fit the audio poorly here",
+            FallbackReason::UnscriptedSpeech => "speech the script does not hold",
+            FallbackReason::NonSpeech => "non-speech in the script ([laughs], <cough>)",
+            FallbackReason::Unpronounceable => "words the dictionary cannot pronounce (another script)",
+            FallbackReason::ScriptTooLong => "the script needs more time than the audio has",
+            FallbackReason::TooLongToAlign => "the line is too long to align; split the recording",
+        }
+    }
+}
+
 /// Where a stretch of the result comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StretchSource {
@@ -226,26 +250,32 @@ impl AlignmentReport {
 
     /// One line for logs: share of the audio from the script and each fallback reason.
     pub fn summary(&self) -> String {
-        let mut reasons: Vec<(FallbackReason, f64)> = Vec::new();
-        for s in &self.stretches {
-            if let StretchSource::Fallback(r) = s.source {
-                match reasons.iter_mut().find(|(q, _)| *q == r) {
-                    Some((_, t)) => *t += s.end - s.start,
-                    None => reasons.push((r, s.end - s.start)),
-                }
+        summary_of(&self.stretches, self.duration)
+    }
+}
+
+/// [`AlignmentReport::summary`] from the stretches alone (all a cached analysis keeps).
+pub fn summary_of(stretches: &[Stretch], duration: f64) -> String {
+    let fallback_seconds: f64 = stretches.iter().filter(|s| s.source != StretchSource::Script).map(|s| s.end - s.start).sum();
+    let mut reasons: Vec<(FallbackReason, f64)> = Vec::new();
+    for s in stretches {
+        if let StretchSource::Fallback(r) = s.source {
+            match reasons.iter_mut().find(|(q, _)| *q == r) {
+                Some((_, t)) => *t += s.end - s.start,
+                None => reasons.push((r, s.end - s.start)),
             }
         }
-        let mut text = format!(
-            "{:.1} of {:.1} s from the script",
-            // rounding can leave a tiny negative when all of it fell back: never print "-0.0"
-            (self.duration - self.fallback_seconds()).max(0.0),
-            self.duration
-        );
-        for (r, t) in reasons {
-            text.push_str(&format!(", {t:.1} s fallback ({r:?})"));
-        }
-        text
     }
+    let mut text = format!(
+        "{:.1} of {:.1} s from the script",
+        // rounding can leave a tiny negative when all of it fell back: never print "-0.0"
+        (duration - fallback_seconds).max(0.0),
+        duration
+    );
+    for (r, t) in reasons {
+        text.push_str(&format!(", {t:.1} s fallback ({r:?})"));
+    }
+    text
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,12 +4,11 @@
 //! [`INTERNAL_RATE`], streamed chunk by chunk so a file of any length is read in bounded memory.
 //!
 //! Which decoder reads a file is decided by its first bytes ([`detect_format`]), never by its
-//! name. Entry points that take a path ([`MonoStream::open`], [`read_wav_16k`], and the
-//! `analyze_wav` / `analyze_file` functions of the track and the curve) read every format;
-//! entry points that take any `R: Read` and are named for WAV ([`MonoStream::new`],
-//! [`decode_mono_16k`], `*_wav_reader`) read WAV only, and [`MonoStream::any_format`] (with the
-//! `*_reader` functions built on it) reads every format from a `Read + Send + Sync + 'static`
-//! reader, which the compressed-format decoder needs. WAV goes through the same code on every
+//! name. Entry points that take a path ([`MonoStream::open`], [`read_wav_16k`], and
+//! [`super::LipSync`] given a file) read every format; entry points that take any `R: Read`
+//! ([`MonoStream::new`], [`decode_mono_16k`]) read WAV only, and [`MonoStream::any_format`]
+//! (behind [`super::LipSync`] given bytes or a reader) reads every format from a
+//! `Read + Send + Sync + 'static` reader, which the compressed-format decoder needs. WAV goes through the same code on every
 //! entry point, so its results are identical whichever is used.
 //!
 //! Non-finite samples (NaN, +-inf, only possible in float files) are replaced by silence (0.0)
@@ -769,11 +768,11 @@ mod tests {
         }
         assert!(all.iter().all(|v| v.is_finite() && v.abs() <= 2.0 * SAMPLE_LIMIT), "resampled samples stay bounded");
         let model = crate::lipsync::ModelParams::builtin();
-        let track = crate::lipsync::LipSyncTrack::analyze_wav_reader(&model, Cursor::new(bytes)).unwrap();
+        let track = crate::lipsync::LipSync::new().analyze_stream(MonoStream::new(Cursor::new(bytes)).unwrap()).unwrap().output;
         assert!(track.frames.iter().all(|f| f.jaw.is_finite() && f.shapes.iter().all(|w| w.is_finite())));
         // samples handed in directly get the same cleaning
         let raw = [0.1, f32::NAN, f32::MAX, -f32::MAX, f32::INFINITY, 0.2].repeat(2000);
-        let direct = crate::lipsync::LipSyncTrack::analyze_samples(&model, &raw);
+        let direct = crate::lipsync::LipSyncTrack::from_samples(&model, &raw);
         assert!(direct.frames.iter().all(|f| f.jaw.is_finite() && f.shapes.iter().all(|w| w.is_finite())));
         assert_eq!(clean_sample(1.0e9, &mut 0), SAMPLE_LIMIT);
         assert_eq!(clean_sample(-0.5, &mut 0), -0.5);

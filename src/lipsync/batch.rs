@@ -1,9 +1,8 @@
 //! Many voice lines at once (what `sketch-face lipsync` runs): finding the audio files under
 //! folders, and analysing them to mouth cues on several threads, each file's error reported
-//! without stopping the others. Each file is streamed in bounded memory as
-//! [`LipSyncTrack::cues_from_file`] does alone, and its cues equal that call's; a line with a
-//! script is aligned to it ([`LipSyncTrack::analyze_file_with_transcript`]), which holds that
-//! line's whole analysis while it runs.
+//! without stopping the others. Each file is streamed in bounded memory as [`LipSync::cues`]
+//! does alone, and its cues equal that call's; a line with a script is aligned to it, which
+//! holds that line's whole analysis while it runs.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -12,8 +11,7 @@ use std::time::Instant;
 
 use super::coded::{AudioError, AudioFormat};
 use super::cues::CueTrack;
-use super::model::ModelParams;
-use super::track::LipSyncTrack;
+use super::analysis::LipSync;
 use super::transcript::{Transcript, TranscriptError};
 
 /// An input that could not be listed.
@@ -91,19 +89,16 @@ pub fn script_beside(audio: &Path) -> Option<PathBuf> {
     (script != audio && script.is_file()).then_some(script)
 }
 
-fn analyze_line(model: &ModelParams, input: &Path, script: Option<&str>, fps: f64) -> (Result<CueTrack, LineError>, Option<String>) {
-    match script {
-        None => (LipSyncTrack::cues_from_file(model, input, fps).map_err(LineError::from), None),
-        Some(text) => {
-            let transcript = match Transcript::parse(text) {
-                Ok(t) => t,
-                Err(e) => return (Err(e.into()), None),
-            };
-            match LipSyncTrack::analyze_file_with_transcript(model, input, &transcript) {
-                Ok((track, report)) => (Ok(track.to_cues(fps)), Some(report.summary())),
-                Err(e) => (Err(e.into()), None),
-            }
-        }
+fn analyze_line(options: &LipSync, input: &Path, script: Option<&str>, fps: f64) -> (Result<CueTrack, LineError>, Option<String>) {
+    let mut line = options.clone();
+    line.transcript = match script.map(Transcript::parse) {
+        None => None,
+        Some(Ok(transcript)) => Some(transcript),
+        Some(Err(e)) => return (Err(e.into()), None),
+    };
+    match line.cues(input, fps) {
+        Ok(result) => (Ok(result.output), result.alignment.map(|a| a.summary())),
+        Err(e) => (Err(e.into()), None),
     }
 }
 
@@ -112,12 +107,13 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
-/// Analyses `files` to cues at `fps` on `jobs` threads (at least one, at most one per file),
-/// each with its script when `scripts[i]` holds one (`scripts` may be shorter than `files`).
+/// Analyses `files` to cues at `fps` on `jobs` threads (at least one, at most one per file)
+/// with the model and calibration of `options`, each with its script when `scripts[i]` holds
+/// one (`scripts` may be shorter than `files`; a script in `options` is not used).
 /// `on_done` is called on the calling thread as each file finishes (for progress), with its
 /// position in `files`; the results come back in the order of `files`.
 pub fn analyze_lines(
-    model: &ModelParams,
+    options: &LipSync,
     files: &[PathBuf],
     scripts: &[Option<String>],
     fps: f64,
@@ -138,7 +134,7 @@ pub fn analyze_lines(
                     let Some(input) = files.get(index) else { break };
                     let started = Instant::now();
                     let script = scripts.get(index).and_then(|s| s.as_deref());
-                    let (cues, alignment) = analyze_line(model, input, script, fps);
+                    let (cues, alignment) = analyze_line(options, input, script, fps);
                     let result = LineResult { input: input.clone(), cues, alignment, seconds: started.elapsed().as_secs_f64() };
                     if sender.send((index, result)).is_err() {
                         break;
@@ -179,7 +175,7 @@ mod tests {
     fn results_keep_the_input_order_and_equal_single_file_cues() {
         let dir = std::env::temp_dir().join(format!("batch_run_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let model = ModelParams::builtin();
+        let line = LipSync::new();
         let mut files = Vec::new();
         for (i, tone) in [220.0f32, 330.0, 440.0].iter().enumerate() {
             let path = dir.join(format!("{i}.wav"));
@@ -196,21 +192,21 @@ mod tests {
         std::fs::write(&broken, b"RIFF\x10\0\0\0WAVEjunkjunk").unwrap();
         files.insert(1, broken);
         let mut seen = Vec::new();
-        let results = analyze_lines(&model, &files, &[], 30.0, 3, |i, _| seen.push(i));
+        let results = analyze_lines(&line, &files, &[], 30.0, 3, |i, _| seen.push(i));
         seen.sort();
         assert_eq!(seen, [0, 1, 2, 3]);
         assert_eq!(results.len(), 4);
         for (result, file) in results.iter().zip(&files) {
             assert_eq!(&result.input, file);
             match &result.cues {
-                Ok(cues) => assert_eq!(cues, &LipSyncTrack::cues_from_file(&model, file, 30.0).unwrap()),
+                Ok(cues) => assert_eq!(cues, &line.cues(file, 30.0).unwrap().output),
                 Err(_) => assert!(file.ends_with("broken.wav")),
             }
         }
         assert!(results[1].cues.is_err());
         // scripts: one file with a script (a bad one is a typed error of that file alone)
         let scripts = vec![Some("   ".to_string()), None, Some("a tone".to_string())];
-        let results = analyze_lines(&model, &files, &scripts, 30.0, 2, |_, _| {});
+        let results = analyze_lines(&line, &files, &scripts, 30.0, 2, |_, _| {});
         assert!(matches!(results[0].cues, Err(LineError::Transcript(_))));
         assert!(results[2].cues.is_ok() && results[2].alignment.is_some());
         assert!(results[3].cues.is_ok() && results[3].alignment.is_none());

@@ -224,8 +224,8 @@ mod tests {
         let calibration = SpeakerCalibration::fit(&model, "test voice", &signal, &phones).unwrap();
         assert!(calibration.group_bias.iter().all(|b| b.is_finite()));
         // the labelled group becomes more likely than before
-        let before = crate::lipsync::LipSyncTrack::analyze_samples(&model, &signal);
-        let after = crate::lipsync::LipSyncTrack::analyze_samples(&calibration.apply(&model), &signal);
+        let before = crate::lipsync::LipSyncTrack::from_samples(&model, &signal);
+        let after = crate::lipsync::LipSyncTrack::from_samples(&calibration.apply(&model), &signal);
         let open = PhoneGroup::Open.index();
         let mean = |t: &crate::lipsync::LipSyncTrack| t.frames[100..300].iter().map(|f| f.groups[open]).sum::<f32>() / 200.0;
         assert!(mean(&after) >= mean(&before), "{} -> {}", mean(&before), mean(&after));

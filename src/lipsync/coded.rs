@@ -27,7 +27,7 @@ pub enum AudioError {
     /// The bytes are not a RIFF/WAVE file (or its header is malformed), on a WAV-only entry point.
     #[error(
         "not a WAV file ({detail}); supply a RIFF/WAVE file (PCM or 32-bit float), or read Ogg Vorbis, FLAC \
-         and MP3 through the any-format entry points (`analyze_file`, `analyze_reader`)"
+         and MP3 by giving `LipSync` the file, its bytes or a reader (`SpeechSource`) instead of a WAV-only `MonoStream::new`"
     )]
     NotWav {
         /// hound's description of what was wrong.

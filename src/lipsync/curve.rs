@@ -5,19 +5,14 @@
 //! can be built straight from a WAV stream without ever holding the full track, or from a cue file
 //! (Rhubarb's TSV / JSON / XML), so teams can play cues made elsewhere.
 
-use std::io::Read;
-use std::path::Path;
 
 use crate::face::MouthShape;
 
-use super::align::AlignmentReport;
-use super::coded::AudioError;
-use super::transcript::Transcript;
 use super::cues::{CueError, CueTrack};
-use super::features::{FRAME_SECONDS, HOP};
-use super::model::{FrameOutput, ModelParams};
-use super::audio::{MonoStream, Sniffed};
-use super::track::{AudioAnalysis, LipSyncTrack, MouthWeights, analyze_samples_with, weights_between_frames};
+use super::features::FRAME_SECONDS;
+use super::model::FrameOutput;
+use super::align::{FallbackReason, Stretch, StretchSource};
+use super::track::{LipSyncTrack, MouthWeights, weights_between_frames};
 
 /// Values stored per frame: the nine shape weights, then the jaw.
 const CHANNELS: usize = MouthShape::COUNT + 1;
@@ -60,88 +55,14 @@ impl MouthCurve {
         self.frames.push(pack(&frame.shapes, frame.jaw));
     }
 
-    /// Analyses an open audio stream (any format) into a curve, decoding chunk by chunk: memory
-    /// is the curve's 20 bytes a frame plus a few analysis frames.
-    pub fn analyze_stream<R: Read>(model: &ModelParams, stream: MonoStream<R>) -> Result<MouthCurve, AudioError> {
-        let analysis = AudioAnalysis::new(model, stream);
-        let mut curve = MouthCurve::with_duration(0.0);
-        curve.frames.reserve(analysis.frames_to_reserve());
-        curve.duration = analysis.run(|f| curve.push(f))?;
-        Ok(curve)
+    /// Makes room for `frames` more frames.
+    pub(crate) fn reserve(&mut self, frames: usize) {
+        self.frames.reserve(frames);
     }
 
-    /// Analyses a WAV stream with its transcript into a curve (see
-    /// [`LipSyncTrack::analyze_samples_with_transcript`]). The alignment needs every frame's
-    /// analysis at once, so this holds the whole track (140 bytes per 10 ms) until it returns.
-    pub fn analyze_wav_reader_with_transcript<R: Read>(
-        model: &ModelParams,
-        reader: R,
-        transcript: &Transcript,
-    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
-        let (track, report) = LipSyncTrack::analyze_wav_reader_with_transcript(model, reader, transcript)?;
-        Ok((MouthCurve::from(&track), report))
-    }
-
-    /// Analyses an audio file of any supported format with its transcript into a curve; what
-    /// `LipSyncAnalysis::file(..).with_transcript(text)` runs.
-    pub fn analyze_file_with_transcript(
-        model: &ModelParams,
-        path: impl AsRef<Path>,
-        transcript: &Transcript,
-    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
-        let (track, report) = LipSyncTrack::analyze_file_with_transcript(model, path, transcript)?;
-        Ok((MouthCurve::from(&track), report))
-    }
-
-    /// [`MouthCurve::analyze_file_with_transcript`] for audio of any supported format read from
-    /// `reader`.
-    pub fn analyze_reader_with_transcript<R: Read + Send + Sync + 'static>(
-        model: &ModelParams,
-        reader: R,
-        transcript: &Transcript,
-    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
-        let (track, report) = LipSyncTrack::analyze_reader_with_transcript(model, reader, transcript)?;
-        Ok((MouthCurve::from(&track), report))
-    }
-
-    /// Analyses a WAV file with its transcript into a curve; every supported format, like
-    /// [`MouthCurve::analyze_file_with_transcript`].
-    pub fn analyze_wav_with_transcript(
-        model: &ModelParams,
-        path: impl AsRef<Path>,
-        transcript: &Transcript,
-    ) -> Result<(MouthCurve, AlignmentReport), AudioError> {
-        MouthCurve::analyze_file_with_transcript(model, path, transcript)
-    }
-
-    /// Analyses a WAV stream into a curve (WAV only: see [`MouthCurve::analyze_reader`]).
-    pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<MouthCurve, AudioError> {
-        MouthCurve::analyze_stream(model, MonoStream::new(reader)?)
-    }
-
-    /// Analyses audio of any supported format read from `reader` into a curve.
-    pub fn analyze_reader<R: Read + Send + Sync + 'static>(model: &ModelParams, reader: R) -> Result<MouthCurve, AudioError> {
-        MouthCurve::analyze_stream(model, MonoStream::<Sniffed<R>>::any_format(reader)?)
-    }
-
-    /// Analyses an audio file of any supported format (chosen by content) into a curve: the
-    /// entry point for voice lines on disk.
-    pub fn analyze_file(model: &ModelParams, path: impl AsRef<Path>) -> Result<MouthCurve, AudioError> {
-        MouthCurve::analyze_stream(model, MonoStream::open(path)?)
-    }
-
-    /// Analyses an audio file into a curve; every supported format, like
-    /// [`MouthCurve::analyze_file`] (the name is from when only WAV was read).
-    pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<MouthCurve, AudioError> {
-        MouthCurve::analyze_file(model, path)
-    }
-
-    /// Analyses 16 kHz mono samples into a curve.
-    pub fn analyze_samples(model: &ModelParams, samples: &[f32]) -> MouthCurve {
-        let mut curve = MouthCurve::with_duration(0.0);
-        curve.frames.reserve(samples.len() / HOP + 1);
-        curve.duration = analyze_samples_with(model, samples, |f| curve.push(f));
-        curve
+    /// Sets the audio's length once the last frame is in.
+    pub(crate) fn set_duration(&mut self, duration: f64) {
+        self.duration = duration;
     }
 
     /// A curve showing each cue's shape fully from its start to the next cue (the jaw at the
@@ -206,7 +127,10 @@ impl MouthCurve {
 /// Magic bytes of a mouth curve file (a cache of one analysis).
 const FILE_MAGIC: &[u8; 8] = b"BSFMOUTH";
 /// Version of the mouth curve file layout.
-const FILE_VERSION: u32 = 1;
+const FILE_VERSION: u32 = 2;
+/// Bytes per stored stretch: start and end (f64), and its source's code.
+const STRETCH_BYTES: usize = 8 + 8 + 1;
+
 /// Header bytes: magic, version, source hash, duration, frame count.
 const FILE_HEADER: usize = 8 + 4 + 32 + 8 + 4;
 
@@ -218,14 +142,45 @@ pub enum CurveFileError {
     #[error("not a mouth curve file ({0}); delete it and it is rebuilt from the audio")]
     Invalid(&'static str),
     /// Written by another version.
-    #[error("mouth curve file version {0} is not supported (this build reads 1); delete it and it is rebuilt")]
+    #[error("mouth curve file version {0} is not supported (this build reads 1 and 2); delete it and it is rebuilt")]
     Version(u32),
+}
+
+/// A curve file read back ([`MouthCurve::from_bytes`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CurveFile {
+    /// The curve.
+    pub curve: MouthCurve,
+    /// The content hash of what it was analysed from (the audio, and what else the writer hashed).
+    pub source_hash: [u8; 32],
+    /// With a script: which stretches followed it and which fell back, and why (empty without a
+    /// script, and in version 1 files).
+    pub stretches: Vec<Stretch>,
+}
+
+/// A stretch source as one byte: 0 for the script, then the fallback reasons in order.
+fn source_code(source: StretchSource) -> u8 {
+    match source {
+        StretchSource::Script => 0,
+        StretchSource::Fallback(reason) => {
+            1 + FallbackReason::ALL.iter().position(|r| *r == reason).expect("ALL lists every reason") as u8
+        }
+    }
+}
+
+fn source_of(code: u8) -> Option<StretchSource> {
+    match code {
+        0 => Some(StretchSource::Script),
+        c => FallbackReason::ALL.get(c as usize - 1).map(|r| StretchSource::Fallback(*r)),
+    }
 }
 
 impl MouthCurve {
     /// The curve as a file: a small header (with `source_hash`, the content hash of the audio it
-    /// was analysed from, so a cache can tell when the audio changed) and the 16-bit frames.
-    pub fn to_bytes(&self, source_hash: &[u8; 32]) -> Vec<u8> {
+    /// was analysed from, so a cache can tell when the audio changed), the 16-bit frames, and
+    /// the alignment's `stretches` (none without a script), so a cached line still shows where
+    /// it followed its script.
+    pub fn to_bytes(&self, source_hash: &[u8; 32], stretches: &[Stretch]) -> Vec<u8> {
         let mut out = Vec::with_capacity(FILE_HEADER + self.frames.len() * CHANNELS * 2);
         out.extend_from_slice(FILE_MAGIC);
         out.extend_from_slice(&FILE_VERSION.to_le_bytes());
@@ -237,17 +192,23 @@ impl MouthCurve {
                 out.extend_from_slice(&v.to_le_bytes());
             }
         }
+        out.extend_from_slice(&(stretches.len() as u32).to_le_bytes());
+        for s in stretches {
+            out.extend_from_slice(&s.start.to_le_bytes());
+            out.extend_from_slice(&s.end.to_le_bytes());
+            out.push(source_code(s.source));
+        }
         out
     }
 
-    /// Reads [`MouthCurve::to_bytes`]'s form back, with the source hash stored in it.
-    pub fn from_bytes(bytes: &[u8]) -> Result<(MouthCurve, [u8; 32]), CurveFileError> {
+    /// Reads [`MouthCurve::to_bytes`]'s form back (and version 1 files, which hold no stretches).
+    pub fn from_bytes(bytes: &[u8]) -> Result<CurveFile, CurveFileError> {
         if bytes.len() < FILE_HEADER || &bytes[..8] != FILE_MAGIC {
             return Err(CurveFileError::Invalid("no BSFMOUTH header"));
         }
         let u32_at = |i: usize| u32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
         let version = u32_at(8);
-        if version != FILE_VERSION {
+        if !(1..=FILE_VERSION).contains(&version) {
             return Err(CurveFileError::Version(version));
         }
         let mut hash = [0u8; 32];
@@ -260,14 +221,34 @@ impl MouthCurve {
         }
         let count = u32_at(52) as usize;
         let body = &bytes[FILE_HEADER..];
-        if body.len() != count.saturating_mul(CHANNELS * 2) {
-            return Err(CurveFileError::Invalid("frame data does not match its count"));
-        }
-        let frames = body
+        let frame_bytes = count.saturating_mul(CHANNELS * 2);
+        let (frame_data, rest) = match version {
+            1 if body.len() == frame_bytes => (body, &[][..]),
+            2 if body.len() >= frame_bytes.saturating_add(4) => body.split_at(frame_bytes),
+            _ => return Err(CurveFileError::Invalid("frame data does not match its count")),
+        };
+        let frames = frame_data
             .chunks_exact(CHANNELS * 2)
             .map(|c| std::array::from_fn(|k| u16::from_le_bytes([c[2 * k], c[2 * k + 1]])))
             .collect();
-        Ok((MouthCurve { frames, duration }, hash))
+        let mut stretches = Vec::new();
+        if version == 2 {
+            let stretch_count = u32::from_le_bytes([rest[0], rest[1], rest[2], rest[3]]) as usize;
+            let data = &rest[4..];
+            if data.len() != stretch_count.saturating_mul(STRETCH_BYTES) {
+                return Err(CurveFileError::Invalid("stretch data does not match its count"));
+            }
+            for s in data.chunks_exact(STRETCH_BYTES) {
+                let f64_at = |i: usize| f64::from_le_bytes(s[i..i + 8].try_into().expect("8 bytes"));
+                let (start, end) = (f64_at(0), f64_at(8));
+                let source = source_of(s[16]).ok_or(CurveFileError::Invalid("unknown stretch source"))?;
+                if !(start.is_finite() && end.is_finite() && start <= end) {
+                    return Err(CurveFileError::Invalid("a stretch's times are out of order"));
+                }
+                stretches.push(Stretch { start, end, source });
+            }
+        }
+        Ok(CurveFile { curve: MouthCurve { frames, duration }, source_hash: hash, stretches })
     }
 }
 
@@ -280,7 +261,7 @@ impl From<&LipSyncTrack> for MouthCurve {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lipsync::model::test_signals;
+    use crate::lipsync::model::{ModelParams, test_signals};
 
     fn speechlike() -> Vec<f32> {
         let mut s = test_signals::vowel(0.6, 0.3, test_signals::AA);
@@ -292,8 +273,8 @@ mod tests {
     fn reads_like_the_track_at_a_seventh_of_the_memory() {
         let model = ModelParams::builtin();
         let samples = speechlike();
-        let track = LipSyncTrack::analyze_samples(&model, &samples);
-        let curve = MouthCurve::analyze_samples(&model, &samples);
+        let track = LipSyncTrack::from_samples(&model, &samples);
+        let curve = crate::lipsync::LipSync::new().curve(&samples).unwrap().output;
         assert_eq!(curve, MouthCurve::from(&track));
         assert_eq!(curve.len(), track.frames.len());
         assert_eq!(curve.duration(), track.duration);
@@ -337,10 +318,28 @@ mod tests {
 
     #[test]
     fn curve_files_round_trip_and_reject_damage() {
-        let curve = MouthCurve::analyze_samples(&ModelParams::builtin(), &speechlike());
+        let curve = crate::lipsync::LipSync::new().curve(&speechlike()).unwrap().output;
         let hash = [7u8; 32];
-        let bytes = curve.to_bytes(&hash);
-        assert_eq!(MouthCurve::from_bytes(&bytes).unwrap(), (curve.clone(), hash));
+        let stretches = [
+            Stretch { start: 0.0, end: 0.4, source: StretchSource::Script },
+            Stretch { start: 0.4, end: 1.1, source: StretchSource::Fallback(FallbackReason::NonSpeech) },
+        ];
+        let with_stretches = curve.to_bytes(&hash, &stretches);
+        let read = MouthCurve::from_bytes(&with_stretches).unwrap();
+        assert_eq!(read, CurveFile { curve: curve.clone(), source_hash: hash, stretches: stretches.to_vec() });
+        for reason in FallbackReason::ALL {
+            let one = [Stretch { start: 0.0, end: 1.0, source: StretchSource::Fallback(reason) }];
+            assert_eq!(MouthCurve::from_bytes(&curve.to_bytes(&hash, &one)).unwrap().stretches, one);
+        }
+        let mut unknown = with_stretches.clone();
+        *unknown.last_mut().unwrap() = 200;
+        assert_eq!(MouthCurve::from_bytes(&unknown).unwrap_err(), CurveFileError::Invalid("unknown stretch source"));
+        let bytes = curve.to_bytes(&hash, &[]);
+        assert_eq!(MouthCurve::from_bytes(&bytes).unwrap(), CurveFile { curve: curve.clone(), source_hash: hash, stretches: vec![] });
+        // version 1 (no stretch section) still reads
+        let mut version1 = bytes[..bytes.len() - 4].to_vec();
+        version1[8..12].copy_from_slice(&1u32.to_le_bytes());
+        assert_eq!(MouthCurve::from_bytes(&version1).unwrap().curve, curve);
         assert!(matches!(MouthCurve::from_bytes(&bytes[..bytes.len() - 1]), Err(CurveFileError::Invalid(_))));
         assert!(matches!(MouthCurve::from_bytes(b"BSFMOUTH"), Err(CurveFileError::Invalid(_))));
         let mut newer = bytes.clone();
@@ -353,7 +352,6 @@ mod tests {
 
     #[test]
     fn a_wav_stream_gives_the_same_curve() {
-        let model = ModelParams::builtin();
         let samples = speechlike();
         let mut bytes = std::io::Cursor::new(Vec::new());
         {
@@ -364,8 +362,9 @@ mod tests {
             }
             writer.finalize().unwrap();
         }
-        let from_wav = MouthCurve::analyze_wav_reader(&model, std::io::Cursor::new(bytes.into_inner())).unwrap();
-        assert_eq!(from_wav, MouthCurve::analyze_samples(&model, &samples));
-        assert!(MouthCurve::analyze_wav_reader(&model, std::io::Cursor::new(b"not a wav".to_vec())).is_err());
+        let line = crate::lipsync::LipSync::new();
+        let from_wav = line.curve(bytes.into_inner()).unwrap().output;
+        assert_eq!(from_wav, line.curve(&samples).unwrap().output);
+        assert!(line.curve(b"not a wav".to_vec()).is_err());
     }
 }

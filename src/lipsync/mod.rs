@@ -9,6 +9,9 @@
 //! - [`samples`]: the one rule for raw samples (non-finite ones silenced, huge ones clipped).
 //!
 //!   Readers import one way: `samples` <- `coded` <- `audio`.
+//! - [`analysis`]: [`LipSync`], the one entry point: options (model, calibration, script,
+//!   language) and a source ([`SpeechSource`]) to a [`LipSyncTrack`], a [`MouthCurve`] or cues.
+//! - [`language`]: [`Language`], a line's language from its BCP-47 tag.
 //! - [`batch`]: many files to cues on several threads (the `sketch-face lipsync` command).
 //! - [`features`]: 10 ms frames of MFCCs, energy, zero-crossing rate and voicing.
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
@@ -33,6 +36,7 @@
 //! from espeak-ng, Flite and Festival (`tools/gen_espeak_corpus.py`, `tools/gen_festival_corpus.py`).
 
 pub mod align;
+pub mod analysis;
 pub mod audio;
 pub mod batch;
 pub mod calibration;
@@ -40,6 +44,7 @@ pub mod coded;
 pub mod cues;
 pub mod curve;
 pub mod features;
+pub mod language;
 pub mod lexicon;
 pub mod model;
 pub mod phones;
@@ -55,13 +60,15 @@ pub mod track;
 pub mod train;
 
 pub use align::{AlignParams, AlignmentReport, FallbackReason, Stretch, StretchSource};
+pub use analysis::{SpeechSource, LipSync, LipSyncOutput};
+pub use language::{Language, LanguageError};
 pub use audio::MonoStream;
 pub use coded::{AudioError, AudioFormat, SUPPORTED_FORMATS};
 pub use calibration::SpeakerCalibration;
 #[cfg(feature = "bevy")]
 pub use calibration::SpeakerCalibrationLoader;
 pub use cues::{CueError, CueTrack, MouthCue};
-pub use curve::{CurveFileError, MouthCurve};
+pub use curve::{CurveFile, CurveFileError, MouthCurve};
 pub use model::{FrameOutput, ModelParams};
 #[cfg(feature = "bevy")]
 pub use player::{

@@ -723,7 +723,7 @@ mod tests {
             })
             .collect();
         for signal in [vec![0.0; 32000], quiet_noise] {
-            let cues = LipSyncTrack::analyze_samples(&model, &signal).to_cues(30.0);
+            let cues = LipSyncTrack::from_samples(&model, &signal).to_cues(30.0);
             assert!(cues.cues.iter().all(|c| c.shape == MouthShape::X), "{:?}", cues.cues);
         }
     }
@@ -732,7 +732,7 @@ mod tests {
     fn a_sustained_vowel_gives_an_open_shape() {
         let model = ModelParams::builtin();
         let signal = test_signals::vowel(1.2, 0.4, test_signals::AA);
-        let track = LipSyncTrack::analyze_samples(&model, &signal);
+        let track = LipSyncTrack::from_samples(&model, &signal);
         let middle: Vec<MouthShape> = (21..45).map(|k| track.shape_at_frame(k, 30.0)).collect();
         let open = middle.iter().filter(|s| matches!(s, MouthShape::C | MouthShape::D)).count();
         assert!(open * 10 >= middle.len() * 8, "{middle:?}");
@@ -745,7 +745,7 @@ mod tests {
     #[test]
     fn weights_are_a_distribution() {
         let model = ModelParams::builtin();
-        let track = LipSyncTrack::analyze_samples(&model, &test_signals::vowel(0.5, 0.2, test_signals::AA));
+        let track = LipSyncTrack::from_samples(&model, &test_signals::vowel(0.5, 0.2, test_signals::AA));
         for f in &track.frames {
             let sum: f32 = f.shapes.iter().sum();
             assert!((sum - 1.0).abs() < 1e-4 && f.shapes.iter().all(|w| *w >= 0.0));

@@ -1,4 +1,4 @@
-//! The thin Bevy layer of lip-sync: analyse a WAV (or samples) on the async compute pool, off the
+//! The thin Bevy layer of lip-sync: analyse audio with a [`LipSync`] on the async compute pool, off the
 //! main thread, into a [`MouthCurve`], then drive the entity's [`LipSyncLayer`] (mouth shapes, jaw
 //! and speech strength) from it in step with the audio clock. The layer composes with the
 //! character's expression (see [`crate::runtime::layers`]): while a line is spoken, speech takes
@@ -15,10 +15,10 @@
 //! [`SINK_DRIFT_SECONDS`] (with no audio device there is never a sink, and `Time` alone drives it).
 //!
 //! ```no_run
-//! use std::sync::Arc;
+//! use std::path::PathBuf;
 //!
 //! use bevy::prelude::*;
-//! use bevy_sketch_face::lipsync::ModelParams;
+//! use bevy_sketch_face::lipsync::LipSync;
 //! use bevy_sketch_face::prelude::*;
 //!
 //! fn setup(mut commands: Commands, assets: Res<AssetServer>) {
@@ -28,7 +28,7 @@
 //!             FaceCharacter::default(),
 //!             FacePose::mixed(Expression::Happy, Expression::Happy, Expression::Neutral),
 //!             // analysed on the async compute pool; paused until the audio starts
-//!             LipSyncAnalysis::wav_file("assets/audio/kiko_hello.wav", Arc::new(ModelParams::builtin())).paused(),
+//!             LipSyncAnalysis::new(PathBuf::from("assets/audio/kiko_hello.wav"), LipSync::new()).paused(),
 //!         ))
 //!         .observe(start_talking);
 //! }
@@ -56,6 +56,7 @@ use bevy::tasks::{AsyncComputeTaskPool, Task, block_on, poll_once};
 
 use crate::runtime::LipSyncLayer;
 
+use super::analysis::{SpeechSource, LipSync};
 use super::coded::AudioError;
 use super::cues::{CueError, CueTrack};
 use super::curve::MouthCurve;
@@ -119,31 +120,21 @@ type AnalysisOutput = (MouthCurve, Option<String>);
 /// What to analyse, kept until the first update starts it (so builder calls such as
 /// [`LipSyncAnalysis::with_transcript`] can still change it).
 enum AnalysisSource {
-    File { path: PathBuf, model: Arc<ModelParams>, transcript: Option<String> },
+    Audio { source: SpeechSource<'static>, options: LipSync, transcript: Option<String> },
     Cues(PathBuf),
-    Bytes { bytes: Arc<[u8]>, model: Arc<ModelParams>, transcript: Option<String> },
-    Samples { samples: Vec<f32>, model: Arc<ModelParams> },
 }
 
 impl AnalysisSource {
     fn run(self) -> Result<AnalysisOutput, LipSyncSourceError> {
         match self {
-            AnalysisSource::File { path, model, transcript: None } => Ok((MouthCurve::analyze_file(&model, &path)?, None)),
-            AnalysisSource::File { path, model, transcript: Some(text) } => {
-                let transcript = Transcript::parse(&text)?;
-                let (curve, report) = MouthCurve::analyze_file_with_transcript(&model, &path, &transcript)?;
-                Ok((curve, Some(report.summary())))
-            }
-            AnalysisSource::Bytes { bytes, model, transcript: None } => {
-                Ok((MouthCurve::analyze_reader(&model, std::io::Cursor::new(bytes))?, None))
-            }
-            AnalysisSource::Bytes { bytes, model, transcript: Some(text) } => {
-                let transcript = Transcript::parse(&text)?;
-                let (curve, report) = MouthCurve::analyze_reader_with_transcript(&model, std::io::Cursor::new(bytes), &transcript)?;
-                Ok((curve, Some(report.summary())))
+            AnalysisSource::Audio { source, mut options, transcript } => {
+                if let Some(text) = transcript {
+                    options = options.with_transcript(Transcript::parse(&text)?);
+                }
+                let result = options.curve(source)?;
+                Ok((result.output, result.alignment.map(|a| a.summary())))
             }
             AnalysisSource::Cues(path) => Ok((MouthCurve::from_cues(&CueTrack::load(&path)?)?, None)),
-            AnalysisSource::Samples { samples, model } => Ok((MouthCurve::analyze_samples(&model, &samples), None)),
         }
     }
 }
@@ -165,23 +156,13 @@ pub struct LipSyncAnalysis {
 }
 
 impl LipSyncAnalysis {
-    /// Analyses an audio file (WAV, Ogg Vorbis, FLAC or MP3, by content) with `model`,
-    /// streaming it (memory: the curve's 20 bytes per 10 ms; with a script, the whole analysis).
-    pub fn file(path: impl Into<PathBuf>, model: Arc<ModelParams>) -> LipSyncAnalysis {
-        let source = AnalysisSource::File { path: path.into(), model, transcript: None };
-        LipSyncAnalysis { job: AnalysisJob::Pending(source), autoplay: true }
-    }
-
-    /// [`LipSyncAnalysis::file`], under its older name (every format is read, not only WAV).
-    pub fn wav_file(path: impl Into<PathBuf>, model: Arc<ModelParams>) -> LipSyncAnalysis {
-        LipSyncAnalysis::file(path, model)
-    }
-
-    /// Analyses an audio file held in memory (WAV, Ogg Vorbis, FLAC or MP3, by content), such as
-    /// one embedded in the game's binary or read through the `AssetServer`'s readers; for
-    /// example the bundled [`DEMO_VOICE_LINE_BYTES`](crate::bundled::DEMO_VOICE_LINE_BYTES).
-    pub fn bytes(bytes: impl Into<Arc<[u8]>>, model: Arc<ModelParams>) -> LipSyncAnalysis {
-        let source = AnalysisSource::Bytes { bytes: bytes.into(), model, transcript: None };
+    /// Analyses `source` with `options` (see [`LipSync`]): a file (WAV, Ogg Vorbis, FLAC or
+    /// MP3, by content), a file held in memory (embedded in the game's binary, such as the
+    /// bundled [`DEMO_VOICE_LINE_BYTES`](crate::bundled::DEMO_VOICE_LINE_BYTES), or read through
+    /// the `AssetServer`'s readers), a reader, or 16 kHz samples. Without a script the audio
+    /// streams into the curve (memory: 20 bytes per 10 ms); with one, the whole analysis.
+    pub fn new(source: impl Into<SpeechSource<'static>>, options: LipSync) -> LipSyncAnalysis {
+        let source = AnalysisSource::Audio { source: source.into(), options, transcript: None };
         LipSyncAnalysis { job: AnalysisJob::Pending(source), autoplay: true }
     }
 
@@ -191,19 +172,13 @@ impl LipSyncAnalysis {
         LipSyncAnalysis { job: AnalysisJob::Pending(AnalysisSource::Cues(path.into())), autoplay: true }
     }
 
-    /// Analyses 16 kHz mono samples with `model`.
-    pub fn samples(samples: Vec<f32>, model: Arc<ModelParams>) -> LipSyncAnalysis {
-        LipSyncAnalysis { job: AnalysisJob::Pending(AnalysisSource::Samples { samples, model }), autoplay: true }
-    }
-
     /// Aligns the line's script to the audio (see [`crate::lipsync::align`]): where it fits, every
     /// P, B and M of the words closes the lips; where it does not (an ad-lib, another line), the
-    /// analysis without it stays. [`LipSyncReady::alignment`] says how it went. Applies to
-    /// [`LipSyncAnalysis::file`] and [`LipSyncAnalysis::bytes`]; the other sources ignore it.
+    /// analysis without it stays. [`LipSyncReady::alignment`] says how it went. The text is
+    /// parsed on the task pool (a script that cannot be read fails the analysis with
+    /// [`LipSyncSourceError::Transcript`]); a cue file ignores it.
     pub fn with_transcript(mut self, text: impl Into<String>) -> LipSyncAnalysis {
-        if let AnalysisJob::Pending(AnalysisSource::File { transcript, .. } | AnalysisSource::Bytes { transcript, .. }) =
-            &mut self.job
-        {
+        if let AnalysisJob::Pending(AnalysisSource::Audio { transcript, .. }) = &mut self.job {
             *transcript = Some(text.into());
         }
         self
@@ -429,7 +404,7 @@ mod tests {
         let samples = test_signals::vowel(1.0, 0.5, test_signals::AA);
         let face = app
             .world_mut()
-            .spawn((FacePose::default(), LipSyncAnalysis::samples(samples, Arc::new(ModelParams::builtin()))))
+            .spawn((FacePose::default(), LipSyncAnalysis::new(samples, LipSync::new())))
             .id();
         app.init_resource::<ReadyDurations>();
         app.world_mut().entity_mut(face).observe(|ready: On<LipSyncReady>, mut seen: ResMut<ReadyDurations>| {
@@ -542,12 +517,11 @@ mod tests {
         app.add_observer(|failed: On<LipSyncAnalysisFailed>, mut seen: ResMut<FailureMessages>| {
             seen.0.push((failed.entity, failed.message.clone()))
         });
-        let model = Arc::new(ModelParams::builtin());
         let scripted = app
             .world_mut()
-            .spawn(LipSyncAnalysis::file(&line, model.clone()).with_transcript("Maybe we should meet for food."))
+            .spawn(LipSyncAnalysis::new(line.clone(), LipSync::new()).with_transcript("Maybe we should meet for food."))
             .id();
-        let broken = app.world_mut().spawn(LipSyncAnalysis::file(&line, model).with_transcript("   ...  ")).id();
+        let broken = app.world_mut().spawn(LipSyncAnalysis::new(line.clone(), LipSync::new()).with_transcript("   ...  ")).id();
         for _ in 0..2000 {
             app.update();
             if app.world().get::<LipSyncPlayback>(scripted).is_some() && app.world().get::<LipSyncFailed>(broken).is_some() {
@@ -608,7 +582,7 @@ mod tests {
         app.add_plugins((MinimalPlugins, LipSyncPlugin));
         let face = app
             .world_mut()
-            .spawn((FacePose::default(), LipSyncAnalysis::wav_file("/nonexistent/speech.wav", Arc::new(ModelParams::builtin()))))
+            .spawn((FacePose::default(), LipSyncAnalysis::new(std::path::PathBuf::from("/nonexistent/speech.wav"), LipSync::new())))
             .id();
         app.init_resource::<FailureMessages>();
         app.add_observer(|failed: On<LipSyncAnalysisFailed>, mut messages: ResMut<FailureMessages>| {

@@ -67,7 +67,6 @@ impl LiveLipSync {
 mod tests {
     use super::*;
     use crate::lipsync::model::test_signals;
-    use crate::lipsync::track::LipSyncTrack;
 
     fn wav_bytes(samples: &[f32], rate: u32) -> Vec<u8> {
         let spec = hound::WavSpec { channels: 1, sample_rate: rate, bits_per_sample: 32, sample_format: hound::SampleFormat::Float };
@@ -108,7 +107,7 @@ mod tests {
         let speechlike = test_signals::vowel(0.6, 0.25, test_signals::AA);
         for rate in [16_000u32, 44_100, 48_000] {
             let input = crate::lipsync::audio::resample(&speechlike, 16_000, rate).unwrap();
-            let offline = LipSyncTrack::analyze_wav_reader(&model, std::io::Cursor::new(wav_bytes(&input, rate))).unwrap();
+            let offline = crate::lipsync::LipSync::new().analyze(wav_bytes(&input, rate)).unwrap().output;
             let mut live = LiveLipSync::new(model.clone(), rate).unwrap();
             let latency = live.latency_seconds();
             assert!(latency <= 0.1, "{rate} Hz: latency {latency}");

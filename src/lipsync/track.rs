@@ -3,11 +3,10 @@
 
 use std::collections::VecDeque;
 use std::io::Read;
-use std::path::Path;
 
 use crate::face::MouthShape;
 
-use super::audio::{MonoStream, PREALLOCATE_LIMIT, Sniffed};
+use super::audio::{MonoStream, PREALLOCATE_LIMIT};
 use super::coded::AudioError;
 use super::features::HOP;
 use super::align::{AlignParams, AlignmentReport};
@@ -38,120 +37,12 @@ pub struct LipSyncTrack {
 }
 
 impl LipSyncTrack {
-    /// Analyses 16 kHz mono samples with `model`.
-    pub fn analyze_samples(model: &ModelParams, samples: &[f32]) -> LipSyncTrack {
+    /// The analysis of 16 kHz mono `samples` with `model` (what [`super::LipSync::analyze_samples`]
+    /// runs once the options have made the model).
+    pub(crate) fn from_samples(model: &ModelParams, samples: &[f32]) -> LipSyncTrack {
         let mut frames = Vec::with_capacity(samples.len() / HOP + 1);
         let duration = analyze_samples_with(model, samples, |f| frames.push(*f));
         LipSyncTrack { frames, duration }
-    }
-
-    /// Analyses an open audio stream (any format), decoding and resampling it chunk by chunk.
-    pub fn analyze_stream<R: Read>(model: &ModelParams, stream: MonoStream<R>) -> Result<LipSyncTrack, AudioError> {
-        let analysis = AudioAnalysis::new(model, stream);
-        let mut frames = Vec::with_capacity(analysis.frames_to_reserve());
-        let duration = analysis.run(|f| frames.push(*f))?;
-        Ok(LipSyncTrack { frames, duration })
-    }
-
-    /// Analyses a WAV stream, decoding and resampling it chunk by chunk (WAV only: see
-    /// [`LipSyncTrack::analyze_reader`] for every format).
-    pub fn analyze_wav_reader<R: Read>(model: &ModelParams, reader: R) -> Result<LipSyncTrack, AudioError> {
-        LipSyncTrack::analyze_stream(model, MonoStream::new(reader)?)
-    }
-
-    /// Analyses audio of any supported format read from `reader` (format chosen by content).
-    pub fn analyze_reader<R: Read + Send + Sync + 'static>(model: &ModelParams, reader: R) -> Result<LipSyncTrack, AudioError> {
-        LipSyncTrack::analyze_stream(model, MonoStream::<Sniffed<R>>::any_format(reader)?)
-    }
-
-    /// Analyses an audio file of any supported format (format chosen by content).
-    pub fn analyze_file(model: &ModelParams, path: impl AsRef<Path>) -> Result<LipSyncTrack, AudioError> {
-        LipSyncTrack::analyze_stream(model, MonoStream::open(path)?)
-    }
-
-    /// Analyses an audio file; every supported format, like [`LipSyncTrack::analyze_file`]
-    /// (the name is from when only WAV was read).
-    pub fn analyze_wav(model: &ModelParams, path: impl AsRef<Path>) -> Result<LipSyncTrack, AudioError> {
-        LipSyncTrack::analyze_file(model, path)
-    }
-
-    /// Analyses an open audio stream (any format) straight to mouth cues at `fps`, in memory
-    /// bounded whatever the length (a 2-hour file holds a few frames and the cues, not 720,000
-    /// analysed frames). The cues equal [`LipSyncTrack::to_cues`] of the whole track.
-    pub fn cues_from_stream<R: Read>(model: &ModelParams, stream: MonoStream<R>, fps: f64) -> Result<CueTrack, AudioError> {
-        let analysis = AudioAnalysis::new(model, stream);
-        let mut cues = StreamingCues::new(fps);
-        let duration = analysis.run(|f| cues.push(f))?;
-        Ok(cues.finish(duration))
-    }
-
-    /// [`LipSyncTrack::cues_from_stream`] of a WAV stream (WAV only).
-    pub fn cues_from_wav_reader<R: Read>(model: &ModelParams, reader: R, fps: f64) -> Result<CueTrack, AudioError> {
-        LipSyncTrack::cues_from_stream(model, MonoStream::new(reader)?, fps)
-    }
-
-    /// [`LipSyncTrack::cues_from_stream`] of any supported format read from `reader`.
-    pub fn cues_from_reader<R: Read + Send + Sync + 'static>(model: &ModelParams, reader: R, fps: f64) -> Result<CueTrack, AudioError> {
-        LipSyncTrack::cues_from_stream(model, MonoStream::<Sniffed<R>>::any_format(reader)?, fps)
-    }
-
-    /// [`LipSyncTrack::cues_from_stream`] of an audio file of any supported format.
-    pub fn cues_from_file(model: &ModelParams, path: impl AsRef<Path>, fps: f64) -> Result<CueTrack, AudioError> {
-        LipSyncTrack::cues_from_stream(model, MonoStream::open(path)?, fps)
-    }
-
-    /// Analyses 16 kHz mono samples and aligns `transcript` to them (see [`super::align`]):
-    /// where the script fits, shapes and jaw follow its phones; elsewhere the no-transcript
-    /// analysis stays, and the report says where and why.
-    pub fn analyze_samples_with_transcript(model: &ModelParams, samples: &[f32], transcript: &Transcript) -> (LipSyncTrack, AlignmentReport) {
-        let mut track = LipSyncTrack::analyze_samples(model, samples);
-        let report = track.apply_transcript(transcript, &AlignParams::default());
-        (track, report)
-    }
-
-    /// Analyses a WAV stream with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]).
-    pub fn analyze_wav_reader_with_transcript<R: Read>(
-        model: &ModelParams,
-        reader: R,
-        transcript: &Transcript,
-    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
-        let mut track = LipSyncTrack::analyze_wav_reader(model, reader)?;
-        let report = track.apply_transcript(transcript, &AlignParams::default());
-        Ok((track, report))
-    }
-
-    /// Analyses a WAV file with its transcript (see [`LipSyncTrack::analyze_samples_with_transcript`]);
-    /// every supported format, like [`LipSyncTrack::analyze_file_with_transcript`] (the name is
-    /// from when only WAV was read).
-    pub fn analyze_wav_with_transcript(
-        model: &ModelParams,
-        path: impl AsRef<Path>,
-        transcript: &Transcript,
-    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
-        LipSyncTrack::analyze_file_with_transcript(model, path, transcript)
-    }
-
-    /// Analyses an audio file of any supported format and aligns `transcript` to it (see
-    /// [`LipSyncTrack::analyze_samples_with_transcript`]).
-    pub fn analyze_file_with_transcript(
-        model: &ModelParams,
-        path: impl AsRef<Path>,
-        transcript: &Transcript,
-    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
-        let mut track = LipSyncTrack::analyze_file(model, path)?;
-        let report = track.apply_transcript(transcript, &AlignParams::default());
-        Ok((track, report))
-    }
-
-    /// Analyses audio of any supported format from `reader` and aligns `transcript` to it.
-    pub fn analyze_reader_with_transcript<R: Read + Send + Sync + 'static>(
-        model: &ModelParams,
-        reader: R,
-        transcript: &Transcript,
-    ) -> Result<(LipSyncTrack, AlignmentReport), AudioError> {
-        let mut track = LipSyncTrack::analyze_reader(model, reader)?;
-        let report = track.apply_transcript(transcript, &AlignParams::default());
-        Ok((track, report))
     }
 
     /// Aligns `transcript` to this analysis with constants `params` and rewrites the frames
@@ -412,7 +303,7 @@ mod tests {
     #[test]
     fn any_frame_rate_covers_the_audio() {
         let model = ModelParams::builtin();
-        let track = LipSyncTrack::analyze_samples(&model, &test_signals::vowel(0.8, 0.3, test_signals::AA));
+        let track = LipSyncTrack::from_samples(&model, &test_signals::vowel(0.8, 0.3, test_signals::AA));
         assert!((track.duration - 1.4).abs() < 1e-9);
         assert_eq!(track.frames.len(), 140);
         for fps in [24.0, 30.0, 60.0, 120.0] {
@@ -436,7 +327,7 @@ mod tests {
         signal.extend(test_signals::vowel(0.3, 0.1, test_signals::IY));
         signal.extend(test_signals::vowel(0.25, 0.2, test_signals::UW));
         signal.extend(vec![0.0; 1234]);
-        let track = LipSyncTrack::analyze_samples(&model, &signal);
+        let track = LipSyncTrack::from_samples(&model, &signal);
         for fps in [12.0, 24.0, 29.97, 30.0, 60.0, 100.0, 120.0, 240.0] {
             let mut streaming = StreamingCues::new(fps);
             let mut most_held = 0;
@@ -458,10 +349,11 @@ mod tests {
         use crate::lipsync::transcript::Transcript;
         let model = ModelParams::builtin();
         let silence = vec![0.0f32; 32_000];
-        let plain = LipSyncTrack::analyze_samples(&model, &silence);
+        let plain = LipSyncTrack::from_samples(&model, &silence);
         for text in ["Hello there, my friend, how are you today?", "Привет, как дела?", "[laughs]"] {
             let transcript = Transcript::parse(text).unwrap();
-            let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &silence, &transcript);
+            let mut track = LipSyncTrack::from_samples(&model, &silence);
+            let report = track.apply_transcript(&transcript, &crate::lipsync::AlignParams::default());
             assert!(track.to_cues(30.0).cues.iter().all(|c| c.shape == MouthShape::X), "{text}: {:?}", track.to_cues(30.0));
             assert_eq!(track.frames.len(), plain.frames.len());
             assert!((report.duration - 2.0).abs() < 1e-9);
@@ -469,8 +361,9 @@ mod tests {
         }
         // a script of other letters over speech keeps the plain analysis there
         let speech = test_signals::vowel(0.6, 0.3, test_signals::AA);
-        let plain = LipSyncTrack::analyze_samples(&model, &speech);
-        let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("你好").unwrap());
+        let plain = LipSyncTrack::from_samples(&model, &speech);
+        let mut track = LipSyncTrack::from_samples(&model, &speech);
+        let report = track.apply_transcript(&Transcript::parse("你好").unwrap(), &crate::lipsync::AlignParams::default());
         let foreign: Vec<_> = report.stretches.iter().filter(|s| s.source == StretchSource::Fallback(FallbackReason::Unpronounceable)).collect();
         assert_eq!(foreign.len(), 1, "{report:?}");
         // inside it the frames are the plain analysis' (the pauses around it are the script's rest)
@@ -478,7 +371,8 @@ mod tests {
         assert!(b - a > 30, "{report:?}");
         assert_eq!(track.frames[a..b], plain.frames[a..b]);
         // the right word on that vowel is aligned and opens the mouth
-        let (track, report) = LipSyncTrack::analyze_samples_with_transcript(&model, &speech, &Transcript::parse("ah").unwrap());
+        let mut track = LipSyncTrack::from_samples(&model, &speech);
+        let report = track.apply_transcript(&Transcript::parse("ah").unwrap(), &crate::lipsync::AlignParams::default());
         // (the vowel's faded edges may stay unscripted speech, shown from the plain analysis)
         assert!(report.words.len() == 1 && !report.words[0].fell_back, "{report:?}");
         assert!(report.words[0].end - report.words[0].start > 0.45, "{report:?}");
@@ -488,7 +382,7 @@ mod tests {
     #[test]
     fn weights_interpolate_between_frames() {
         let model = ModelParams::builtin();
-        let track = LipSyncTrack::analyze_samples(&model, &test_signals::vowel(0.5, 0.2, test_signals::AA));
+        let track = LipSyncTrack::from_samples(&model, &test_signals::vowel(0.5, 0.2, test_signals::AA));
         let (a, b) = (track.frames[40], track.frames[41]);
         let mid = track.weights_at(0.41);
         assert!((mid.jaw - (a.jaw + b.jaw) / 2.0).abs() < 1e-5);

@@ -578,7 +578,7 @@ pub fn objective(s: &Scores) -> f64 {
 pub fn evaluate(model: &ModelParams, utts: &[Utterance]) -> Scores {
     let mut acc = ScoreAccumulator::new(30.0, 1);
     for u in utts {
-        let track = super::track::LipSyncTrack::analyze_samples(model, &u.samples);
+        let track = super::track::LipSyncTrack::from_samples(model, &u.samples);
         acc.add(&u.phones, &track.to_cues(30.0).cues);
     }
     acc.scores()
@@ -598,7 +598,7 @@ pub fn choose_decision(
     let mut raw_model = model.clone();
     raw_model.kernel = KERNELS[2];
     let raw: Vec<super::track::LipSyncTrack> =
-        val.iter().map(|u| super::track::LipSyncTrack::analyze_samples(&raw_model, &u.samples)).collect();
+        val.iter().map(|u| super::track::LipSyncTrack::from_samples(&raw_model, &u.samples)).collect();
     let mut best = (KERNELS[0], DecisionParams::default(), Scores::default(), f64::NEG_INFINITY);
     for kernel in KERNELS {
         let smoothed: Vec<super::track::LipSyncTrack> = raw

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use bevy_sketch_face::lipsync::batch::{LineResult, analyze_lines, default_jobs, find_audio_files, script_beside};
-use bevy_sketch_face::lipsync::{CueTrack, ModelParams, SUPPORTED_FORMATS, SpeakerCalibration};
+use bevy_sketch_face::lipsync::{CueTrack, LipSync, SUPPORTED_FORMATS, SpeakerCalibration};
 use clap::Args;
 use serde_json::{Value, json};
 
@@ -18,7 +18,7 @@ pub const AFTER_HELP: &str = "\
 Output: one cue file per input, named after it (line.wav -> line.tsv), beside the input or in
 --out DIR (keeping the folder structure below each INPUT folder). When two inputs would write
 the same file (line.wav and line.ogg), both are named after the whole file name instead
-(line.wav.tsv, line.ogg.tsv). Cue files are the library's cues (`LipSyncTrack::cues_from_file`):
+(line.wav.tsv, line.ogg.tsv). Cue files are the library's cues (`LipSync::cues`):
   tsv   Rhubarb's TSV: `seconds<TAB>shape` per cue, a last X line at the end of the audio
   json  Rhubarb's JSON (metadata.soundFile, metadata.duration, mouthCues[start, end, value])
   xml   Rhubarb's XML
@@ -48,6 +48,10 @@ pub struct LipsyncArgs {
     /// A speaker calibration (`*.calibration.ron`) applied to the built-in model.
     #[arg(long)]
     calibration: Option<PathBuf>,
+    /// The language of the lines, as a BCP-47 tag (`en`, `en-GB`); only English is supported
+    /// so far, and any other tag is refused rather than read with English spelling rules.
+    #[arg(long, default_value = "en")]
+    language: String,
     /// Threads (default: every core).
     #[arg(long)]
     jobs: Option<usize>,
@@ -121,10 +125,16 @@ pub fn run(args: &LipsyncArgs, out: &Output) -> ExitCode {
         out.error("--jobs 0: give at least one thread");
         return ExitCode::from(2);
     }
-    let mut model = ModelParams::builtin();
+    let mut options = match LipSync::new().with_language(&args.language) {
+        Ok(options) => options,
+        Err(e) => {
+            out.error(format!("--language: {e}"));
+            return ExitCode::from(2);
+        }
+    };
     if let Some(path) = &args.calibration {
         match SpeakerCalibration::load(path) {
-            Ok(calibration) => model = calibration.apply(&model),
+            Ok(calibration) => options = options.with_calibration(calibration),
             Err(e) => {
                 out.error(format!("{}: {e}", path.display()));
                 out.document(&json!({"error": format!("{}: {e}", path.display())}));
@@ -163,7 +173,7 @@ pub fn run(args: &LipsyncArgs, out: &Output) -> ExitCode {
     let mut entries: Vec<Option<Value>> = vec![None; files.len()];
     let mut audio_seconds = 0.0;
     let mut failed = list_errors.len();
-    let results: Vec<LineResult> = analyze_lines(&model, &files, &scripts, args.fps, jobs, |index, result| {
+    let results: Vec<LineResult> = analyze_lines(&options, &files, &scripts, args.fps, jobs, |index, result| {
         bar.inc(1);
         let output = &outputs[index];
         let written = result.cues.as_ref().map_err(|e| e.to_string()).and_then(|cues| {

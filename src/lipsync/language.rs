@@ -1,0 +1,99 @@
+//! [`Language`]: the language a voice line is spoken in, from its BCP-47 tag. The script path's
+//! lexicon and letter-to-sound rules are English's (CMUdict), so English is the one language a
+//! tag may name for now; any other tag is a typed error naming the supported ones rather than a
+//! script silently read with English spelling rules. Imports nothing of the crate.
+
+/// The language of a voice line.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Language {
+    /// English (CMUdict pronunciations, ARPAbet phones).
+    #[default]
+    English,
+}
+
+/// A language tag that cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LanguageError {
+    /// The tag is not of the form BCP-47 gives (`en`, `en-GB`): letters and digits in subtags of
+    /// one to eight, joined by `-`, the first of two or three letters.
+    #[error("{tag:?} is not a language tag: give a BCP-47 tag such as \"en\" or \"en-GB\"")]
+    Malformed {
+        /// The tag as given.
+        tag: String,
+    },
+    /// The tag names a language this crate has no pronunciations for.
+    #[error("the language {tag:?} is not supported; supported: {}", Language::SUPPORTED.join(", "))]
+    Unsupported {
+        /// The tag as given.
+        tag: String,
+    },
+}
+
+impl Language {
+    /// The primary subtags of the supported languages.
+    pub const SUPPORTED: &'static [&'static str] = &["en"];
+
+    /// The language of a BCP-47 tag; only the primary subtag decides (`en-GB` and `en-US` are
+    /// English), case-insensitively, and `_` is read as `-`.
+    pub fn from_tag(tag: &str) -> Result<Language, LanguageError> {
+        let normal = tag.trim().replace('_', "-").to_ascii_lowercase();
+        let mut subtags = normal.split('-');
+        let primary = subtags.next().unwrap_or_default();
+        let well_formed = (2..=3).contains(&primary.len())
+            && primary.bytes().all(|b| b.is_ascii_lowercase())
+            && subtags.all(|s| (1..=8).contains(&s.len()) && s.bytes().all(|b| b.is_ascii_alphanumeric()));
+        if !well_formed {
+            return Err(LanguageError::Malformed { tag: tag.to_string() });
+        }
+        match primary {
+            "en" | "eng" => Ok(Language::English),
+            _ => Err(LanguageError::Unsupported { tag: tag.to_string() }),
+        }
+    }
+
+    /// The language's BCP-47 primary subtag.
+    pub fn tag(self) -> &'static str {
+        match self {
+            Language::English => "en",
+        }
+    }
+}
+
+impl std::str::FromStr for Language {
+    type Err = LanguageError;
+
+    fn from_str(tag: &str) -> Result<Language, LanguageError> {
+        Language::from_tag(tag)
+    }
+}
+
+impl std::fmt::Display for Language {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.tag())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn english_tags_read_as_english() {
+        for tag in ["en", "EN", "en-GB", "en_US", "eng", " en-Latn-US "] {
+            assert_eq!(Language::from_tag(tag), Ok(Language::English), "{tag}");
+        }
+        assert_eq!(Language::English.to_string(), "en");
+    }
+
+    #[test]
+    fn other_and_broken_tags_are_typed_errors() {
+        assert!(matches!(Language::from_tag("fr-FR"), Err(LanguageError::Unsupported { .. })));
+        let message = Language::from_tag("de").unwrap_err().to_string();
+        assert!(message.contains("\"de\"") && message.contains("supported: en"), "{message}");
+        for tag in ["", "e", "english", "en--GB", "12", "en-toolongsubtag", "é"] {
+            assert!(matches!(Language::from_tag(tag), Err(LanguageError::Malformed { .. })), "{tag}");
+        }
+    }
+}
