@@ -633,3 +633,78 @@ fn the_gaze_lane_takes_looks_from_its_menu_and_a_3d_click_and_undo_takes_them_ba
     assert!(h.state().cutscene().gaze.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The line's script typed in the studio: the analysis runs again with it, the saved cutscene
+/// holds it, the lip-sync lane marks the stretch that fell back (non-speech the script names),
+/// undo takes it away, and the `.txt` beside the voice line loads.
+#[test]
+fn a_typed_script_reruns_the_analysis_is_saved_and_the_lane_marks_its_fallback() {
+    use bevy_sketch_face::lipsync::{FallbackReason, StretchSource};
+    use bevy_sketch_face::studio::timeline::{describe_stretch, script_strip};
+    let dir = temp_dir("script");
+    // the voice line copied beside the document, so a script can sit beside it
+    let audio = dir.join("line.wav");
+    std::fs::copy(assets().join("audio/kiko_hello.wav"), &audio).unwrap();
+    let mut c = Cutscene::new(assets().join("characters/kiko.glb").to_string_lossy().into_owned());
+    c.audio = Some(audio.to_string_lossy().into_owned());
+    c.lip_sync = LipSyncSource::Analyze { calibration: None, cache: None };
+    c.keys = vec![CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL)];
+    let doc = dir.join("script.cutscene.ron");
+    c.save(&doc).unwrap();
+    let mut h = harness(studio_with(&dir.join("data"), &doc));
+    assert!(h.state().media().unwrap().stretches.is_empty(), "no script, no stretches");
+    let script = "Hello! I'm Kiko. [laughs] Draw my eyes and my mouth with three quick strokes, and give me your voice.";
+    h.get_by_label_contains("The words spoken").focus();
+    h.step();
+    h.get_by_label_contains("The words spoken").type_text(script);
+    h.step();
+    assert_eq!(h.state().ui.script_draft.as_deref(), Some(script), "typing fills the draft");
+    assert_eq!(h.state().cutscene().transcript, None, "not applied until asked");
+    h.get_by_label("✔ Apply script").click();
+    h.step();
+    assert_eq!(h.state().cutscene().transcript.as_deref(), Some(script));
+    h.state_mut().wait_for_jobs();
+    h.step();
+    h.step();
+    let media = h.state().media().expect("the line was analysed again");
+    let summary = media.alignment.clone().expect("the analysis reports its alignment");
+    assert!(summary.contains("from the script"), "{summary}");
+    let fallback = *media
+        .stretches
+        .iter()
+        .find(|s| s.source == StretchSource::Fallback(FallbackReason::NonSpeech))
+        .unwrap_or_else(|| panic!("the laugh falls back: {:?}", media.stretches));
+    assert!(media.stretches.iter().any(|s| s.source == StretchSource::Script), "{:?}", media.stretches);
+    println!("{summary}; stretches {:?}", media.stretches);
+    // hovering the lane's strip over that stretch says why
+    let geometry = h.state().ui.timeline.expect("the timeline is laid out");
+    let strip = script_strip(&geometry);
+    h.hover_at(egui::pos2(geometry.x_of(0.5 * (fallback.start + fallback.end)), strip.center().y));
+    for _ in 0..30 {
+        h.step();
+    }
+    let text = describe_stretch(&fallback);
+    assert!(text.contains("fell back") && text.contains("non-speech"), "{text}");
+    h.get_by_label(&text);
+    // saved with the document; undo takes the script (and its stretches) away
+    assert!(h.state_mut().save());
+    assert_eq!(Cutscene::load(&doc).unwrap().transcript.as_deref(), Some(script));
+    h.state_mut().undo();
+    h.state_mut().wait_for_jobs();
+    h.step();
+    assert_eq!(h.state().cutscene().transcript, None);
+    assert!(h.state().media().unwrap().stretches.is_empty());
+    // the .txt beside the voice line
+    std::fs::write(dir.join("line.txt"), "Hello! I'm Kiko.\n").unwrap();
+    h.get_by_label("📄 Load .txt").click();
+    h.step();
+    assert_eq!(h.state().cutscene().transcript.as_deref(), Some("Hello! I'm Kiko."));
+    // a script that cannot be read is refused and stays in the box
+    h.state_mut().ui.script_draft = Some("   ...  ".into());
+    h.step();
+    h.get_by_label("✔ Apply script").click();
+    h.step();
+    assert_eq!(h.state().cutscene().transcript.as_deref(), Some("Hello! I'm Kiko."));
+    assert!(h.state().errors().any(|e| e.contains("script")), "{:?}", h.state().errors().collect::<Vec<_>>());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -13,7 +13,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use crate::cutscene::{Cutscene, CutsceneInputs, LipSyncSource, PreparedCutscene};
-use crate::lipsync::{AudioFormat, MonoStream, MouthCurve};
+use crate::lipsync::{AudioFormat, MonoStream, MouthCurve, Stretch};
 use crate::timeline::library::TransitionLibrary;
 
 /// The voice line's part of a document, ready to use.
@@ -31,6 +31,10 @@ pub struct Media {
     pub peaks: Option<Peaks>,
     /// Whether the lip-sync came from the analysis cache.
     pub cache_hit: bool,
+    /// With a script: how much of the line followed it (the alignment's summary).
+    pub alignment: Option<String>,
+    /// With a script: the stretches that followed it and those that fell back, and why.
+    pub stretches: Vec<Stretch>,
 }
 
 /// The fields of a document that decide its [`Media`]: when they change, it is read again.
@@ -40,6 +44,7 @@ pub struct MediaKey {
     duration: Option<f64>,
     lip_sync: LipSyncSource,
     transitions: Option<String>,
+    transcript: Option<String>,
 }
 
 impl MediaKey {
@@ -51,6 +56,8 @@ impl MediaKey {
             duration: if cutscene.audio.is_some() { None } else { cutscene.duration },
             lip_sync: cutscene.lip_sync.clone(),
             transitions: cutscene.transitions.clone(),
+            // the script changes the analysis
+            transcript: cutscene.transcript.clone(),
         }
     }
 }
@@ -91,6 +98,8 @@ pub fn load_media(cutscene: &Cutscene, cutscene_path: &Path) -> Result<Media, St
         audio,
         peaks,
         cache_hit: report.cache_hit,
+        alignment: report.alignment,
+        stretches: report.stretches,
     })
 }
 

@@ -121,13 +121,17 @@ pub fn studio_ui(ui: &mut egui::Ui, state: &mut StudioState) -> egui::Rect {
         });
     });
     egui::Panel::right("studio_inspector").resizable(false).exact_size(RIGHT_WIDTH).show(ui, |ui| {
-        ui.add_space(4.0);
-        inspector_ui(ui, state);
-        if state.ui.show_curves {
+        egui::ScrollArea::vertical().id_salt("studio_inspector_scroll").auto_shrink([false, false]).show(ui, |ui| {
+            ui.add_space(4.0);
+            inspector_ui(ui, state);
             ui.separator();
-            ui.heading("Curves");
-            super::curves::curves_ui(ui, state);
-        }
+            script_ui(ui, state);
+            if state.ui.show_curves {
+                ui.separator();
+                ui.heading("Curves");
+                super::curves::curves_ui(ui, state);
+            }
+        });
     });
     let central = ui.available_rect_before_wrap();
     state.ui.viewport_rect = Some(central);
@@ -437,6 +441,67 @@ fn inspector_ui(ui: &mut egui::Ui, state: &mut StudioState) {
             ui.end_row();
         }
     });
+}
+
+/// The line's script: typed or pasted (applied with the button or Ctrl+Enter), or loaded from
+/// the `.txt` beside the voice line; the lip-sync analysis follows it where it fits.
+fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
+    ui.heading("Script");
+    let document = state.cutscene().transcript.clone().unwrap_or_default();
+    let mut text = state.ui.script_draft.clone().unwrap_or_else(|| document.clone());
+    let label = ui.weak("The words spoken: the mouth follows them where they fit, and every P, B and M closes the lips.");
+    let response = ui
+        .add(
+            egui::TextEdit::multiline(&mut text)
+                .id_salt("studio_script")
+                .desired_rows(3)
+                .desired_width(f32::INFINITY)
+                .hint_text("type or paste the line's words"),
+        )
+        .labelled_by(label.id);
+    if response.changed() {
+        state.ui.script_draft = Some(text.clone());
+    }
+    let edited = state.ui.script_draft.as_ref().is_some_and(|d| *d != document);
+    let ctrl_enter = response.has_focus() && ui.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::Enter));
+    ui.horizontal(|ui| {
+        let apply = ui.add_enabled(edited, egui::Button::new("✔ Apply script")).on_hover_text("analyse the line again with this script (Ctrl+Enter)");
+        if (apply.clicked() || (ctrl_enter && edited))
+            && let Some(draft) = state.ui.script_draft.clone()
+        {
+            let wanted = Some(draft.trim().to_string()).filter(|t| !t.is_empty());
+            // a script that cannot be read stays in the box, with the error shown
+            if state.set_transcript(wanted.clone()) || state.cutscene().transcript == wanted {
+                state.ui.script_draft = None;
+            }
+        }
+        if ui.add_enabled(edited, egui::Button::new("Revert")).on_hover_text("show the document's script again").clicked() {
+            state.ui.script_draft = None;
+        }
+        let has_audio = state.cutscene().audio.is_some();
+        if ui
+            .add_enabled(has_audio, egui::Button::new("📄 Load .txt"))
+            .on_hover_text("the script beside the voice line (line.wav -> line.txt)")
+            .clicked()
+        {
+            state.load_script_beside_audio();
+        }
+    });
+    if state.cutscene().transcript.is_some() {
+        if matches!(state.cutscene().lip_sync, crate::cutscene::LipSyncSource::Analyze { .. }) {
+            match state.media().and_then(|m| m.alignment.as_deref()) {
+                Some(summary) => {
+                    ui.weak(summary);
+                }
+                None if state.loading_media() => {
+                    ui.weak("analysing the line with its script…");
+                }
+                None => {}
+            }
+        } else {
+            ui.weak("the lip-sync is not analysed in this document, so the script is kept but not used");
+        }
+    }
 }
 
 fn status_bar(ui: &mut egui::Ui, state: &mut StudioState) {

@@ -219,6 +219,8 @@ pub struct UiState {
     pub new_profile_name: String,
     /// Where the gaze lane's context menu was opened, seconds.
     pub gaze_menu_at: Option<f64>,
+    /// The script being typed, before it is applied (`None`: the document's is shown).
+    pub script_draft: Option<String>,
 }
 
 /// An action waiting for "discard unsaved changes?".
@@ -586,7 +588,8 @@ impl StudioState {
                         if let Some(mouth) = &media.mouth
                             && !media.cache_hit
                         {
-                            self.info(format!("lip-sync analysed: {:.1} s, {} frames", media.duration, mouth.len()));
+                            let script = media.alignment.as_ref().map(|a| format!("; {a}")).unwrap_or_default();
+                            self.info(format!("lip-sync analysed: {:.1} s, {} frames{script}", media.duration, mouth.len()));
                         }
                         self.media = Some(media);
                         self.media_error = None;
@@ -1007,6 +1010,49 @@ impl StudioState {
         }
         let rounded = point.map(|v| (v * 1000.0).round() / 1000.0);
         self.set_gaze_key(self.transport.playhead, crate::cutscene::Look::Point(rounded))
+    }
+
+    // ----- the line's script -----
+
+    /// Sets the line's script (`None` or blank text: no script), which the lip-sync analysis
+    /// aligns to the audio; an undoable edit, and the analysis runs again with it.
+    pub fn set_transcript(&mut self, text: Option<String>) -> bool {
+        let text = text.filter(|t| !t.trim().is_empty());
+        if let Some(t) = &text
+            && let Err(e) = crate::lipsync::Transcript::parse(t)
+        {
+            self.error(format!("the script cannot be used: {e}"));
+            return false;
+        }
+        let label = if text.is_some() { "set the line's script" } else { "remove the line's script" };
+        self.edit(label, |c| {
+            c.transcript = text;
+            Ok(())
+        })
+    }
+
+    /// Sets the script from the `.txt` beside the voice line (`line.wav` -> `line.txt`, the
+    /// CLI's convention); a message says when there is none.
+    pub fn load_script_beside_audio(&mut self) -> bool {
+        let Some(audio) = self.cutscene.audio.clone() else {
+            self.warn("the document has no voice line, so no script beside it");
+            return false;
+        };
+        let audio = self.cutscene.resolve(&self.resolve_base(), &audio);
+        let Some(path) = crate::lipsync::batch::script_beside(&audio) else {
+            self.warn(format!("no script beside the voice line: {} does not exist", audio.with_extension("txt").display()));
+            return false;
+        };
+        match std::fs::read_to_string(&path) {
+            Ok(text) => {
+                self.ui.script_draft = None;
+                self.set_transcript(Some(text.trim().to_string()))
+            }
+            Err(e) => {
+                self.error(format!("{}: {e}", path.display()));
+                false
+            }
+        }
     }
 
     // ----- sketching -----

@@ -8,6 +8,7 @@
 use bevy_egui::egui;
 
 use crate::face::MouthShape;
+use crate::lipsync::{Stretch, StretchSource};
 
 use super::canvas::{expression_color, topmost_at};
 use super::state::StudioState;
@@ -149,6 +150,7 @@ pub fn timeline_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     paint_waveform(&painter, state, &geometry);
     paint_gaze_lane(ui, &painter, state, &geometry);
     paint_mouth_lane(&painter, state, &geometry);
+    paint_script_stretches(ui, &painter, state, &geometry);
     paint_blinks(&painter, state, &geometry);
     paint_keys(ui, &painter, state, &geometry);
     // the playhead over every lane
@@ -348,6 +350,45 @@ fn paint_mouth_lane(painter: &egui::Painter, state: &StudioState, g: &TimelineGe
             }
             (None, Some(n)) => run = Some((n, x)),
             (None, None) => {}
+        }
+    }
+}
+
+/// The strip along the mouth lane's foot where the line has a script: which stretches followed
+/// it (green) and which kept the analysis without it (orange), with the reason on hover.
+fn paint_script_stretches(ui: &egui::Ui, painter: &egui::Painter, state: &StudioState, g: &TimelineGeometry) {
+    let Some(media) = state.media() else { return };
+    if media.stretches.is_empty() {
+        return;
+    }
+    let strip = script_strip(g);
+    let script_color = egui::Color32::from_rgb(90, 190, 120);
+    let fallback_color = egui::Color32::from_rgb(235, 140, 60);
+    for s in &media.stretches {
+        let r = egui::Rect::from_x_y_ranges(g.x_of(s.start)..=g.x_of(s.end).max(g.x_of(s.start) + 1.0), strip.y_range());
+        let color = if s.source == StretchSource::Script { script_color } else { fallback_color };
+        painter.rect_filled(r, 0.0, color);
+    }
+    let response = ui.interact(strip, ui.id().with("script_stretches"), egui::Sense::hover());
+    if let Some(at) = response.hover_pos() {
+        let t = g.time_at(at.x);
+        if let Some(s) = media.stretches.iter().find(|s| s.start <= t && t < s.end).or(media.stretches.last()) {
+            response.on_hover_text(describe_stretch(s));
+        }
+    }
+}
+
+/// The rectangle of the script strip: the mouth lane's lowest 5 px.
+pub fn script_strip(g: &TimelineGeometry) -> egui::Rect {
+    egui::Rect::from_x_y_ranges(g.mouth.x_range(), g.mouth.bottom() - 5.0..=g.mouth.bottom())
+}
+
+/// A stretch in words, for its hover text.
+pub fn describe_stretch(s: &Stretch) -> String {
+    match s.source {
+        StretchSource::Script => format!("{:.2}-{:.2} s: the mouth follows the script", s.start, s.end),
+        StretchSource::Fallback(reason) => {
+            format!("{:.2}-{:.2} s: fell back to the analysis without the script: {}", s.start, s.end, reason.describe())
         }
     }
 }
