@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate a labelled lip-sync training corpus with espeak-ng (Debian package `espeak-ng`).
 
-usage: gen_espeak_corpus.py OUT_DIR [--count N] [--seed S] [--fillers]
+usage: gen_espeak_corpus.py OUT_DIR [--count N] [--seed S] [--fillers | --spontaneous]
 
 Writes OUT_DIR/uNNNNN.wav (22.05 kHz mono 16-bit, as espeak-ng renders it), OUT_DIR/uNNNNN.phones.tsv
 (`start<TAB>end<TAB>PHONE`, ARPAbet without stress, `sil` for pauses; times from espeak-ng's phoneme
@@ -18,6 +18,12 @@ libespeak-ng.so.1 (through ctypes) are needed. The audio is espeak-ng output, fr
 script: even ids speak them as espeak-ng says them (a short nasal), odd ids hummed (a long final
 nasal, phoneme input), so an aligner's handling of filled pauses can be measured both ways. The
 script with the fillers goes to the .txt; the labels are what was spoken.
+
+--spontaneous speaks what a real voice line has and its script omits: filled pauses (um, uh, er,
+hmm), repeated words and false starts ("we we", "the- the"), a long pause (0.6-2.5 s) inside the
+line, leading and trailing silence of up to 3 s, at a random level (0 to -30 dB). The .txt and
+OUT_DIR/transcripts.tsv (`id<TAB>text`, what `lipsync_benchmark --transcripts` reads) hold the
+clean script, without any of these; the labels are what was spoken.
 """
 import ctypes
 import os
@@ -193,6 +199,27 @@ def add_fillers(rng, text, hummed):
     return " ".join(script), " ".join(spoken)
 
 
+def spontaneous(rng, text):
+    """What a speaker says for the script `text`: (parts to speak, with a long pause between
+    consecutive parts). Fillers, repetitions and false starts are spoken, never scripted."""
+    words = text.split()
+    spoken = []
+    for i, w in enumerate(words):
+        if i > 0 and rng.random() < 0.08:
+            spoken.append(FILLERS[rng.choice(["um", "uh", "erm", "hmm"])] + ",")
+        bare = w.strip(",.?!").lower()
+        r = rng.random()
+        if r < 0.05 and bare:
+            spoken.append(bare)  # a repeated word
+        elif r < 0.08 and len(bare) > 3:
+            spoken.append(bare[: len(bare) // 2] + ",")  # a false start, cut off
+        spoken.append(w)
+    cut = rng.randint(1, len(spoken) - 1) if len(spoken) > 3 and rng.random() < 0.7 else None
+    if cut is None:
+        return [" ".join(spoken)]
+    return [" ".join(spoken[:cut]), " ".join(spoken[cut:])]
+
+
 def main():
     args = sys.argv[1:]
     if not args:
@@ -202,6 +229,8 @@ def main():
     count = int(args[args.index("--count") + 1]) if "--count" in args else 1200
     seed = int(args[args.index("--seed") + 1]) if "--seed" in args else 1
     fillers = "--fillers" in args
+    spont = "--spontaneous" in args
+    scripts = []
     os.makedirs(out, exist_ok=True)
     lib = ctypes.CDLL("libespeak-ng.so.1")
     rate = lib.espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, None, INIT_PHONEME_EVENTS_DONT_EXIT)
@@ -232,17 +261,34 @@ def main():
         lib.espeak_SetParameter(PITCH, rng.randint(15, 85), 0)
         lib.espeak_SetParameter(RANGE, rng.randint(10, 90), 0)
         text = " ".join(sentence(rng) for _ in range(rng.randint(1, 3)))
-        spoken = text
+        parts = [text]
         if fillers:
             text, spoken = add_fillers(rng, text, u % 2 == 1)
-        state["samples"], state["events"] = [], []
-        data = spoken.encode()
-        lib.espeak_Synth(data, len(data) + 1, 0, POS_CHARACTER, 0, ENDPAUSE, None, None)
-        lib.espeak_Synchronize()
-        samples = state["samples"]
+            parts = [spoken]
+        if spont:
+            parts = spontaneous(rng, text)
+        samples, events = [], []
+        gaps = [0.0] + [rng.uniform(0.6, 2.5) for _ in parts[1:]]
+        lead = rng.uniform(0.0, 3.0) if spont else 0.0
+        for part, gap in zip(parts, gaps):
+            pad = int(((lead if not samples else 0.0) + gap) * rate)
+            if pad:
+                events.append((len(samples), "_"))
+                samples.extend([0] * pad)
+            state["samples"], state["events"] = [], []
+            data = part.encode()
+            lib.espeak_Synth(data, len(data) + 1, 0, POS_CHARACTER, 0, ENDPAUSE, None, None)
+            lib.espeak_Synchronize()
+            events.extend((at + len(samples), name) for at, name in state["events"])
+            samples.extend(state["samples"])
+        if spont:
+            events.append((len(samples), "_"))
+            samples.extend([0] * int(rng.uniform(0.0, 3.0) * rate))
+            gain = 10 ** (-rng.uniform(0.0, 30.0) / 20)
+            samples = [int(round(x * gain)) for x in samples]
+            scripts.append("u%05d\t%s" % (u, text))
         end = len(samples) / rate
         rows = []
-        events = state["events"]
         events = [e for e in events if e[1] not in SKIP]
         for k, (start_sample, name) in enumerate(events):
             start = start_sample / rate
@@ -260,6 +306,9 @@ def main():
             w.writeframes(b"".join(int(s).to_bytes(2, "little", signed=True) for s in samples))
         manifest.append(write_labels(out, ident, rows, voice, text))
     write_manifest(out, manifest, "espeak-ng corpus", seed)
+    if spont:
+        with open(os.path.join(out, "transcripts.tsv"), "w") as f:
+            f.write("\n".join(scripts) + "\n")
     if unknown:
         print("unmapped espeak phonemes (labelled sil):", unknown, file=sys.stderr)
     print("wrote %d utterances to %s" % (count, out))
