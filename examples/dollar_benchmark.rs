@@ -2,7 +2,7 @@
 //! and for $1 and Protractor baselines implemented here, on the same splits.
 //!
 //! ```text
-//! cargo run --release --example dollar_benchmark -- --data DIR [--subjects s02,s03,...]
+//! cargo run --release --features training --example dollar_benchmark -- --data DIR [--subjects s02,s03,...]
 //! ```
 //! `DIR` is the data folder (`SKETCH_FACE_DATA`, holding `strokes/dollar1`) or the `dollar1` folder
 //! itself; without `--data` the `SKETCH_FACE_DATA` variable is used.

@@ -1,7 +1,7 @@
 //! Keyframe-interpolation benchmark, exactly the shared benchmark protocol (README, Benchmarks), section 3: keys at the settle points of real
 //! capture, every method fills the frames between keys, leave-one-take-out for everything learned.
 //!
-//! `cargo run --release --example interpolation_benchmark -- TAKE.csv ...`
+//! `cargo run --release --features training --example interpolation_benchmark -- TAKE.csv ...`
 //! (Live Link Face CSV takes; the paper's virtual-marker variant uses the ICT face from
 //! `$SKETCH_FACE_DATA/characters/ict_face`, or `--character DIR`.)
 

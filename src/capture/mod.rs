@@ -14,7 +14,7 @@
 //!   asset, which lives with the timeline that reads it) from takes ([`library`]), and fitting its
 //!   progress models ([`progress_fit`]);
 //! - the keyframe-interpolation scoring protocol of the shared benchmark protocol (README, Benchmarks), section 3 ([`protocol`]) and the
-//!   whole leave-one-take-out benchmark built on it ([`evaluation`]);
+//!   whole leave-one-take-out benchmark built on it (`evaluation`, feature `training`: research code);
 //! - blink timing learned from capture ([`blink`]).
 //!
 //! Nothing here uses ECS types: it is plain data in, plain data out. Dependencies point one way:
@@ -22,6 +22,7 @@
 
 pub mod blink;
 pub mod error;
+#[cfg(feature = "training")]
 pub mod evaluation;
 pub mod gltf_anim;
 pub mod library;

@@ -377,6 +377,28 @@ mod tests {
         assert_ne!(calibrated, plain);
     }
 
+    /// A line whose first 3 seconds are silence aligns as the line itself does, 3 s later (the
+    /// leading pause takes any length).
+    #[test]
+    fn three_seconds_of_leading_silence_align() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/audio/kiko_hello.wav");
+        let samples = crate::lipsync::audio::read_wav_16k(&path).unwrap();
+        let script = "Hello! I'm Kiko. Draw my eyes and my mouth with three quick strokes, and give me your voice.";
+        let line = LipSync::new().with_transcript(Transcript::parse(script).unwrap());
+        let plain = line.analyze(&samples).unwrap().alignment.unwrap();
+        let mut padded = vec![0.0f32; 3 * 16_000];
+        padded.extend_from_slice(&samples);
+        let late = line.analyze(&padded).unwrap().alignment.unwrap();
+        println!("as recorded: {}; 3 s later: {}", plain.summary(), late.summary());
+        // the per-line group prior sees 3 s more silence, which moves a few word fits (0.4 s of
+        // fallback becomes 0.6 s on this line)
+        assert!(late.fallback_seconds() <= plain.fallback_seconds() + 0.3, "{}", late.summary());
+        assert_eq!(late.words.len(), plain.words.len());
+        for (a, b) in plain.words.iter().zip(&late.words) {
+            assert!((b.start - a.start - 3.0).abs() <= 0.03, "{a:?} vs {b:?}");
+        }
+    }
+
     #[test]
     fn languages_are_checked() {
         assert_eq!(LipSync::new().with_language("en-GB").unwrap().language(), Language::English);

@@ -6,7 +6,7 @@
 //! [`closed`], detail curve and histogram [`detail`], cell of the [`table`]) -> [`matcher`]
 //! (distances of the two modes, nearest-template ranking with soft weights) -> [`recognize`]
 //! against a per-user [`profile`], each expression's weight scaled by how far the stroke goes
-//! toward it ([`intensity`]). [`dollar_log`] imports stroke sets in the $1 log format.
+//! toward it ([`intensity`]). `dollar_log` (feature `training`: research code) imports stroke sets in the $1 log format.
 //! The thin Bevy layer is [`plugin`] (pointer input to strokes, strokes to `FacePose`).
 //!
 //! # Our reading of the paper's section 4
@@ -23,6 +23,7 @@ pub mod analysis;
 pub mod bspline;
 pub mod closed;
 pub mod detail;
+#[cfg(feature = "training")]
 pub mod dollar_log;
 pub mod intensity;
 pub mod matcher;
