@@ -214,12 +214,9 @@ impl LipSync {
     /// Analyses `source` to a whole [`LipSyncTrack`] (140 bytes per 10 ms), aligned to the
     /// script when there is one.
     pub fn analyze<'a>(&self, source: impl Into<SpeechSource<'a>>) -> Result<LipSyncOutput, AudioError> {
-        match source.into() {
-            SpeechSource::File(path) => self.analyze_stream(MonoStream::open(path)?),
-            SpeechSource::Bytes(bytes) => self.analyze_stream(MonoStream::<Sniffed<_>>::any_format(Cursor::new(bytes))?),
-            SpeechSource::Reader(reader) => self.analyze_stream(MonoStream::<Sniffed<_>>::any_format(reader)?),
-            SpeechSource::Samples(samples) => Ok(self.analyze_samples(&samples)),
-        }
+        let mut frames = Vec::new();
+        let duration = stream_frames(&self.model(), source.into(), &mut frames)?;
+        Ok(self.aligned(LipSyncTrack { frames, duration }))
     }
 
     /// [`LipSync::analyze`] of 16 kHz mono samples (nothing to decode, so nothing can fail).
@@ -230,10 +227,8 @@ impl LipSync {
     /// [`LipSync::analyze`] of an opened stream (for example a WAV-only [`MonoStream::new`] over
     /// a reader that is not `Send`).
     pub fn analyze_stream<R: Read>(&self, stream: MonoStream<R>) -> Result<LipSyncOutput, AudioError> {
-        let model = self.model();
-        let analysis = AudioAnalysis::new(&model, stream);
-        let mut frames = Vec::with_capacity(analysis.frames_to_reserve());
-        let duration = analysis.run(|f| frames.push(*f))?;
+        let mut frames = Vec::new();
+        let duration = stream_into(&self.model(), stream, &mut frames)?;
         Ok(self.aligned(LipSyncTrack { frames, duration }))
     }
 
@@ -271,12 +266,21 @@ impl LipSync {
     }
 }
 
-/// Where streamed frames go: a curve or cues, never the whole track.
+/// Where analysed frames go: the whole track's frames, or (streaming) a curve or cues.
 trait FrameSink {
     /// Room for `frames` frames, as the header announces.
     fn reserve(&mut self, frames: usize);
     /// The next 10 ms frame.
     fn push(&mut self, frame: &FrameOutput);
+}
+
+impl FrameSink for Vec<FrameOutput> {
+    fn reserve(&mut self, frames: usize) {
+        Vec::reserve(self, frames);
+    }
+    fn push(&mut self, frame: &FrameOutput) {
+        Vec::push(self, *frame);
+    }
 }
 
 impl FrameSink for MouthCurve {
@@ -295,17 +299,20 @@ impl FrameSink for StreamingCues {
     }
 }
 
-/// Runs `model` over `source` into `sink`; returns the audio's length.
+/// Runs `model` over an opened `stream` into `sink`; returns the audio's length.
+fn stream_into<R: Read>(model: &ModelParams, stream: MonoStream<R>, sink: &mut impl FrameSink) -> Result<f64, AudioError> {
+    let analysis = AudioAnalysis::new(model, stream);
+    sink.reserve(analysis.frames_to_reserve());
+    analysis.run(|f| sink.push(f))
+}
+
+/// Opens `source` (decoding by content) and runs `model` over it into `sink`; returns the
+/// audio's length. The one place a source is opened.
 fn stream_frames(model: &ModelParams, source: SpeechSource<'_>, sink: &mut impl FrameSink) -> Result<f64, AudioError> {
-    fn run<R: Read>(model: &ModelParams, stream: MonoStream<R>, sink: &mut impl FrameSink) -> Result<f64, AudioError> {
-        let analysis = AudioAnalysis::new(model, stream);
-        sink.reserve(analysis.frames_to_reserve());
-        analysis.run(|f| sink.push(f))
-    }
     match source {
-        SpeechSource::File(path) => run(model, MonoStream::open(path)?, sink),
-        SpeechSource::Bytes(bytes) => run(model, MonoStream::<Sniffed<_>>::any_format(Cursor::new(bytes))?, sink),
-        SpeechSource::Reader(reader) => run(model, MonoStream::<Sniffed<_>>::any_format(reader)?, sink),
+        SpeechSource::File(path) => stream_into(model, MonoStream::open(path)?, sink),
+        SpeechSource::Bytes(bytes) => stream_into(model, MonoStream::<Sniffed<_>>::any_format(Cursor::new(bytes))?, sink),
+        SpeechSource::Reader(reader) => stream_into(model, MonoStream::<Sniffed<_>>::any_format(reader)?, sink),
         SpeechSource::Samples(samples) => {
             sink.reserve(samples.len() / HOP + 1);
             Ok(analyze_samples_with(model, &samples, |f| sink.push(f)))
@@ -403,6 +410,6 @@ mod tests {
     fn languages_are_checked() {
         assert_eq!(LipSync::new().with_language("en-GB").unwrap().language(), Language::English);
         let error = LipSync::new().with_language("fr").unwrap_err();
-        assert!(error.to_string().contains("en"), "{error}");
+        assert!(matches!(error, LanguageError::Unsupported { ref tag } if tag == "fr"), "{error}");
     }
 }
