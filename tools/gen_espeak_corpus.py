@@ -139,6 +139,8 @@ AUDIO_OUTPUT_SYNCHRONOUS = 2
 INIT_PHONEME_EVENTS_DONT_EXIT = 0x8001
 POS_CHARACTER = 1
 ENDPAUSE = 0x1000
+# phoneme input in [[ ]] (the fillers); without it espeak-ng reads the brackets' letters aloud
+PHONEMES = 0x100
 RATE, VOLUME, PITCH, RANGE = 1, 2, 3, 4
 
 
@@ -199,14 +201,15 @@ def add_fillers(rng, text, hummed):
     return " ".join(script), " ".join(spoken)
 
 
-def spontaneous(rng, text):
+def spontaneous(rng, text, fillers=FILLERS):
     """What a speaker says for the script `text`: (parts to speak, with a long pause between
-    consecutive parts). Fillers, repetitions and false starts are spoken, never scripted."""
+    consecutive parts). Fillers (spelled as `fillers` says), repetitions and false starts are
+    spoken, never scripted."""
     words = text.split()
     spoken = []
     for i, w in enumerate(words):
         if i > 0 and rng.random() < 0.08:
-            spoken.append(FILLERS[rng.choice(["um", "uh", "erm", "hmm"])] + ",")
+            spoken.append(fillers[rng.choice(["um", "uh", "erm", "hmm"])] + ",")
         bare = w.strip(",.?!").lower()
         r = rng.random()
         if r < 0.05 and bare:
@@ -277,7 +280,7 @@ def main():
                 samples.extend([0] * pad)
             state["samples"], state["events"] = [], []
             data = part.encode()
-            lib.espeak_Synth(data, len(data) + 1, 0, POS_CHARACTER, 0, ENDPAUSE, None, None)
+            lib.espeak_Synth(data, len(data) + 1, 0, POS_CHARACTER, 0, ENDPAUSE | PHONEMES, None, None)
             lib.espeak_Synchronize()
             events.extend((at + len(samples), name) for at, name in state["events"])
             samples.extend(state["samples"])

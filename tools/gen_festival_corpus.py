@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generate a labelled lip-sync training corpus with Flite and Festival voices (Debian packages).
 
-usage: gen_festival_corpus.py OUT_DIR [--count N] [--seed S] [--first-id K]
+usage: gen_festival_corpus.py OUT_DIR [--count N] [--seed S] [--first-id K] [--spontaneous]
 
 Writes OUT_DIR/fNNNNN.wav (16 kHz mono 16-bit, as the synthesizers render it), OUT_DIR/fNNNNN.phones.tsv
 (`start<TAB>end<TAB>PHONE`, ARPAbet without stress, `sil` for pauses; times are the synthesizer's own
@@ -22,6 +22,11 @@ The CMU ARCTIC voice slt (flite:slt, festvox-us-slt-hts) is deliberately NOT use
 file arctic_a0009 is slt's recording, so a voice trained on it would leak into the test. MBROLA
 voices are not used either (their license forbids commercial use).
 
+--spontaneous speaks what gen_espeak_corpus.py --spontaneous does (filled pauses, repeated words and
+false starts spoken but left out of the script, a long pause inside most lines, up to 3 s of silence
+at each end, levels 0 to -30 dB; the fillers as the words um, uh, er, hmm, which each synthesizer
+pronounces its own way) and writes the clean scripts to OUT_DIR/transcripts.tsv.
+
 Each utterance draws a voice, a speaking-rate stretch and a pitch (mean and range) from a seeded RNG,
 so the corpus is deterministic for a given seed and package versions.
 Requires: apt-get install flite festival festvox-kallpc16k festvox-kdlpc16k festlex-cmu
@@ -34,7 +39,10 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # Shared word list, sentence maker and label writers.
-from gen_espeak_corpus import append_segment, sentence, write_labels, write_manifest  # noqa: E402
+from gen_espeak_corpus import append_segment, sentence, spontaneous, write_labels, write_manifest  # noqa: E402
+
+# Filled pauses as words, for synthesizers without phoneme input.
+FILLER_WORDS = {"um": "um", "uh": "uh", "erm": "er", "hmm": "hmm"}
 
 # Festival / Flite "radio" phone set (CMU, ARPAbet-like, lower case) -> ARPAbet of viseme_map.tsv.
 # The schwa ax maps to AH as in CMUdict (AH0), which is how the real-speech alignments label it.
@@ -105,6 +113,32 @@ def wav_seconds(path):
         return w.getnframes() / w.getframerate()
 
 
+def join_parts(paths, gaps, lead, tail, gain, out_path):
+    """Joins the mono 16-bit WAVs `paths` with `gaps[i]` seconds of silence before part i (and
+    `lead` more before the first, `tail` after the last), scaled by `gain`; returns each part's
+    start in seconds."""
+    import array
+    import wave
+    samples, starts, rate = array.array("h"), [], None
+    for path, gap in zip(paths, gaps):
+        with wave.open(path) as w:
+            rate = rate or w.getframerate()
+            if w.getframerate() != rate or w.getnchannels() != 1 or w.getsampwidth() != 2:
+                sys.exit("%s: expected mono 16-bit at %d Hz" % (path, rate))
+            part = array.array("h", w.readframes(w.getnframes()))
+        samples.extend([0] * int(((lead if not starts else 0.0) + gap) * rate))
+        starts.append(len(samples) / rate)
+        samples.extend(part)
+    samples.extend([0] * int(tail * rate))
+    scaled = array.array("h", (max(-32768, min(32767, int(round(x * gain)))) for x in samples))
+    with wave.open(out_path, "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(scaled.tobytes())
+    return starts
+
+
 def main():
     args = sys.argv[1:]
     if not args or args[0].startswith("-"):
@@ -114,6 +148,8 @@ def main():
     count = int(args[args.index("--count") + 1]) if "--count" in args else 1000
     seed = int(args[args.index("--seed") + 1]) if "--seed" in args else 1
     first = int(args[args.index("--first-id") + 1]) if "--first-id" in args else 0
+    spont = "--spontaneous" in args
+    scripts = []
     os.makedirs(out, exist_ok=True)
     rng = random.Random(seed)
     unknown = {}
@@ -127,14 +163,33 @@ def main():
             text = " ".join(sentence(rng) for _ in range(rng.randint(1, 3)))
             ident = "f%05d" % u
             wav_path = os.path.join(out, ident + ".wav")
+            parts = spontaneous(rng, text, FILLER_WORDS) if spont else [text]
+            part_paths = [os.path.join(scratch, "part%d.wav" % i) for i in range(len(parts))] if spont else [wav_path]
             try:
-                if engine == "flite":
-                    segs = synth_flite(voice, text, stretch, f0_mean, f0_std, wav_path)
-                else:
-                    segs = synth_festival(voice, text, stretch, f0_mean, f0_std, wav_path, scratch)
+                part_segs = []
+                for part, path in zip(parts, part_paths):
+                    if engine == "flite":
+                        part_segs.append(synth_flite(voice, part, stretch, f0_mean, f0_std, path))
+                    else:
+                        part_segs.append(synth_festival(voice, part, stretch, f0_mean, f0_std, path, scratch))
             except FileNotFoundError:
                 sys.exit("%s not found: apt-get install flite festival festvox-kallpc16k "
                          "festvox-kdlpc16k festlex-cmu" % engine)
+            if spont:
+                gaps = [0.0] + [rng.uniform(0.6, 2.5) for _ in parts[1:]]
+                lead, tail = rng.uniform(0.0, 3.0), rng.uniform(0.0, 3.0)
+                gain = 10 ** (-rng.uniform(0.0, 30.0) / 20)
+                # each part's segment ends, shifted to where the part starts (its own end clipped
+                # to its length); the silence before it is a pause
+                lengths = [wav_seconds(p) for p in part_paths]
+                starts = join_parts(part_paths, gaps, lead, tail, gain, wav_path)
+                segs = []
+                for begin, length, ps in zip(starts, lengths, part_segs):
+                    segs.append(("pau", begin))
+                    segs.extend((name, begin + min(stop, length)) for name, stop in ps)
+                scripts.append("%s\t%s" % (ident, text))
+            else:
+                segs = part_segs[0]
             end = wav_seconds(wav_path)
             rows = []
             start = 0.0
@@ -148,6 +203,10 @@ def main():
                 rows.append((rows[-1][1], end, "sil"))
             manifest.append(write_labels(out, ident, rows, "%s:%s" % (engine, voice), text))
     write_manifest(out, manifest, "flite/festival corpus", seed)
+    if spont:
+        with open(os.path.join(out, "transcripts.tsv"), "w") as f:
+            f.write("# id\tscript (what the line should say: fillers, repetitions and false starts left out)\n")
+            f.write("\n".join(scripts) + "\n")
     if unknown:
         print("unmapped phones (labelled sil):", unknown, file=sys.stderr)
     print("wrote %d utterances to %s" % (count, out))
