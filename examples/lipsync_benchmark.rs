@@ -72,6 +72,9 @@ struct Args {
     /// Write every aligned phone (`id<TAB>start<TAB>end<TAB>phone<TAB>word`) to this file.
     #[arg(long)]
     aligned: Option<PathBuf>,
+    /// Write every stretch (`id<TAB>start<TAB>end<TAB>source`: Script or the fallback reason).
+    #[arg(long)]
+    stretches: Option<PathBuf>,
     /// Print where the reference's P/B/M frames are shown closed without and with the script:
     /// hits gained and lost, and each miss with the script by where it lies (a fallback stretch,
     /// an aligned P/B/M within one output frame but not shown, one two or three frames away,
@@ -128,6 +131,12 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "snap_closures" => p.snap_closures = v != 0.0,
         "min_closure_frames" => p.min_closure_frames = v as usize,
         "filled_pause_nasal_share" => p.filled_pause_nasal_share = v,
+        "filler_cost" => p.filler_cost = v,
+        "repeat_cost" => p.repeat_cost = v,
+        "inserted_fit" => p.inserted_fit = v,
+        "min_filler_vowel_frames" => p.min_filler_vowel_frames = v as u16,
+        "edge_frames" => p.edge_frames = v as usize,
+        "edge_mix" => p.edge_mix = v,
         other => fail(format!("--align: unknown constant {other:?}")),
     }
 }
@@ -266,8 +275,11 @@ fn main() {
     let mut fallback_seconds = 0.0;
     // speech time (the reference's non-silent phones) and how much of it fell back, by reason
     let (mut speech_seconds, mut speech_fallback) = (0.0f64, std::collections::BTreeMap::<String, f64>::new());
+    // speech time shown from disfluencies the script omits that the alignment placed, by kind
+    let mut speech_inserted = std::collections::BTreeMap::<String, f64>::new();
     let mut fit_lines = String::new();
     let mut aligned_lines = String::new();
+    let mut stretch_lines = String::new();
     let mut closure_counts = ClosureCounts::default();
     for (index, entry) in entries.iter().enumerate() {
         let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
@@ -319,20 +331,54 @@ fn main() {
                 closure_counts.add(args.fps, &phones, &shown(&plain_written), &shown(&written), report);
             }
             fallback_seconds += report.fallback_seconds();
+            let (mut file_speech, mut file_fallback) = (0.0f64, std::collections::BTreeMap::<String, f64>::new());
             for ph in phones.iter().filter(|p| p.phone != "sil") {
-                speech_seconds += ph.end - ph.start;
+                file_speech += ph.end - ph.start;
                 for st in &report.stretches {
                     if let StretchSource::Fallback(reason) = st.source {
                         let overlap = (st.end.min(ph.end) - st.start.max(ph.start)).max(0.0);
-                        *speech_fallback.entry(format!("{reason:?}")).or_default() += overlap;
+                        *file_fallback.entry(format!("{reason:?}")).or_default() += overlap;
                     }
                 }
+                for w in report.words.iter().filter(|w| !w.fell_back) {
+                    if let Some(kind) = w.inserted {
+                        let overlap = (w.end.min(ph.end) - w.start.max(ph.start)).max(0.0);
+                        *speech_inserted.entry(format!("{kind:?}")).or_default() += overlap;
+                    }
+                }
+            }
+            if args.per_file {
+                let fell: f64 = file_fallback.values().sum();
+                let reasons: Vec<String> = file_fallback.iter().map(|(r, t)| format!("{r} {t:.2} s")).collect();
+                println!(
+                    "{}: speech time from the script {:.1} % of {:.2} s{}{}",
+                    entry.id,
+                    100.0 * (1.0 - fell / file_speech.max(1e-9)),
+                    file_speech,
+                    if reasons.is_empty() { "" } else { "; fallback " },
+                    reasons.join(", ")
+                );
+            }
+            speech_seconds += file_speech;
+            for (reason, t) in file_fallback {
+                *speech_fallback.entry(reason).or_default() += t;
             }
             if let Some(script) = &transcript {
                 for a in &report.phones {
                     let word = script.words.get(a.word).map_or("", |w| w.text.as_str());
+                    let word = match a.inserted {
+                        None => word.to_string(),
+                        Some(kind) => format!("({kind:?} before {word})"),
+                    };
                     aligned_lines.push_str(&format!("{}\t{:.2}\t{:.2}\t{}\t{word}\n", entry.id, a.start, a.end, a.phone.name()));
                 }
+            }
+            for st in &report.stretches {
+                let source = match st.source {
+                    StretchSource::Script => "Script".to_string(),
+                    StretchSource::Fallback(reason) => format!("{reason:?}"),
+                };
+                stretch_lines.push_str(&format!("{}\t{:.2}\t{:.2}\t{source}\n", entry.id, st.start, st.end));
             }
             for w in &report.words {
                 fit_lines.push_str(&format!("{}\t{:.2}\t{:.2}\t{:.3}\n", entry.id, w.start, w.end, w.fit));
@@ -356,6 +402,9 @@ fn main() {
     }
     if let Some(path) = &args.aligned {
         std::fs::write(path, &aligned_lines).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+    }
+    if let Some(path) = &args.stretches {
+        std::fs::write(path, &stretch_lines).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
     }
     if let Some(path) = &args.fits {
         std::fs::write(path, &fit_lines).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
@@ -393,6 +442,15 @@ fn main() {
             speech_seconds - fell,
             speech_seconds,
             if reasons.is_empty() { "none".to_string() } else { reasons.join(", ") }
+        );
+        let placed: f64 = speech_inserted.values().sum::<f64>().max(0.0);
+        let kinds: Vec<String> = speech_inserted.iter().map(|(k, t)| format!("{k} {t:.1} s")).collect();
+        println!(
+            "  of it from disfluencies the script omits, placed by the alignment: {:.1} % ({:.1} s{}{})",
+            100.0 * placed / speech_seconds.max(1e-9),
+            placed,
+            if kinds.is_empty() { "" } else { ": " },
+            kinds.join(", ")
         );
         match pooled.paired_difference_intervals(&plain, block, 2000, 1) {
             Some(d) => {

@@ -151,8 +151,7 @@ fn script_alignment_of_synthetic_speech_matches_espeak_timings() {
 
 /// Real speech with the scripts: beats Rhubarb with the transcript on all five scores
 /// (0.867 / 0.775 / 0.458 / 0.078 / 0.531) and the no-transcript analysis on each (measured
-/// 0.923 / 0.871 / 0.681 / 0.028 / 0.687 against 0.865 / 0.827 / 0.639 / 0.034 / 0.605; pbm_rec
-/// is 49 against 46 of 72 P/B/M frames, vow_closed 9 against 11 of 321 vowel frames), and with
+/// 0.924 / 0.874 / 0.694 / 0.025 / 0.695 against 0.865 / 0.827 / 0.639 / 0.034 / 0.605), and with
 /// another file's script stays within 0.02 set_acc of the no-transcript result.
 #[test]
 fn script_alignment_of_real_speech_beats_rhubarb_and_survives_wrong_scripts() {

@@ -7,8 +7,11 @@
 //! The search is a segment (semi-Markov) Viterbi: a phone ending at frame `t` started at the best
 //! `t - d`, `d` within its duration limits, which a sliding-window maximum finds in constant time
 //! per frame because the score inside the limits does not depend on `d`; pauses are loops of any
-//! length. Time and memory are proportional to frames times phones (3 bytes per pair, at most
-//! [`MAX_CELLS`] pairs: about two minutes of continuous speech at once).
+//! length. Time is proportional to frames times phones (at most [`MAX_CELLS`] pairs: about
+//! thirteen minutes of continuous speech in one line). Memory is bounded: back-pointers (3 bytes
+//! per pair) are kept for at most [`BACKPOINTER_CELLS`] pairs at once, and a longer line is
+//! searched in blocks of phones, each run again from scores saved at its start during the trace
+//! back (the same alignment, in at most twice the time).
 //!
 //! A phone's frame score is its group's log probability, less `prior_weight` times the group's
 //! mean probability over the file (so frequent groups do not win by default), less
@@ -18,9 +21,15 @@
 //! a free phone loop over the same frames: a word the audio does not hold scores far below what
 //! the audio itself suggests.
 //!
+//! Speech heard inside a pause is then explained pause by pause by what scripts omit (a
+//! repetition of the word before, a filled pause, a repetition or false start of the word after:
+//! [`Insertion`]), each optional at its cost; the script's words keep their frames.
+//!
 //! The shapes shown follow the aligned phones: every aligned P, B or M closure lasts at least
 //! [`AlignParams::min_closure_frames`] (so that it wins an output frame), and the M of a filled
-//! pause (`um`, `hmm`, `erm`) at least [`AlignParams::filled_pause_nasal_share`] of it.
+//! pause (`um`, `hmm`, `erm`) at least [`AlignParams::filled_pause_nasal_share`] of it. Near
+//! the edges of each gap in the speech the no-transcript decision is mixed in
+//! ([`AlignParams::edge_frames`]): the frame model hears speech stop sooner than phones end.
 
 use std::collections::VecDeque;
 
@@ -32,8 +41,13 @@ use super::model::FrameOutput;
 use super::phones::{PhoneGroup, allowed_shapes, is_closed, phone_openness, primary_shape, shape_openness};
 use super::transcript::{PauseHint, Transcript, WordKind};
 
-/// Most frame x node pairs one alignment searches (60 MB of back-pointers).
-pub const MAX_CELLS: usize = 20_000_000;
+/// Most frame x node pairs one alignment searches (a bound on its time, a few seconds: about
+/// thirteen minutes of continuous speech in one line).
+pub const MAX_CELLS: usize = 1_000_000_000;
+
+/// Most frame x node pairs whose back-pointers are held at once (48 MB: a line of about two
+/// minutes); a longer line is searched in blocks.
+pub const BACKPOINTER_CELLS: usize = 16_000_000;
 
 /// Constants of the alignment and of the shapes it shows (how they were chosen and
 /// what they score: README, "Lip-sync with the script").
@@ -102,7 +116,29 @@ pub struct AlignParams {
     /// takes: the hum of a filled pause is its long part and the lips are closed for it, while
     /// a frame model trained on read speech hears the hum as a vowel; 0 keeps the alignment.
     pub filled_pause_nasal_share: f32,
+    /// Cost of a filled pause the script omits (`uh`, `um`, `er`, `hmm`: an optional H, a mid
+    /// vowel and an optional M) before any word; infinite turns this off.
+    pub filler_cost: f32,
+    /// Cost of a repetition or false start the script omits (a copy of the next word, of which
+    /// the second half may be cut off) before any word; infinite turns this off.
+    pub repeat_cost: f32,
+    /// A placed filled pause or repetition whose own mean per-frame gap is below this (log
+    /// units, negative) is dropped: its frames keep the no-transcript analysis.
+    pub inserted_fit: f32,
+    /// Fewest frames of the vowel of a placed filled pause (a shorter one is a word's tail).
+    pub min_filler_vowel_frames: u16,
+    /// Frames either side of each edge of a gap in the speech (a pause, unscripted speech,
+    /// non-speech: at least [`EDGE_GAP_FRAMES`]) whose shape decision mixes in the
+    /// no-transcript analysis's: it hears where speech stops and starts more sharply than the
+    /// aligned phones, which run on into the pause by a frame or two; 0 turns this off.
+    pub edge_frames: usize,
+    /// Share of the no-transcript decision scores in that mix (0 to 1).
+    pub edge_mix: f32,
 }
+
+/// Fewest frames of a gap in the speech whose edges mix in the no-transcript decision
+/// ([`AlignParams::edge_frames`]); a shorter pause is a stop's closure or a breath between words.
+pub const EDGE_GAP_FRAMES: usize = 8;
 
 impl Default for AlignParams {
     fn default() -> Self {
@@ -131,6 +167,12 @@ impl Default for AlignParams {
             snap_closures: false,
             min_closure_frames: 3,
             filled_pause_nasal_share: 0.5,
+            filler_cost: 3.0,
+            repeat_cost: 4.0,
+            inserted_fit: -0.5,
+            min_filler_vowel_frames: 8,
+            edge_frames: 6,
+            edge_mix: 0.6,
         }
     }
 }
@@ -148,7 +190,7 @@ pub enum FallbackReason {
     Unpronounceable,
     /// The script needs more time than the audio has (every phone at its shortest).
     ScriptTooLong,
-    /// The alignment would exceed [`MAX_CELLS`]; split the recording.
+    /// The alignment would exceed [`MAX_CELLS`] (a line of over ten minutes); split the recording.
     TooLongToAlign,
 }
 
@@ -205,15 +247,29 @@ pub struct AlignedPhone {
     pub end: f64,
     /// The phone.
     pub phone: Phone,
-    /// Index of its word in [`Transcript::words`].
+    /// Index of its word in [`Transcript::words`] (of the word it precedes, when `inserted`).
     pub word: usize,
+    /// A disfluency the script omits, which the alignment placed.
+    pub inserted: Option<Insertion>,
 }
 
-/// One aligned script word.
+/// A disfluency the script omits, placed by the alignment before a script word.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Insertion {
+    /// A filled pause: `uh`, `um`, `er`, `hmm` ([`AlignParams::filler_cost`]).
+    FilledPause,
+    /// The word said once too often, whole or cut off ([`AlignParams::repeat_cost`]).
+    Repetition,
+}
+
+/// One aligned script word, or a disfluency the script omits.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AlignedWord {
-    /// Index in [`Transcript::words`].
+    /// Index in [`Transcript::words`] (of the word it precedes, when `inserted`).
     pub word: usize,
+    /// A disfluency the script omits, which the alignment placed.
+    pub inserted: Option<Insertion>,
     /// Start, seconds.
     pub start: f64,
     /// End, seconds.
@@ -285,6 +341,8 @@ enum NodeKind {
     Free(FallbackReason),
     /// An optional pause of any length, with its entry cost.
     Pause(f32),
+    /// The vowel of a filled pause the script omits: AH, ER or EH, whichever fits.
+    FillerVowel,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -315,6 +373,9 @@ fn is_vowel_phone(p: Phone) -> bool {
 struct Emissions {
     /// Per distinct phone of the script (unstressed code / 4): cumulative score.
     phone: Vec<Option<Vec<f64>>>,
+    /// The best of AH, ER and EH per frame, cumulative (the vowel of an unscripted filled pause;
+    /// empty when those are off).
+    filler_vowel: Vec<f64>,
     silence: Vec<f64>,
     /// Best single-phone score of each frame (the audio's own opinion).
     best: Vec<f32>,
@@ -343,8 +404,9 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
         group_score(f, g) - p.jaw_weight * d * d
     };
     let mut phone: Vec<Option<Vec<f64>>> = vec![None; super::lexicon::ARPABET.len()];
-    for w in &transcript.words {
-        for ph in &w.phones {
+    let fillers = if p.filler_cost.is_finite() { filler_phones().to_vec() } else { Vec::new() };
+    for ph in transcript.words.iter().flat_map(|w| &w.phones).chain(&fillers) {
+        {
             let slot = &mut phone[ph.code() as usize / 4];
             if slot.is_none() {
                 let mut sum = Vec::with_capacity(n + 1);
@@ -388,7 +450,18 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
     }
     let (loop_scores, heard_silence) = free_loop(frames, p.reference_min_frames.max(1), |f, g| group_score(f, g));
     let reference = if p.reference_min_frames == 0 { best.clone() } else { loop_scores };
-    Emissions { phone, silence, best, pause_frame, reference, heard_silence }
+    let mut filler_vowel = Vec::new();
+    if !fillers.is_empty() {
+        let vowels: Vec<&[f64]> = filler_vowels().iter().map(|v| phone[v.code() as usize / 4].as_deref().unwrap_or(&silence)).collect();
+        filler_vowel.reserve(n + 1);
+        filler_vowel.push(0.0);
+        let mut acc = 0.0;
+        for t in 0..n {
+            acc += vowels.iter().map(|v| v[t + 1] - v[t]).fold(f64::NEG_INFINITY, f64::max);
+            filler_vowel.push(acc);
+        }
+    }
+    Emissions { phone, filler_vowel, silence, best, pause_frame, reference, heard_silence }
 }
 
 /// The audio's own opinion with the script's topology: the best sequence of any phone groups
@@ -451,9 +524,36 @@ fn free_loop(frames: &[FrameOutput], min: usize, score: impl Fn(&FrameOutput, us
     (out, silent)
 }
 
-fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usize, usize)>) {
+/// The phones of an unscripted filled pause: H, the vowel (AH or ER), M.
+fn filler_phones() -> [Phone; 5] {
+    let phone = |name| Phone::parse(name).expect("an ARPAbet phone");
+    [phone("HH"), phone("AH"), phone("ER"), phone("EH"), phone("M")]
+}
+
+/// The vowels a filled pause may have (mid and central: `uh`, `er`, `eh`).
+fn filler_vowels() -> [Phone; 3] {
+    let [_, ah, er, eh, _] = filler_phones();
+    [ah, er, eh]
+}
+
+/// In a node's `word`: a filled pause the script omits, before the word.
+const FILLER: usize = 1 << (usize::BITS - 2);
+/// In a node's `word`: a repetition or false start the script omits, of the word.
+const REPEAT: usize = 1 << (usize::BITS - 3);
+/// The index in [`Transcript::words`] of a node's or label's `word`.
+const WORD: usize = !(START | FILLER | REPEAT);
+
+/// An optional run of nodes: first node, one past the last, the cost of taking it.
+#[derive(Clone, Copy, Debug)]
+struct Optional {
+    first: usize,
+    end: usize,
+    cost: f32,
+}
+
+fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<Optional>) {
     let mut nodes = vec![Node { kind: NodeKind::Pause(0.0), word: usize::MAX, min: 0, max: usize::MAX }];
-    // (first node, one past last node) of each optional word
+    // scripted disfluencies and non-speech
     let mut optional = Vec::new();
     let last = transcript.words.len().saturating_sub(1);
     for (w, word) in transcript.words.iter().enumerate() {
@@ -481,7 +581,7 @@ fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usi
             }
         }
         if matches!(word.kind, WordKind::Disfluency | WordKind::NonSpeech) {
-            optional.push((first, nodes.len()));
+            optional.push(Optional { first, end: nodes.len(), cost: 0.0 });
         }
         let cost = if w == last {
             0.0
@@ -497,162 +597,386 @@ fn build_nodes(transcript: &Transcript, p: &AlignParams) -> (Vec<Node>, Vec<(usi
     (nodes, optional)
 }
 
+/// The nodes that may explain speech heard in a pause between the script words `previous` and
+/// `next`: a repetition of `previous`, a filled pause and a repetition or false start of
+/// `next`, in that order, each optional at its cost, with pauses around them.
+fn insertion_nodes(transcript: &Transcript, previous: Option<usize>, next: Option<usize>, p: &AlignParams) -> (Vec<Node>, Vec<Optional>) {
+    let pause = Node { kind: NodeKind::Pause(0.0), word: usize::MAX, min: 0, max: usize::MAX };
+    let mut nodes = vec![pause];
+    let mut optional = Vec::new();
+    let spoken = |w: Option<usize>| w.filter(|&w| transcript.words.get(w).is_some_and(|word| matches!(word.kind, WordKind::Spoken(_)) && !word.phones.is_empty()));
+    let copy = |nodes: &mut Vec<Node>, optional: &mut Vec<Optional>, w: usize| {
+        let first = nodes.len();
+        let phones = &transcript.words[w].phones;
+        // a false start keeps the word's first half
+        let kept = phones.len().div_ceil(2);
+        for (i, &ph) in phones.iter().enumerate() {
+            let (min, max) = if is_vowel_phone(ph) { (p.min_frames.0, p.max_frames.0) } else { (p.min_frames.1, p.max_frames.1) };
+            let min = if i < kept { min.max(1) as usize } else { 0 };
+            nodes.push(Node { kind: NodeKind::Phone(ph), word: w | REPEAT, min, max: max.max(1) as usize });
+        }
+        nodes.push(pause);
+        optional.push(Optional { first, end: nodes.len(), cost: p.repeat_cost });
+    };
+    if p.repeat_cost.is_finite()
+        && let Some(w) = spoken(previous)
+    {
+        copy(&mut nodes, &mut optional, w);
+    }
+    if p.filler_cost.is_finite()
+        && let Some(w) = next.or(previous)
+    {
+        let [hh, .., m] = filler_phones();
+        let first = nodes.len();
+        // a filled pause may be long (a hummed "mmm" lasts a second)
+        let long = p.max_disfluency_frames.max(p.min_frames.0).max(1) as usize;
+        nodes.push(Node { kind: NodeKind::Phone(hh), word: w | FILLER, min: 0, max: p.max_frames.1.max(1) as usize });
+        nodes.push(Node { kind: NodeKind::FillerVowel, word: w | FILLER, min: p.min_filler_vowel_frames.max(1) as usize, max: long.max(p.min_filler_vowel_frames as usize) });
+        nodes.push(Node { kind: NodeKind::Phone(m), word: w | FILLER, min: 0, max: long });
+        nodes.push(pause);
+        optional.push(Optional { first, end: nodes.len(), cost: p.filler_cost });
+    }
+    if p.repeat_cost.is_finite()
+        && let Some(w) = spoken(next)
+    {
+        copy(&mut nodes, &mut optional, w);
+    }
+    (nodes, optional)
+}
+
+/// Explains speech heard inside the pauses of the aligned `labels` by disfluencies the script
+/// omits ([`insertion_nodes`]), each pause on its own: the script's words keep their frames.
+fn place_insertions(labels: &mut [Label], transcript: &Transcript, em: &Emissions, p: &AlignParams) {
+    if !p.filler_cost.is_finite() && !p.repeat_cost.is_finite() {
+        return;
+    }
+    let t_len = labels.len();
+    let width = t_len + 1;
+    let word_of = |l: Label| match l {
+        Label::Phone(_, w) => Some(w & WORD),
+        _ => None,
+    };
+    let mut a = 0;
+    while a < t_len {
+        if !matches!(labels[a], Label::Pause | Label::Unscripted) {
+            a += 1;
+            continue;
+        }
+        let mut b = a;
+        while b < t_len && matches!(labels[b], Label::Pause | Label::Unscripted) {
+            b += 1;
+        }
+        if labels[a..b].contains(&Label::Unscripted) {
+            let previous = a.checked_sub(1).and_then(|t| word_of(labels[t]));
+            let next = labels.get(b).and_then(|&l| word_of(l));
+            let (nodes, optional) = insertion_nodes(transcript, previous, next, p);
+            if !optional.is_empty() {
+                let mut opens = vec![None; nodes.len()];
+                let mut closes = vec![None; nodes.len()];
+                for (i, o) in optional.iter().enumerate() {
+                    opens[o.first] = Some(i);
+                    closes[o.end - 1] = Some(i);
+                }
+                let mut search = Search { nodes: &nodes, optional: &optional, opens, closes, em, width, out: vec![NEG; width], occupied: vec![NEG; width], window: VecDeque::new() };
+                let mut backs = Backs {
+                    first: 0,
+                    first_optional: 0,
+                    back: vec![0u16; nodes.len() * width],
+                    enter: vec![false; nodes.len() * width],
+                    skipped: vec![false; optional.len() * width],
+                };
+                // the path starts at the pause's first frame and ends at its last
+                let mut ready = vec![NEG; width];
+                ready[a] = 0.0;
+                search.forward(0..nodes.len(), &mut ready, Some(&mut backs));
+                if ready[b] > NEG / 2.0 {
+                    search.trace(&backs, nodes.len(), b, labels);
+                }
+            }
+        }
+        a = b;
+    }
+}
+
+/// Back-pointers of the nodes `first..` (rows of the search's width): for a segment node, its length ending at
+/// `t`; for a pause, 0 = skipped (ready at `t`), 1 = occupied up to `t`; `enter`: pause frame
+/// `t - 1` entered the pause rather than stayed in it; `skipped`: an optional word of the block
+/// (from `first_optional` on) was skipped to be ready at `t`.
+struct Backs {
+    first: usize,
+    first_optional: usize,
+    back: Vec<u16>,
+    enter: Vec<bool>,
+    skipped: Vec<bool>,
+}
+
+/// The search's fixed inputs and its scratch buffers (reused by every block of nodes).
+struct Search<'a> {
+    nodes: &'a [Node],
+    optional: &'a [Optional],
+    /// Per node: the optional run it starts, and the one it is the last of.
+    opens: Vec<Option<usize>>,
+    closes: Vec<Option<usize>>,
+    em: &'a Emissions,
+    width: usize,
+    out: Vec<f64>,
+    occupied: Vec<f64>,
+    window: VecDeque<(usize, f64)>,
+}
+
+impl Search<'_> {
+    /// Advances `ready` (the best score of having passed the nodes before `range` at each frame)
+    /// over the nodes of `range`, which splits no optional word, writing their back-pointers
+    /// when `backs` is given.
+    fn forward(&mut self, range: std::ops::Range<usize>, ready: &mut Vec<f64>, mut backs: Option<&mut Backs>) {
+        let width = self.width;
+        let em = self.em;
+        let mut held: Option<(usize, Vec<f64>)> = None;
+        for k in range {
+            let node = self.nodes[k];
+            if let Some(o) = self.opens[k] {
+                held = Some((o, ready.clone()));
+            }
+            let mut row = backs.as_deref_mut().map(|b| {
+                let r = k - b.first;
+                (&mut b.back[r * width..(r + 1) * width], &mut b.enter[r * width..(r + 1) * width])
+            });
+            let out = &mut self.out;
+            out.iter_mut().for_each(|v| *v = NEG);
+            match node.kind {
+                NodeKind::Pause(cost) => {
+                    let occupied = &mut self.occupied;
+                    occupied[0] = NEG;
+                    for t in 1..width {
+                        let (sil, speech) = em.pause_frame[t - 1];
+                        let stay = occupied[t - 1];
+                        let start = ready[t - 1] - cost as f64;
+                        let (from, entered) = if start > stay { (start, true) } else { (stay, false) };
+                        occupied[t] = from + sil.max(speech) as f64;
+                        if let Some((_, erow)) = row.as_mut() {
+                            erow[t] = entered;
+                        }
+                    }
+                    for t in 0..width {
+                        let taken = occupied[t] > ready[t];
+                        out[t] = if taken { occupied[t] } else { ready[t] };
+                        if let Some((brow, _)) = row.as_mut() {
+                            brow[t] = taken as u16;
+                        }
+                    }
+                }
+                NodeKind::Phone(_) | NodeKind::Free(_) | NodeKind::FillerVowel => {
+                    let free_sum;
+                    let sum: &[f64] = match node.kind {
+                        NodeKind::Phone(ph) => em.phone[ph.code() as usize / 4].as_deref().unwrap_or(&em.silence),
+                        NodeKind::FillerVowel => &em.filler_vowel,
+                        _ => {
+                            // any sound: the audio's best score, a little below so it never beats a
+                            // phone that fits
+                            let mut acc = 0.0f64;
+                            let mut s = Vec::with_capacity(width);
+                            s.push(0.0);
+                            for b in &em.best {
+                                acc += (*b - 0.5) as f64;
+                                s.push(acc);
+                            }
+                            free_sum = s;
+                            &free_sum
+                        }
+                    };
+                    let window = &mut self.window;
+                    window.clear();
+                    for t in node.min..width {
+                        // candidates tau = t - max ..= t - min
+                        let tau = t - node.min;
+                        let v = ready[tau] - sum[tau];
+                        if v > NEG / 2.0 {
+                            while window.back().is_some_and(|&(_, w)| w <= v) {
+                                window.pop_back();
+                            }
+                            window.push_back((tau, v));
+                        }
+                        while window.front().is_some_and(|&(s, _)| t - s > node.max) {
+                            window.pop_front();
+                        }
+                        if let Some(&(s, v)) = window.front() {
+                            out[t] = v + sum[t];
+                            if let Some((brow, _)) = row.as_mut() {
+                                brow[t] = (t - s).min(u16::MAX as usize) as u16;
+                            }
+                        }
+                    }
+                }
+            }
+            std::mem::swap(ready, out);
+            if let Some((o, before)) = held.take_if(|(o, _)| self.closes[k] == Some(*o)) {
+                let cost = self.optional[o].cost as f64;
+                let mut srow = backs.as_deref_mut().map(|b| {
+                    let r = o - b.first_optional;
+                    &mut b.skipped[r * width..(r + 1) * width]
+                });
+                for t in 0..width {
+                    let taken = ready[t] - cost;
+                    if before[t] > taken {
+                        ready[t] = before[t];
+                        if let Some(s) = srow.as_mut() {
+                            s[t] = true;
+                        }
+                    } else {
+                        ready[t] = taken;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Follows the back-pointers of `backs`' nodes from node `k` (one past the block's last)
+    /// and frame `t` to the block's first node, labelling the frames passed; the frame reached.
+    fn trace(&self, backs: &Backs, mut k: usize, mut t: usize, labels: &mut [Label]) -> usize {
+        let (em, width) = (self.em, self.width);
+        while k > backs.first {
+            let node_index = k - 1;
+            if let Some(o) = self.closes[node_index]
+                && backs.skipped[(o - backs.first_optional) * width + t]
+            {
+                k = self.optional[o].first;
+                continue;
+            }
+            let node = self.nodes[node_index];
+            let r = node_index - backs.first;
+            let b = backs.back[r * width + t];
+            match node.kind {
+                NodeKind::Pause(_) => {
+                    if b == 1 {
+                        // occupied: walk back until the frame that entered
+                        loop {
+                            let (sil, speech) = em.pause_frame[t - 1];
+                            labels[t - 1] = if speech > sil { Label::Unscripted } else { Label::Pause };
+                            let entered = backs.enter[r * width + t];
+                            t -= 1;
+                            if entered {
+                                break;
+                            }
+                        }
+                    }
+                }
+                NodeKind::Phone(_) | NodeKind::FillerVowel => {
+                    let d = b as usize;
+                    let ph = match node.kind {
+                        NodeKind::Phone(ph) => ph,
+                        // whichever vowel scored the segment's frames best
+                        _ => {
+                            let sum = |ph: &Phone| em.phone[ph.code() as usize / 4].as_deref().map_or(NEG, |s| s[t] - s[t - d]);
+                            filler_vowels().into_iter().max_by(|a, b| sum(a).total_cmp(&sum(b))).expect("three vowels")
+                        }
+                    };
+                    for (i, l) in labels[t - d..t].iter_mut().enumerate() {
+                        *l = Label::Phone(ph, if i == 0 { node.word | START } else { node.word });
+                    }
+                    t -= d;
+                }
+                NodeKind::Free(reason) => {
+                    let d = b as usize;
+                    labels[t - d..t].iter_mut().for_each(|l| *l = Label::Free(reason));
+                    t -= d;
+                }
+            }
+            k -= 1;
+        }
+        t
+    }
+}
+
+/// Splits the nodes into blocks of about `size` nodes (at least one), none splitting an
+/// optional word; the blocks' first nodes and the end.
+fn node_blocks(nodes: usize, optional: &[Optional], size: usize) -> Vec<usize> {
+    let mut inside_optional = vec![false; nodes];
+    for o in optional {
+        inside_optional[o.first + 1..o.end].iter_mut().for_each(|v| *v = true);
+    }
+    let mut starts = vec![0];
+    for (k, &inside) in inside_optional.iter().enumerate().skip(1) {
+        if k - starts.last().copied().unwrap_or(0) >= size && !inside {
+            starts.push(k);
+        }
+    }
+    starts.push(nodes);
+    starts
+}
+
 /// Aligns `transcript` to analysed `frames`; the labels of each frame and the report.
-fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -> (Vec<Label>, Vec<f32>, Vec<bool>, Option<FallbackReason>) {
+///
+/// A line longer than `backpointer_cells` allows is searched in blocks of nodes: the forward
+/// pass keeps the scores at each block's start, and the trace back runs each block forward again
+/// from them, keeping that block's back-pointers only. The result is the same as one pass's;
+/// memory stays bounded and the time is at most twice.
+fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams, backpointer_cells: usize) -> (Vec<Label>, Vec<f32>, Vec<bool>, Option<FallbackReason>) {
     let t_len = frames.len();
     let (nodes, optional) = build_nodes(transcript, p);
     let whole = |reason| (vec![Label::Free(reason); t_len], vec![0.0; t_len], vec![false; t_len], Some(reason));
     let shortest: usize = nodes
         .iter()
         .enumerate()
-        .filter(|(k, _)| !optional.iter().any(|&(a, b)| (a..b).contains(k)))
+        .filter(|(k, _)| !optional.iter().any(|o| (o.first..o.end).contains(k)))
         .map(|(_, n)| n.min)
         .sum();
     if shortest > t_len {
         return whole(FallbackReason::ScriptTooLong);
     }
-    if nodes.len().saturating_mul(t_len + 1) > MAX_CELLS {
+    let width = t_len + 1;
+    if nodes.len().saturating_mul(width) > MAX_CELLS {
         return whole(FallbackReason::TooLongToAlign);
     }
     let em = emissions(frames, transcript, p);
-    let width = t_len + 1;
-    // back[k * width + t]: for a segment node, its length ending at t; for a pause, 0 = skipped
-    // (ready at t), 1 = occupied up to t; enter[k * width + t]: pause frame t - 1 entered the
-    // pause rather than stayed in it.
-    let mut back = vec![0u16; nodes.len() * width];
-    let mut enter = vec![false; nodes.len() * width];
-    let mut skipped = vec![false; optional.len() * width];
+    // about sqrt(nodes) blocks at least, so that the saved scores do not outgrow the back-pointers
+    let block = (backpointer_cells / width).max(nodes.len().isqrt()).max(1);
+    let starts = node_blocks(nodes.len(), &optional, block);
+    let mut opens = vec![None; nodes.len()];
+    let mut closes = vec![None; nodes.len()];
+    for (i, o) in optional.iter().enumerate() {
+        opens[o.first] = Some(i);
+        closes[o.end - 1] = Some(i);
+    }
+    let mut search = Search { nodes: &nodes, optional: &optional, opens, closes, em: &em, width, out: vec![NEG; width], occupied: vec![NEG; width], window: VecDeque::new() };
+    let new_backs = |first: usize, end: usize| {
+        let first_optional = optional.iter().position(|o| o.first >= first).unwrap_or(optional.len());
+        let spans = optional[first_optional..].iter().take_while(|o| o.first < end).count();
+        Backs {
+            first,
+            first_optional,
+            back: vec![0u16; (end - first) * width],
+            enter: vec![false; (end - first) * width],
+            skipped: vec![false; spans * width],
+        }
+    };
     let mut ready = vec![NEG; width];
     ready[0] = 0.0;
-    let mut out = vec![NEG; width];
-    let mut held: Option<(usize, Vec<f64>)> = None;
-    let mut window: VecDeque<(usize, f64)> = VecDeque::new();
-    let mut occupied = vec![NEG; width];
-    for (k, node) in nodes.iter().enumerate() {
-        if let Some(o) = optional.iter().position(|&(a, _)| a == k) {
-            held = Some((o, ready.clone()));
-        }
-        let row = &mut back[k * width..(k + 1) * width];
-        out.iter_mut().for_each(|v| *v = NEG);
-        match node.kind {
-            NodeKind::Pause(cost) => {
-                occupied[0] = NEG;
-                let erow = &mut enter[k * width..(k + 1) * width];
-                for t in 1..width {
-                    let (sil, speech) = em.pause_frame[t - 1];
-                    let stay = occupied[t - 1];
-                    let start = ready[t - 1] - cost as f64;
-                    let (from, entered) = if start > stay { (start, true) } else { (stay, false) };
-                    occupied[t] = from + sil.max(speech) as f64;
-                    erow[t] = entered;
-                }
-                for t in 0..width {
-                    if occupied[t] > ready[t] {
-                        out[t] = occupied[t];
-                        row[t] = 1;
-                    } else {
-                        out[t] = ready[t];
-                        row[t] = 0;
-                    }
-                }
-            }
-            NodeKind::Phone(_) | NodeKind::Free(_) => {
-                let free_sum;
-                let sum: &[f64] = match node.kind {
-                    NodeKind::Phone(ph) => em.phone[ph.code() as usize / 4].as_deref().unwrap_or(&em.silence),
-                    _ => {
-                        // any sound: the audio's best score, a little below so it never beats a
-                        // phone that fits
-                        let mut acc = 0.0f64;
-                        let mut s = Vec::with_capacity(width);
-                        s.push(0.0);
-                        for b in &em.best {
-                            acc += (*b - 0.5) as f64;
-                            s.push(acc);
-                        }
-                        free_sum = s;
-                        &free_sum
-                    }
-                };
-                window.clear();
-                for t in node.min..width {
-                    // candidates tau = t - max ..= t - min
-                    let tau = t - node.min;
-                    let v = ready[tau] - sum[tau];
-                    if v > NEG / 2.0 {
-                        while window.back().is_some_and(|&(_, w)| w <= v) {
-                            window.pop_back();
-                        }
-                        window.push_back((tau, v));
-                    }
-                    while window.front().is_some_and(|&(s, _)| t - s > node.max) {
-                        window.pop_front();
-                    }
-                    if let Some(&(s, v)) = window.front() {
-                        out[t] = v + sum[t];
-                        row[t] = (t - s).min(u16::MAX as usize) as u16;
-                    }
-                }
-            }
-        }
-        std::mem::swap(&mut ready, &mut out);
-        if let Some((o, before)) = held.take_if(|(o, _)| optional[*o].1 == k + 1) {
-            let srow = &mut skipped[o * width..(o + 1) * width];
-            for t in 0..width {
-                if before[t] > ready[t] {
-                    ready[t] = before[t];
-                    srow[t] = true;
-                }
-            }
-        }
-    }
-    if ready[t_len] <= NEG / 2.0 {
-        return whole(FallbackReason::ScriptTooLong);
-    }
-    // trace back
     let mut labels = vec![Label::Pause; t_len];
-    let mut t = t_len;
-    let mut k = nodes.len();
-    while k > 0 {
-        let node_index = k - 1;
-        if let Some(o) = optional.iter().position(|&(_, b)| b == k)
-            && skipped[o * width + t]
-        {
-            k = optional[o].0;
-            continue;
+    if starts.len() == 2 {
+        // one block: back-pointers in the one pass
+        let mut backs = new_backs(0, nodes.len());
+        search.forward(0..nodes.len(), &mut ready, Some(&mut backs));
+        if ready[t_len] <= NEG / 2.0 {
+            return whole(FallbackReason::ScriptTooLong);
         }
-        let node = nodes[node_index];
-        let b = back[node_index * width + t];
-        match node.kind {
-            NodeKind::Pause(_) => {
-                if b == 1 {
-                    // occupied: walk back until the frame that entered
-                    loop {
-                        let (sil, speech) = em.pause_frame[t - 1];
-                        labels[t - 1] = if speech > sil { Label::Unscripted } else { Label::Pause };
-                        let entered = enter[node_index * width + t];
-                        t -= 1;
-                        if entered {
-                            break;
-                        }
-                    }
-                }
-            }
-            NodeKind::Phone(ph) => {
-                let d = b as usize;
-                for (i, l) in labels[t - d..t].iter_mut().enumerate() {
-                    *l = Label::Phone(ph, if i == 0 { node.word | START } else { node.word });
-                }
-                t -= d;
-            }
-            NodeKind::Free(reason) => {
-                let d = b as usize;
-                labels[t - d..t].iter_mut().for_each(|l| *l = Label::Free(reason));
-                t -= d;
-            }
+        search.trace(&backs, nodes.len(), t_len, &mut labels);
+    } else {
+        let mut saved = Vec::with_capacity(starts.len() - 1);
+        for pair in starts.windows(2) {
+            saved.push(ready.clone());
+            search.forward(pair[0]..pair[1], &mut ready, None);
         }
-        k -= 1;
+        if ready[t_len] <= NEG / 2.0 {
+            return whole(FallbackReason::ScriptTooLong);
+        }
+        let mut t = t_len;
+        for (pair, mut start) in starts.windows(2).zip(saved).rev() {
+            let mut backs = new_backs(pair[0], pair[1]);
+            search.forward(pair[0]..pair[1], &mut start, Some(&mut backs));
+            t = search.trace(&backs, pair[1], t, &mut labels);
+        }
     }
+    place_insertions(&mut labels, transcript, &em, p);
     let gap: Vec<f32> = (0..t_len)
         .map(|t| {
             let own = match labels[t] {
@@ -678,7 +1002,7 @@ const START: usize = 1 << (usize::BITS - 1);
 /// no-transcript values. Returns what was done.
 pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: &AlignParams) -> AlignmentReport {
     let duration = frames.len() as f64 * FRAME_SECONDS;
-    let (mut labels, gap, heard_silence, whole) = search(frames, transcript, p);
+    let (mut labels, gap, heard_silence, whole) = search(frames, transcript, p, BACKPOINTER_CELLS);
     lengthen_filled_pause_nasals(&mut labels, transcript, p.filled_pause_nasal_share);
     let t_len = frames.len();
     let at = |t: usize| t as f64 * FRAME_SECONDS;
@@ -695,15 +1019,23 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
     while t < t_len {
         match labels[t] {
             Label::Phone(ph, w) if w & START != 0 => {
-                let word = w & !START;
+                let tagged = w & !START;
                 let mut end = t + 1;
-                while end < t_len && matches!(labels[end], Label::Phone(_, v) if v == word) {
+                while end < t_len && matches!(labels[end], Label::Phone(_, v) if v == tagged) {
                     end += 1;
                 }
-                report.phones.push(AlignedPhone { start: at(t), end: at(end), phone: ph, word });
+                let word = tagged & WORD;
+                let inserted = if tagged & FILLER != 0 {
+                    Some(Insertion::FilledPause)
+                } else if tagged & REPEAT != 0 {
+                    Some(Insertion::Repetition)
+                } else {
+                    None
+                };
+                report.phones.push(AlignedPhone { start: at(t), end: at(end), phone: ph, word, inserted });
                 match report.words.last_mut() {
-                    Some(last) if last.word == word && (last.end - at(t)).abs() < 1e-9 => last.end = at(end),
-                    _ => report.words.push(AlignedWord { word, start: at(t), end: at(end), fit: 0.0, fell_back: false }),
+                    Some(last) if last.word == word && last.inserted == inserted && (last.end - at(t)).abs() < 1e-9 => last.end = at(end),
+                    _ => report.words.push(AlignedWord { word, inserted, start: at(t), end: at(end), fit: 0.0, fell_back: false }),
                 }
                 t = end;
             }
@@ -734,10 +1066,19 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
     }
     let mut poor_frames = 0;
     let mut word_frames = 0;
-    for i in 0..report.words.len() {
-        let lo = i.saturating_sub(p.fit_context);
-        let hi = (i + p.fit_context + 1).min(report.words.len());
-        let (sum, count) = spans[lo..hi].iter().fold((0.0f32, 0usize), |(s, c), &(a, b)| (s + gap[a..b].iter().sum::<f32>(), c + b - a));
+    // placed disfluencies stand on their own fit; the script's words on theirs and their
+    // neighbours'
+    let scripted: Vec<usize> = (0..report.words.len()).filter(|&i| report.words[i].inserted.is_none()).collect();
+    for (i, &(a, b)) in spans.iter().enumerate() {
+        if report.words[i].inserted.is_some() && report.words[i].fit < p.inserted_fit {
+            report.words[i].fell_back = true;
+            source[a..b].iter_mut().for_each(|s| *s = StretchSource::Fallback(FallbackReason::UnscriptedSpeech));
+        }
+    }
+    for (j, &i) in scripted.iter().enumerate() {
+        let lo = j.saturating_sub(p.fit_context);
+        let hi = (j + p.fit_context + 1).min(scripted.len());
+        let (sum, count) = scripted[lo..hi].iter().map(|&k| spans[k]).fold((0.0f32, 0usize), |(s, c), (a, b)| (s + gap[a..b].iter().sum::<f32>(), c + b - a));
         let context_fit = sum / count.max(1) as f32;
         let (a, b) = spans[i];
         word_frames += b - a;
@@ -781,8 +1122,46 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
             start = t;
         }
     }
+    let plain_scores: Vec<[f32; MouthShape::COUNT]> = if p.edge_frames > 0 && p.edge_mix > 0.0 { frames.iter().map(|f| f.scores).collect() } else { Vec::new() };
     rewrite(frames, &labels, &source, p);
+    if !plain_scores.is_empty() {
+        mix_gap_edges(frames, &plain_scores, &labels, &source, p);
+    }
     report
+}
+
+/// Mixes the no-transcript decision scores `plain` into the script's within
+/// [`AlignParams::edge_frames`] of each edge of a gap in the aligned speech
+/// ([`EDGE_GAP_FRAMES`] or longer).
+fn mix_gap_edges(frames: &mut [FrameOutput], plain: &[[f32; MouthShape::COUNT]], labels: &[Label], source: &[StretchSource], p: &AlignParams) {
+    let t_len = labels.len();
+    let mix = p.edge_mix.clamp(0.0, 1.0);
+    let gap = |l: &Label| !matches!(l, Label::Phone(..));
+    let mut edges = Vec::new();
+    let mut t = 0;
+    while t < t_len {
+        if !gap(&labels[t]) {
+            t += 1;
+            continue;
+        }
+        let mut end = t;
+        while end < t_len && gap(&labels[end]) {
+            end += 1;
+        }
+        if end - t >= EDGE_GAP_FRAMES {
+            edges.extend([t, end]);
+        }
+        t = end;
+    }
+    for edge in edges {
+        for k in edge.saturating_sub(p.edge_frames)..(edge + p.edge_frames).min(t_len) {
+            if source[k] == StretchSource::Script {
+                for (a, b) in frames[k].scores.iter_mut().zip(&plain[k]) {
+                    *a = (1.0 - mix) * *a + mix * b;
+                }
+            }
+        }
+    }
 }
 
 /// Gives the final M of each aligned filled pause at least `share` of the filled pause's frames,
@@ -803,7 +1182,9 @@ fn lengthen_filled_pause_nasals(labels: &mut [Label], transcript: &Transcript, s
             end += 1;
         }
         let ends_in_m = matches!(labels[end - 1], Label::Phone(ph, _) if ph.name() == "M");
-        if share > 0.0 && ends_in_m && transcript.words.get(word).is_some_and(|w| w.kind == WordKind::Disfluency) {
+        // a placed filled pause's M is as long as it was heard (only a scripted one is assumed hummed)
+        let filled_pause = word & FILLER == 0 && transcript.words.get(word & WORD).is_some_and(|w| w.kind == WordKind::Disfluency);
+        if share > 0.0 && ends_in_m && filled_pause {
             let mut nasal = end - 1;
             while nasal > t && matches!(labels[nasal - 1], Label::Phone(ph, _) if ph.name() == "M") {
                 nasal -= 1;
@@ -1121,6 +1502,33 @@ mod tests {
         assert!(!report.fell_back(), "{report:?}");
     }
 
+    /// Searching in blocks of nodes (a few words each) finds what one pass finds, with
+    /// optional words, non-speech and pauses on block edges.
+    #[test]
+    fn a_search_in_blocks_finds_what_one_pass_finds() {
+        let groups = [PhoneGroup::Silence, PhoneGroup::Bilabial, PhoneGroup::Open, PhoneGroup::Mid, PhoneGroup::Sibilant, PhoneGroup::Nasal];
+        let mut state = 0x2545_f491u32;
+        let mut runs = Vec::new();
+        for _ in 0..60 {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            let g = groups[(state % groups.len() as u32) as usize];
+            runs.push((g, (state >> 8) as f32 % 100.0 / 100.0, 3 + (state >> 16) as usize % 12));
+        }
+        let frames = frames_of(&runs);
+        let script = "Um, map the ship. [laughs] Uh, I see my mom, hmm, and a bus, er, map.";
+        let transcript = Transcript::parse(script).unwrap();
+        let p = AlignParams::default();
+        let whole = search(&frames, &transcript, &p, usize::MAX);
+        assert!(whole.3.is_none(), "{:?}", whole.3);
+        for cells in [1, 3 * (frames.len() + 1), 20 * (frames.len() + 1)] {
+            let blocks = search(&frames, &transcript, &p, cells);
+            assert_eq!(blocks.0, whole.0, "labels, {cells} cells");
+            assert_eq!(blocks.1, whole.1, "gaps, {cells} cells");
+        }
+    }
+
     /// Frames of the aligned phone `name`, as (first, one past last), from the report.
     fn span_of(report: &AlignmentReport, name: &str) -> (usize, usize) {
         let p = report.phones.iter().find(|p| p.phone.name() == name).unwrap_or_else(|| panic!("no {name}: {report:?}"));
@@ -1176,6 +1584,50 @@ mod tests {
         let report = apply_transcript(&mut frames, &script, &off);
         let (a, b) = span_of(&report, "M");
         assert!(b - a < 6, "{report:?}");
+    }
+
+    /// "So, um, the the map." read from the script "So the map.": the filled pause and the
+    /// repeated word are placed as what they are, the script's words keep theirs, and nothing
+    /// falls back; with both kinds turned off, they are unscripted speech.
+    #[test]
+    fn disfluencies_the_script_omits_are_placed() {
+        let original = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Sibilant, 0.2, 6),
+            (PhoneGroup::Back, 0.6, 12),
+            (PhoneGroup::Silence, 0.0, 15),
+            (PhoneGroup::Open, 0.8, 15),
+            (PhoneGroup::Bilabial, 0.0, 8),
+            (PhoneGroup::Silence, 0.0, 15),
+            (PhoneGroup::Sibilant, 0.2, 4),
+            (PhoneGroup::Open, 0.8, 6),
+            (PhoneGroup::Silence, 0.0, 6),
+            (PhoneGroup::Sibilant, 0.2, 4),
+            (PhoneGroup::Open, 0.8, 6),
+            (PhoneGroup::Bilabial, 0.0, 6),
+            (PhoneGroup::Mid, 0.7, 12),
+            (PhoneGroup::Bilabial, 0.0, 5),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        let script = Transcript::parse("So the map.").unwrap();
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &script, &AlignParams::default());
+        assert!(!report.fell_back(), "{report:?}");
+        let kinds: Vec<Option<Insertion>> = report.words.iter().map(|w| w.inserted).collect();
+        assert_eq!(kinds.iter().filter(|k| **k == Some(Insertion::FilledPause)).count(), 1, "{report:?}");
+        assert_eq!(kinds.iter().filter(|k| **k == Some(Insertion::Repetition)).count(), 1, "{report:?}");
+        let scripted: Vec<usize> = report.words.iter().filter(|w| w.inserted.is_none()).map(|w| w.word).collect();
+        assert_eq!(scripted, [0, 1, 2]);
+        let filler = report.words.iter().find(|w| w.inserted == Some(Insertion::FilledPause)).unwrap();
+        assert!((filler.start - 0.43).abs() < 0.03 && (filler.end - 0.66).abs() < 0.03, "{filler:?}");
+        // the filled pause's M closes the lips
+        assert!(frames[60..64].iter().all(shows_closed));
+        let off = AlignParams { filler_cost: f32::INFINITY, repeat_cost: f32::INFINITY, ..AlignParams::default() };
+        let mut frames = original.clone();
+        let report = apply_transcript(&mut frames, &script, &off);
+        assert!(report.words.iter().all(|w| w.inserted.is_none()), "{report:?}");
+        let unscripted = report.stretches.iter().filter(|s| s.source == StretchSource::Fallback(FallbackReason::UnscriptedSpeech)).map(|s| s.end - s.start).sum::<f64>();
+        assert!(unscripted >= 0.2, "{report:?}");
     }
 
     #[test]

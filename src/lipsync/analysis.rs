@@ -323,6 +323,7 @@ fn stream_frames(model: &ModelParams, source: SpeechSource<'_>, sink: &mut impl 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lipsync::align::{FallbackReason, StretchSource};
     use crate::lipsync::model::test_signals;
 
     fn wav_bytes(samples: &[f32]) -> Vec<u8> {
@@ -404,6 +405,46 @@ mod tests {
         for (a, b) in plain.words.iter().zip(&late.words) {
             assert!((b.start - a.start - 3.0).abs() <= 0.03, "{a:?} vs {b:?}");
         }
+    }
+
+    /// A two-minute line (the demo line 17 times, 0.3 s apart, with its script 17 times) aligns
+    /// whole (once more than 20 M frame x phone pairs fell back as `TooLongToAlign`), and every
+    /// copy aligns as the line alone does. (`align`'s unit tests check the search in blocks.)
+    #[test]
+    fn a_two_minute_line_aligns() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/audio/kiko_hello.wav");
+        let samples = crate::lipsync::audio::read_wav_16k(&path).unwrap();
+        let script = "Hello! I'm Kiko. Draw my eyes and my mouth with three quick strokes, and give me your voice.";
+        let plain = LipSync::new().with_transcript(Transcript::parse(script).unwrap()).analyze(&samples).unwrap().alignment.unwrap();
+        const COPIES: usize = 17;
+        let gap = 0.3 * 16_000.0;
+        let mut long = Vec::new();
+        for _ in 0..COPIES {
+            long.extend_from_slice(&samples);
+            long.extend(std::iter::repeat_n(0.0f32, gap as usize));
+        }
+        let seconds = long.len() as f64 / 16_000.0;
+        assert!(seconds >= 120.0, "{seconds} s");
+        let line = LipSync::new().with_transcript(Transcript::parse(&[script; COPIES].join(" ")).unwrap());
+        let report = line.analyze(&long).unwrap().alignment.unwrap();
+        println!("one line: {}; {COPIES} copies ({seconds:.1} s): {}", plain.summary(), report.summary());
+        assert!(
+            !report.stretches.iter().any(|s| matches!(s.source, StretchSource::Fallback(FallbackReason::TooLongToAlign | FallbackReason::ScriptTooLong))),
+            "{}",
+            report.summary()
+        );
+        // the script's words (a disfluency placed between them may differ from copy to copy)
+        let scripted = |r: &AlignmentReport| r.words.iter().filter(|w| w.inserted.is_none()).copied().collect::<Vec<_>>();
+        let (one, all) = (scripted(&plain), scripted(&report));
+        assert_eq!(all.len(), COPIES * one.len());
+        let period = (samples.len() as f64 + gap) / 16_000.0;
+        for (i, b) in all.iter().enumerate() {
+            let a = &one[i % one.len()];
+            let offset = (i / one.len()) as f64 * period;
+            assert!((b.start - a.start - offset).abs() <= 0.03, "word {i}: {a:?} vs {b:?}");
+        }
+        // the per-line prior differs a little from the line alone's; the copies fit as it does
+        assert!(report.fallback_seconds() <= COPIES as f64 * (plain.fallback_seconds() + 0.3), "{}", report.summary());
     }
 
     #[test]

@@ -59,7 +59,7 @@ pub mod track;
 #[cfg(feature = "training")]
 pub mod train;
 
-pub use align::{AlignParams, AlignmentReport, FallbackReason, Stretch, StretchSource};
+pub use align::{AlignParams, AlignmentReport, FallbackReason, Insertion, Stretch, StretchSource};
 pub use analysis::{SpeechSource, LipSync, LipSyncOutput};
 pub use language::{Language, LanguageError};
 pub use audio::MonoStream;
