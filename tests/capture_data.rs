@@ -112,7 +112,7 @@ fn the_protocols_linear_and_smoothstep_rows_match_the_reference() {
             *x = s * s * (3.0 - 2.0 * s);
         }
     };
-    // scoring.md section 3, reference table
+    // the interpolation protocol's reference table (README, Benchmarks, section 3)
     assert_row("linear", &pooled(&data, &linear), [(0.0982, 0.439), (0.0790, 0.410)]);
     assert_row("smoothstep", &pooled(&data, &smooth), [(0.1010, 0.458), (0.0804, 0.423)]);
 }

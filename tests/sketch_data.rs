@@ -1,4 +1,4 @@
-//! A reduced $1 user-dependent protocol on the real strokes (scoring.md section 1): subject s02,
+//! A reduced $1 user-dependent protocol on the real strokes (README, Benchmarks, section 1): subject s02,
 //! medium speed, T = 1 template per gesture, 20 trials; and a reduced user-independent one (a new
 //! user, s02, against every medium-speed sample of s03..s06). Needs `SKETCH_FACE_DATA`; skipped
 //! when it is unset, failing when it is set and the data is missing.

@@ -637,6 +637,36 @@ fn the_gaze_lane_takes_looks_from_its_menu_and_a_3d_click_and_undo_takes_them_ba
 /// The line's script typed in the studio: the analysis runs again with it, the saved cutscene
 /// holds it, the lip-sync lane marks the stretch that fell back (non-speech the script names),
 /// undo takes it away, and the `.txt` beside the voice line loads.
+/// The line's language, beside its script (issue 19): chosen from the languages this build reads
+/// scripts in, saved in the cutscene as an undoable edit; a tag it cannot read is refused with a
+/// message naming the supported ones.
+#[test]
+fn the_line_language_is_chosen_beside_the_script_and_saved() {
+    let dir = temp_dir("language");
+    let mut c = Cutscene::new(assets().join("characters/kiko.glb").to_string_lossy().into_owned());
+    c.duration = Some(3.0);
+    c.lip_sync = LipSyncSource::None;
+    c.keys = vec![CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL)];
+    let doc = dir.join("language.cutscene.ron");
+    c.save(&doc).unwrap();
+    let mut h = harness(studio_with(&dir.join("data"), &doc));
+    assert_eq!(h.state().cutscene().language, None);
+    // the selector's value is the language shown
+    h.get_by_value("English (default)").click();
+    h.step();
+    h.get_by_label("English (en)").click();
+    h.step();
+    assert_eq!(h.state().cutscene().language.as_deref(), Some("en"));
+    assert!(h.state_mut().save());
+    assert_eq!(Cutscene::load(&doc).unwrap().language.as_deref(), Some("en"));
+    assert!(!h.state_mut().set_language(Some("fr".into())), "French is not read yet");
+    assert_eq!(h.state().cutscene().language.as_deref(), Some("en"));
+    assert!(h.state().messages().iter().any(|m| m.text.contains("supported: en")), "the message names the supported tags");
+    h.state_mut().undo();
+    h.step();
+    assert_eq!(h.state().cutscene().language, None);
+}
+
 #[test]
 fn a_typed_script_reruns_the_analysis_is_saved_and_the_lane_marks_its_fallback() {
     use bevy_sketch_face::lipsync::{FallbackReason, StretchSource};

@@ -3,7 +3,7 @@
 //!
 //! ```ron
 //! (
-//!     version: 2,
+//!     version: 3,
 //!     name: "hello",
 //!     // Paths are relative to the cutscene file's folder (or absolute).
 //!     character: "../characters/kiko.glb",
@@ -11,6 +11,9 @@
 //!     frame_rate: 30.0,
 //!     lip_sync: Analyze(calibration: None, cache: None),
 //!     blinks: (enabled: true, seed: 7),
+//!     // The line's script and its language (a BCP-47 tag, version 3; older files are English).
+//!     transcript: Some("Hello! I'm Kiko."),
+//!     language: Some("en"),
 //!     // Where the eyes look (version 2; a version 1 file has no gaze lane).
 //!     gaze: (seed: 3, keys: [(time: 0.0, look: Idle), (time: 1.0, look: Camera)]),
 //!     keys: [
@@ -37,12 +40,14 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::face::{Expression, FacePose, FaceRegion};
+use crate::lipsync::{Language, LanguageError};
 use crate::sketch::Stroke;
 use crate::timeline::interpolate::Interpolation;
 
 /// The cutscene file version this build writes. It reads this one and every older one
-/// (version 1 has no gaze lane: such files load with an empty [`GazeLane`]).
-pub const CUTSCENE_VERSION: u32 = 2;
+/// (version 1 has no gaze lane: such files load with an empty [`GazeLane`]; versions 1 and 2
+/// have no `language`: their lines are English).
+pub const CUTSCENE_VERSION: u32 = 3;
 
 /// The oldest cutscene file version this build reads.
 pub const OLDEST_CUTSCENE_VERSION: u32 = 1;
@@ -373,6 +378,11 @@ pub struct Cutscene {
     /// analysed, so every P, B and M of the words closes the lips (see [`crate::lipsync::align`]).
     #[serde(default)]
     pub transcript: Option<String>,
+    /// The line's language, a BCP-47 tag (`"en"`, `"en-GB"`; version 3 on): the script is read
+    /// and aligned in it. `None` (every older file): English. A tag this build does not support
+    /// is an error on reading ([`CutsceneError::Language`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub language: Option<String>,
     /// The keys, sorted by time.
     #[serde(default)]
     pub keys: Vec<CutsceneKey>,
@@ -498,6 +508,9 @@ pub enum CutsceneError {
     /// The lip-sync source could not be used.
     #[error("lip-sync: {0}")]
     LipSync(String),
+    /// The line's `language` is not a tag this build supports.
+    #[error("the cutscene's language: {0}")]
+    Language(#[from] LanguageError),
     /// The transition library could not be read.
     #[error(transparent)]
     Library(#[from] crate::timeline::library::LibraryError),
@@ -530,8 +543,14 @@ impl Cutscene {
             gaze: GazeLane::default(),
             transitions: None,
             transcript: None,
+            language: None,
             keys: Vec::new(),
         }
+    }
+
+    /// The line's language: [`Cutscene::language`] read as a tag, English when there is none.
+    pub fn line_language(&self) -> Result<Language, LanguageError> {
+        self.language.as_deref().map_or(Ok(Language::English), Language::from_tag)
     }
 
     /// Parses RON text; `path` names the file in errors. Keys are sorted by time and every value
@@ -594,6 +613,7 @@ impl Cutscene {
             }
         }
         self.validate_gaze(limit)?;
+        self.line_language()?;
         if !(self.frame_rate.is_finite() && (1.0..=1000.0).contains(&self.frame_rate)) {
             return Err(CutsceneError::BadValue { what: "frame_rate".into(), value: self.frame_rate as f64, range: "1..1000" });
         }
@@ -710,6 +730,37 @@ mod tests {
     }
 
     #[test]
+    fn the_language_round_trips_older_files_are_english_and_unknown_tags_are_refused() {
+        // a version 2 file has no language: English, and none is written back
+        let old = Cutscene::from_ron("(version: 2, character: \"c.glb\", transcript: Some(\"Hi.\"))", Path::new("old")).unwrap();
+        assert_eq!(old.language, None);
+        assert_eq!(old.line_language(), Ok(Language::English));
+        assert!(!old.to_ron().contains("language"));
+        let mut british = Cutscene::new("c.glb");
+        british.language = Some("en-GB".into());
+        let text = british.to_ron();
+        assert!(text.contains("language: Some(\"en-GB\")"), "{text}");
+        let back = Cutscene::from_ron(&text, Path::new("gb")).unwrap();
+        assert_eq!(back, british);
+        assert_eq!(back.line_language(), Ok(Language::English));
+        let options = crate::cutscene::lip_sync_options(&back, &crate::cutscene::CutsceneInputs::default()).unwrap();
+        assert_eq!(options.language(), Language::English);
+        // a language this build cannot read yet, or no tag at all, is a typed error naming the
+        // supported ones
+        let french = Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"fr\"))", Path::new("fr"));
+        match french {
+            Err(CutsceneError::Language(LanguageError::Unsupported { tag })) => assert_eq!(tag, "fr"),
+            other => panic!("{other:?}"),
+        }
+        let error = Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"fr\"))", Path::new("fr")).unwrap_err();
+        assert!(error.to_string().contains("supported: en"), "{error}");
+        assert!(matches!(
+            Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"\"))", Path::new("x")),
+            Err(CutsceneError::Language(LanguageError::Malformed { .. }))
+        ));
+    }
+
+    #[test]
     fn the_gaze_lane_round_trips_and_version_1_files_load_without_one() {
         let mut c = sample();
         c.gaze.seed = 5;
@@ -735,7 +786,7 @@ mod tests {
         assert!(ahead[0].abs() < 1e-6 && ahead[1].abs() < 1e-6 && ahead[2] > 1.0);
         // the file says which version wrote it
         let text = c.to_ron();
-        assert!(text.contains("version: 2"), "{text}");
+        assert!(text.contains(&format!("version: {CUTSCENE_VERSION}")), "{text}");
         // a version 1 file (no gaze lane) loads, empty lane, and saves as the current version
         let old = Cutscene::from_ron("(version: 1, character: \"c.glb\", keys: [(time: 1.0)])", Path::new("old")).unwrap();
         assert!(old.gaze.is_empty());
@@ -780,7 +831,7 @@ mod tests {
             parse("(version: 1, character: \"c\", keys: [(time: 1.0, left_eye: (weights: { Sad: 1.5 }))])"),
             Err(CutsceneError::BadValue { .. })
         ));
-        assert!(matches!(parse("(version: 3, character: \"c\")"), Err(CutsceneError::Version { found: 3 })));
+        assert!(matches!(parse("(version: 4, character: \"c\")"), Err(CutsceneError::Version { found: 4 })));
         assert!(matches!(parse("(version: 0, character: \"c\")"), Err(CutsceneError::Version { found: 0 })));
         let gaze = |keys: &str| parse(&format!("(version: 2, character: \"c\", gaze: (keys: [{keys}]))"));
         assert!(matches!(gaze("(time: NaN, look: Idle)"), Err(CutsceneError::BadTime { .. })));

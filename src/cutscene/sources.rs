@@ -143,6 +143,9 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
             Transcript::parse(text).map_err(|e| CutsceneError::LipSync(format!("the cutscene's transcript: {e}")))?;
         options = options.with_transcript(transcript);
     }
+    if let Some(tag) = &cutscene.language {
+        options = options.with_language(tag)?;
+    }
     Ok(options)
 }
 
@@ -197,6 +200,11 @@ impl PreparedCutscene {
                 for part in [cutscene.transcript.as_deref().map(str::as_bytes), inputs.calibration.as_deref()] {
                     hasher.update(&[0xff]);
                     hasher.update(part.unwrap_or_default());
+                }
+                // only a named language joins the hash, so that the caches of older files hold
+                if let Some(tag) = &cutscene.language {
+                    hasher.update(&[0xfe]);
+                    hasher.update(tag.as_bytes());
                 }
                 let hash = *hasher.finalize().as_bytes();
                 // A scripted line's cache must also say where the script was followed (version 1

@@ -59,6 +59,13 @@ impl Language {
             Language::English => "en",
         }
     }
+
+    /// The language's English name, for menus.
+    pub fn name(self) -> &'static str {
+        match self {
+            Language::English => "English",
+        }
+    }
 }
 
 impl std::str::FromStr for Language {

@@ -27,7 +27,7 @@
 //! - [`calibration`]: adapting the model to one speaker from a few labelled seconds (RON).
 //! - [`stream`]: live analysis of pushed audio chunks with a fixed latency under 100 ms.
 //! - [`score`] (feature `training`): the benchmark metrics of the shared benchmark protocol (README, Benchmarks), section 2.
-//! - [`train`] (feature `training`): fitting the model (used by `examples/train_lipsync.rs`).
+//! - [`train`] (feature `training`): fitting the model (used by `tools/research/train_lipsync.rs`).
 //! - [`player`]: the Bevy layer (the only file here that uses ECS types): analysis on the async
 //!   compute pool, events when it ends, and a component driving `FacePose::mouth_shapes` in step
 //!   with the audio clock.

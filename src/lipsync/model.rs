@@ -215,7 +215,7 @@ const BUILTIN_MODEL: &[u8] = include_bytes!("../../assets/lipsync/lipsync_model.
 
 impl ModelParams {
     /// The shipped model (trained on espeak-ng, Flite and Festival speech by
-    /// `examples/train_lipsync.rs`).
+    /// `tools/research/train_lipsync.rs`).
     pub fn builtin() -> ModelParams {
         // The shipped bytes are checked by a unit test; failing here would be a build defect.
         ModelParams::from_bytes(BUILTIN_MODEL).expect("the built-in lip-sync model is valid")

@@ -1,6 +1,6 @@
 //! Fitting [`ModelParams`] from labelled speech (plain Rust, deterministic for a given seed):
 //! corpus loading, augmentation, mini-batch Adam on the classifier, and the choice of the shape
-//! decision constants on held-out utterances. Used by `examples/train_lipsync.rs` with the
+//! decision constants on held-out utterances. Used by `tools/research/train_lipsync.rs` with the
 //! espeak-ng corpus of `tools/gen_espeak_corpus.py` and the Flite/Festival corpus of
 //! `tools/gen_festival_corpus.py`.
 

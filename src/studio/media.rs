@@ -45,6 +45,7 @@ pub struct MediaKey {
     lip_sync: LipSyncSource,
     transitions: Option<String>,
     transcript: Option<String>,
+    language: Option<String>,
 }
 
 impl MediaKey {
@@ -56,8 +57,9 @@ impl MediaKey {
             duration: if cutscene.audio.is_some() { None } else { cutscene.duration },
             lip_sync: cutscene.lip_sync.clone(),
             transitions: cutscene.transitions.clone(),
-            // the script changes the analysis
+            // the script and its language change the analysis
             transcript: cutscene.transcript.clone(),
+            language: cutscene.language.clone(),
         }
     }
 }

@@ -446,7 +446,10 @@ fn inspector_ui(ui: &mut egui::Ui, state: &mut StudioState) {
 /// The line's script: typed or pasted (applied with the button or Ctrl+Enter), or loaded from
 /// the `.txt` beside the voice line; the lip-sync analysis follows it where it fits.
 fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
-    ui.heading("Script");
+    ui.horizontal(|ui| {
+        ui.heading("Script");
+        language_ui(ui, state);
+    });
     let document = state.cutscene().transcript.clone().unwrap_or_default();
     let mut text = state.ui.script_draft.clone().unwrap_or_else(|| document.clone());
     let label = ui.weak("The words spoken: the mouth follows them where they fit, and every P, B and M closes the lips.");
@@ -501,6 +504,30 @@ fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
         } else {
             ui.weak("the lip-sync is not analysed in this document, so the script is kept but not used");
         }
+    }
+}
+
+/// The line's language, beside its script: the languages this build reads scripts in.
+fn language_ui(ui: &mut egui::Ui, state: &mut StudioState) {
+    use crate::lipsync::Language;
+    let label = |tag: Option<&str>| match tag {
+        None => "English (default)".to_string(),
+        Some(t) => Language::from_tag(t).map_or_else(|_| t.to_string(), |l| format!("{} ({t})", l.name())),
+    };
+    let current = state.cutscene().language.clone();
+    let mut chosen = current.clone();
+    egui::ComboBox::from_id_salt("studio_language")
+        .selected_text(label(current.as_deref()))
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut chosen, None, label(None));
+            for tag in Language::SUPPORTED {
+                ui.selectable_value(&mut chosen, Some(tag.to_string()), label(Some(tag)));
+            }
+        })
+        .response
+        .on_hover_text("the language the line is spoken in: its script is read and aligned in it");
+    if chosen != current {
+        state.set_language(chosen);
     }
 }
 

@@ -1031,6 +1031,26 @@ impl StudioState {
         })
     }
 
+    /// Sets the line's language (a BCP-47 tag; `None`: English, as a document without one), as
+    /// an undoable edit; a tag this build does not support is refused with a message naming the
+    /// supported ones.
+    pub fn set_language(&mut self, tag: Option<String>) -> bool {
+        let tag = tag.map(|t| t.trim().to_string()).filter(|t| !t.is_empty());
+        if let Some(t) = &tag
+            && let Err(e) = crate::lipsync::Language::from_tag(t)
+        {
+            self.error(format!("the line's language cannot be used: {e}"));
+            return false;
+        }
+        if tag == self.cutscene.language {
+            return true;
+        }
+        self.edit("set the line's language", |c| {
+            c.language = tag;
+            Ok(())
+        })
+    }
+
     /// Sets the script from the `.txt` beside the voice line (`line.wav` -> `line.txt`, the
     /// CLI's convention); a message says when there is none.
     pub fn load_script_beside_audio(&mut self) -> bool {

@@ -11,7 +11,9 @@
 //! `--script-edit add` appends the next file's script: the robustness runs of the issue.
 //! `--boundaries` prints the share of aligned phones starting within 20 ms of the reference;
 //! `--closures` where the reference's P/B/M frames are missed with and without the script;
-//! `--aligned FILE` writes the aligned phones. With a script, the paired block-bootstrap
+//! `--aligned FILE` writes the aligned phones. A transcripts file may give each line's language
+//! (`id<TAB>language<TAB>text`, as the shared multilingual set's); the scores are then printed per
+//! language too (a language this build cannot read yet has its scripts read as English). With a script, the paired block-bootstrap
 //! intervals of each score's difference (with minus without) are printed too.
 //!
 //! `cargo run --release --no-default-features --features training --example lipsync_benchmark --
@@ -27,7 +29,7 @@ use bevy_sketch_face::lipsync::phones::{parse_phones, phone_at};
 use bevy_sketch_face::lipsync::score::{ScoreAccumulator, boundary_agreement, pearson};
 use bevy_sketch_face::lipsync::{AlignParams, StretchSource, Transcript};
 use bevy_sketch_face::lipsync::train::read_manifest;
-use bevy_sketch_face::lipsync::{LipSync, SpeakerCalibration};
+use bevy_sketch_face::lipsync::{Language, LanguageError, LipSync, SpeakerCalibration};
 use clap::Parser;
 
 #[derive(Parser)]
@@ -241,10 +243,23 @@ fn main() {
     }
     let entries = read_manifest(&args.manifest).unwrap_or_else(|e| fail(e.to_string()));
     std::fs::create_dir_all(&args.out).unwrap_or_else(|e| fail(format!("{}: {e}", args.out.display())));
+    // each id's language, from an optional middle column (`id<TAB>language<TAB>text`)
+    let mut languages: std::collections::HashMap<String, String> = std::collections::HashMap::new();
     let scripts: Option<Vec<String>> = args.transcripts.as_ref().map(|path| {
         let text = std::fs::read_to_string(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
-        let table: Vec<(&str, &str)> =
-            text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).filter_map(|l| l.split_once('\t')).collect();
+        let table: Vec<(&str, &str)> = text
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+            .filter_map(|l| l.split_once('\t'))
+            .map(|(id, rest)| match rest.split_once('\t') {
+                // a tag this build does not read is still a tag (only a malformed one is text)
+                Some((tag, text)) if !matches!(Language::from_tag(tag), Err(LanguageError::Malformed { .. })) => {
+                    languages.insert(id.to_string(), tag.to_string());
+                    (id, text)
+                }
+                _ => (id, rest),
+            })
+            .collect();
         let of = |id: &str| {
             table.iter().find(|(i, _)| *i == id).map(|(_, t)| t.trim().to_string()).unwrap_or_else(|| fail(format!("{}: no script for {id}", path.display())))
         };
@@ -281,6 +296,17 @@ fn main() {
     let mut aligned_lines = String::new();
     let mut stretch_lines = String::new();
     let mut closure_counts = ClosureCounts::default();
+    // per language (when the transcripts name any): no-script and scripted scores, speech seconds
+    // and how much of it fell back
+    let mut by_language: std::collections::BTreeMap<String, (ScoreAccumulator, ScoreAccumulator, f64, f64)> = std::collections::BTreeMap::new();
+    for tag in languages.values() {
+        if let Err(e) = Language::from_tag(tag)
+            && !by_language.contains_key(tag)
+        {
+            println!("{tag}: {e}; its scripts are read as English here");
+        }
+        by_language.entry(tag.clone()).or_insert_with(|| (ScoreAccumulator::new(args.fps, 1), ScoreAccumulator::new(args.fps, 1), 0.0, 0.0));
+    }
     for (index, entry) in entries.iter().enumerate() {
         let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
         let phones = parse_phones(&text).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
@@ -313,6 +339,10 @@ fn main() {
         plain_cues.save(&plain_path).unwrap_or_else(|e| fail(format!("{}: {e}", plain_path.display())));
         let plain_written = bevy_sketch_face::lipsync::CueTrack::load(&plain_path).unwrap_or_else(|e| fail(e.to_string()));
         plain.add(&phones, &plain_written.cues);
+        if let Some((p, w, _, _)) = languages.get(&entry.id).and_then(|tag| by_language.get_mut(tag)) {
+            p.add(&phones, &plain_written.cues);
+            w.add(&phones, &written.cues);
+        }
         // The weights' own quality (the shared protocol: report it apart from the argmax scores): the jaw
         // channel, and the openness of the blended shapes, against the spoken phone's openness.
         for k in 0..track.frame_count(args.fps) {
@@ -360,6 +390,10 @@ fn main() {
                 );
             }
             speech_seconds += file_speech;
+            if let Some(language) = languages.get(&entry.id).and_then(|tag| by_language.get_mut(tag)) {
+                language.2 += file_speech;
+                language.3 += file_fallback.values().sum::<f64>();
+            }
             for (reason, t) in file_fallback {
                 *speech_fallback.entry(reason).or_default() += t;
             }
@@ -408,6 +442,12 @@ fn main() {
     }
     if let Some(path) = &args.fits {
         std::fs::write(path, &fit_lines).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+    }
+    for (tag, (p, w, speech, fell)) in &by_language {
+        println!("{tag}: no transcript {}", p.scores());
+        if scripts.is_some() {
+            println!("{tag}: with transcript {}; speech time from the script {:.1} %", w.scores(), 100.0 * (1.0 - fell / speech.max(1e-9)));
+        }
     }
     let block = args.fps.round().max(1.0) as usize;
     let print_intervals = |label: &str, acc: &ScoreAccumulator| {
