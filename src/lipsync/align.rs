@@ -652,6 +652,7 @@ fn place_insertions(labels: &mut [Label], transcript: &Transcript, em: &Emission
     }
     let t_len = labels.len();
     let width = t_len + 1;
+    let (mut ready, mut out, mut occupied) = (vec![NEG; width], vec![NEG; width], vec![NEG; width]);
     let word_of = |l: Label| match l {
         Label::Phone(_, w) => Some(w & WORD),
         _ => None,
@@ -677,28 +678,43 @@ fn place_insertions(labels: &mut [Label], transcript: &Transcript, em: &Emission
                     opens[o.first] = Some(i);
                     closes[o.end - 1] = Some(i);
                 }
-                let mut search = Search { nodes: &nodes, optional: &optional, opens, closes, em, width, out: vec![NEG; width], occupied: vec![NEG; width], window: VecDeque::new() };
+                // the path starts at the pause's first frame and ends at its last: only those
+                // frames are searched (the buffers are the whole line's, reused)
+                let mut search = Search {
+                    nodes: &nodes,
+                    optional: &optional,
+                    opens,
+                    closes,
+                    em,
+                    width,
+                    lo: a,
+                    hi: b,
+                    out: std::mem::take(&mut out),
+                    occupied: std::mem::take(&mut occupied),
+                    window: VecDeque::new(),
+                };
+                let span = b + 1 - a;
                 let mut backs = Backs {
                     first: 0,
                     first_optional: 0,
-                    back: vec![0u16; nodes.len() * width],
-                    enter: vec![false; nodes.len() * width],
-                    skipped: vec![false; optional.len() * width],
+                    back: vec![0u16; nodes.len() * span],
+                    enter: vec![false; nodes.len() * span],
+                    skipped: vec![false; optional.len() * span],
                 };
-                // the path starts at the pause's first frame and ends at its last
-                let mut ready = vec![NEG; width];
+                ready[a..=b].iter_mut().for_each(|v| *v = NEG);
                 ready[a] = 0.0;
                 search.forward(0..nodes.len(), &mut ready, Some(&mut backs));
                 if ready[b] > NEG / 2.0 {
                     search.trace(&backs, nodes.len(), b, labels);
                 }
+                (out, occupied) = (search.out, search.occupied);
             }
         }
         a = b;
     }
 }
 
-/// Back-pointers of the nodes `first..` (rows of the search's width): for a segment node, its length ending at
+/// Back-pointers of the nodes `first..` (rows of the search's frames `lo..=hi`): for a segment node, its length ending at
 /// `t`; for a pause, 0 = skipped (ready at `t`), 1 = occupied up to `t`; `enter`: pause frame
 /// `t - 1` entered the pause rather than stayed in it; `skipped`: an optional word of the block
 /// (from `first_optional` on) was skipped to be ready at `t`.
@@ -719,6 +735,9 @@ struct Search<'a> {
     closes: Vec<Option<usize>>,
     em: &'a Emissions,
     width: usize,
+    /// The first and last entries of `ready` searched (a pause's own frames, or all of them).
+    lo: usize,
+    hi: usize,
     out: Vec<f64>,
     occupied: Vec<f64>,
     window: VecDeque<(usize, f64)>,
@@ -730,38 +749,40 @@ impl Search<'_> {
     /// when `backs` is given.
     fn forward(&mut self, range: std::ops::Range<usize>, ready: &mut Vec<f64>, mut backs: Option<&mut Backs>) {
         let width = self.width;
+        let (lo, hi) = (self.lo, self.hi);
+        let span = hi + 1 - lo;
         let em = self.em;
         let mut held: Option<(usize, Vec<f64>)> = None;
         for k in range {
             let node = self.nodes[k];
             if let Some(o) = self.opens[k] {
-                held = Some((o, ready.clone()));
+                held = Some((o, ready[lo..=hi].to_vec()));
             }
             let mut row = backs.as_deref_mut().map(|b| {
                 let r = k - b.first;
-                (&mut b.back[r * width..(r + 1) * width], &mut b.enter[r * width..(r + 1) * width])
+                (&mut b.back[r * span..(r + 1) * span], &mut b.enter[r * span..(r + 1) * span])
             });
             let out = &mut self.out;
-            out.iter_mut().for_each(|v| *v = NEG);
+            out[lo..=hi].iter_mut().for_each(|v| *v = NEG);
             match node.kind {
                 NodeKind::Pause(cost) => {
                     let occupied = &mut self.occupied;
-                    occupied[0] = NEG;
-                    for t in 1..width {
+                    occupied[lo] = NEG;
+                    for t in lo + 1..=hi {
                         let (sil, speech) = em.pause_frame[t - 1];
                         let stay = occupied[t - 1];
                         let start = ready[t - 1] - cost as f64;
                         let (from, entered) = if start > stay { (start, true) } else { (stay, false) };
                         occupied[t] = from + sil.max(speech) as f64;
                         if let Some((_, erow)) = row.as_mut() {
-                            erow[t] = entered;
+                            erow[t - lo] = entered;
                         }
                     }
-                    for t in 0..width {
+                    for t in lo..=hi {
                         let taken = occupied[t] > ready[t];
                         out[t] = if taken { occupied[t] } else { ready[t] };
                         if let Some((brow, _)) = row.as_mut() {
-                            brow[t] = taken as u16;
+                            brow[t - lo] = taken as u16;
                         }
                     }
                 }
@@ -786,7 +807,7 @@ impl Search<'_> {
                     };
                     let window = &mut self.window;
                     window.clear();
-                    for t in node.min..width {
+                    for t in lo + node.min..=hi {
                         // candidates tau = t - max ..= t - min
                         let tau = t - node.min;
                         let v = ready[tau] - sum[tau];
@@ -802,7 +823,7 @@ impl Search<'_> {
                         if let Some(&(s, v)) = window.front() {
                             out[t] = v + sum[t];
                             if let Some((brow, _)) = row.as_mut() {
-                                brow[t] = (t - s).min(u16::MAX as usize) as u16;
+                                brow[t - lo] = (t - s).min(u16::MAX as usize) as u16;
                             }
                         }
                     }
@@ -813,14 +834,14 @@ impl Search<'_> {
                 let cost = self.optional[o].cost as f64;
                 let mut srow = backs.as_deref_mut().map(|b| {
                     let r = o - b.first_optional;
-                    &mut b.skipped[r * width..(r + 1) * width]
+                    &mut b.skipped[r * span..(r + 1) * span]
                 });
-                for t in 0..width {
+                for t in lo..=hi {
                     let taken = ready[t] - cost;
-                    if before[t] > taken {
-                        ready[t] = before[t];
+                    if before[t - lo] > taken {
+                        ready[t] = before[t - lo];
                         if let Some(s) = srow.as_mut() {
-                            s[t] = true;
+                            s[t - lo] = true;
                         }
                     } else {
                         ready[t] = taken;
@@ -833,18 +854,19 @@ impl Search<'_> {
     /// Follows the back-pointers of `backs`' nodes from node `k` (one past the block's last)
     /// and frame `t` to the block's first node, labelling the frames passed; the frame reached.
     fn trace(&self, backs: &Backs, mut k: usize, mut t: usize, labels: &mut [Label]) -> usize {
-        let (em, width) = (self.em, self.width);
+        let (em, lo) = (self.em, self.lo);
+        let span = self.hi + 1 - lo;
         while k > backs.first {
             let node_index = k - 1;
             if let Some(o) = self.closes[node_index]
-                && backs.skipped[(o - backs.first_optional) * width + t]
+                && backs.skipped[(o - backs.first_optional) * span + t - lo]
             {
                 k = self.optional[o].first;
                 continue;
             }
             let node = self.nodes[node_index];
             let r = node_index - backs.first;
-            let b = backs.back[r * width + t];
+            let b = backs.back[r * span + t - lo];
             match node.kind {
                 NodeKind::Pause(_) => {
                     if b == 1 {
@@ -852,7 +874,7 @@ impl Search<'_> {
                         loop {
                             let (sil, speech) = em.pause_frame[t - 1];
                             labels[t - 1] = if speech > sil { Label::Unscripted } else { Label::Pause };
-                            let entered = backs.enter[r * width + t];
+                            let entered = backs.enter[r * span + t - lo];
                             t -= 1;
                             if entered {
                                 break;
@@ -937,7 +959,19 @@ fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams, back
         opens[o.first] = Some(i);
         closes[o.end - 1] = Some(i);
     }
-    let mut search = Search { nodes: &nodes, optional: &optional, opens, closes, em: &em, width, out: vec![NEG; width], occupied: vec![NEG; width], window: VecDeque::new() };
+    let mut search = Search {
+        nodes: &nodes,
+        optional: &optional,
+        opens,
+        closes,
+        em: &em,
+        width,
+        lo: 0,
+        hi: t_len,
+        out: vec![NEG; width],
+        occupied: vec![NEG; width],
+        window: VecDeque::new(),
+    };
     let new_backs = |first: usize, end: usize| {
         let first_optional = optional.iter().position(|o| o.first >= first).unwrap_or(optional.len());
         let spans = optional[first_optional..].iter().take_while(|o| o.first < end).count();
