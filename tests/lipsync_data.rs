@@ -173,3 +173,50 @@ fn script_alignment_of_real_speech_beats_rhubarb_and_survives_wrong_scripts() {
         assert!(wrong.set_acc >= plain.set_acc - 0.02, "{wrong} vs {plain}");
     }
 }
+
+/// Issue 19: a French line's script given with no language is read with English spelling; the
+/// alignment then falls back where the words do not fit (measured: five of the eight lines whole,
+/// by the whole-line rule, three by stretch; 29 % of the French speech time still followed the
+/// script, `lipsync_benchmark` on `multilingual.manifest`), never panics, and its stretches tile
+/// the line. Naming the language is refused until French is read.
+#[test]
+fn a_french_script_read_as_english_falls_back_by_stretch() {
+    use bevy_sketch_face::lipsync::{LanguageError, StretchSource, Transcript};
+    let Some(dir) = speech_dir() else { return };
+    let dir = dir.join("multilingual");
+    let table = std::fs::read_to_string(dir.join("transcripts.tsv")).expect("transcripts.tsv readable");
+    let french: Vec<(&str, &str)> = table
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let mut parts = l.splitn(3, '\t');
+            match (parts.next(), parts.next(), parts.next()) {
+                (Some(id), Some("fr"), Some(text)) => Some((id, text)),
+                _ => None,
+            }
+        })
+        .collect();
+    assert!(french.len() >= 8, "{} French lines", french.len());
+    let (mut total, mut fell_back, mut followed) = (0.0, 0.0, 0);
+    for (id, text) in french {
+        let line = LipSync::new().with_transcript(Transcript::parse(text).unwrap_or_else(|e| panic!("{id}: {e}")));
+        let result = line.analyze(dir.join(format!("{id}.wav"))).unwrap_or_else(|e| panic!("{id}: {e}"));
+        let report = result.alignment.expect("a script gives a report");
+        println!("{id}: {}", report.summary());
+        // the stretches cover the line, end to end (to its last 10 ms frame)
+        assert!(report.stretches.first().is_some_and(|s| s.start == 0.0), "{id}");
+        assert!(report.stretches.windows(2).all(|w| (w[0].end - w[1].start).abs() < 1e-9), "{id}");
+        let end = report.stretches.last().unwrap().end;
+        assert!((end - report.duration).abs() <= 0.0101, "{id}: the stretches end at {end}, the line at {}", report.duration);
+        total += report.duration;
+        fell_back += report.fallback_seconds();
+        assert!(result.output.frames.iter().all(|f| f.shapes.iter().all(|v| v.is_finite())), "{id}");
+        if report.stretches.iter().any(|s| s.source == StretchSource::Script) {
+            followed += 1;
+        }
+    }
+    // most of the French falls back, but by stretch: some lines keep stretches that fit
+    assert!(fell_back > 0.3 * total && fell_back < total, "{fell_back:.1} of {total:.1} s fell back");
+    assert!(followed > 0, "no French line kept a stretch of its script");
+    assert!(matches!(LipSync::new().with_language("fr"), Err(LanguageError::Unsupported { .. })));
+}
