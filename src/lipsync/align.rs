@@ -377,8 +377,10 @@ struct Emissions {
     /// empty when those are off).
     filler_vowel: Vec<f64>,
     silence: Vec<f64>,
-    /// Best single-phone score of each frame (the audio's own opinion).
-    best: Vec<f32>,
+    /// Cumulative score of "any sound" (non-speech, unpronounceable words): each frame's best
+    /// single-phone score (the audio's own opinion) a little below, so that it never beats a
+    /// phone that fits.
+    any_sound: Vec<f64>,
     /// Per frame: silence score and unscripted-speech score of a pause frame.
     pause_frame: Vec<(f32, f32)>,
     /// Per frame: the free phone loop's score ([`free_loop`]), what a word's fit compares with.
@@ -461,7 +463,14 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
             filler_vowel.push(acc);
         }
     }
-    Emissions { phone, filler_vowel, silence, best, pause_frame, reference, heard_silence }
+    let mut any_sound = Vec::with_capacity(n + 1);
+    any_sound.push(0.0);
+    let mut acc = 0.0f64;
+    for b in &best {
+        acc += (*b - 0.5) as f64;
+        any_sound.push(acc);
+    }
+    Emissions { phone, filler_vowel, silence, any_sound, pause_frame, reference, heard_silence }
 }
 
 /// The audio's own opinion with the script's topology: the best sequence of any phone groups
@@ -672,35 +681,10 @@ fn place_insertions(labels: &mut [Label], transcript: &Transcript, em: &Emission
             let next = labels.get(b).and_then(|&l| word_of(l));
             let (nodes, optional) = insertion_nodes(transcript, previous, next, p);
             if !optional.is_empty() {
-                let mut opens = vec![None; nodes.len()];
-                let mut closes = vec![None; nodes.len()];
-                for (i, o) in optional.iter().enumerate() {
-                    opens[o.first] = Some(i);
-                    closes[o.end - 1] = Some(i);
-                }
                 // the path starts at the pause's first frame and ends at its last: only those
                 // frames are searched (the buffers are the whole line's, reused)
-                let mut search = Search {
-                    nodes: &nodes,
-                    optional: &optional,
-                    opens,
-                    closes,
-                    em,
-                    width,
-                    lo: a,
-                    hi: b,
-                    out: std::mem::take(&mut out),
-                    occupied: std::mem::take(&mut occupied),
-                    window: VecDeque::new(),
-                };
-                let span = b + 1 - a;
-                let mut backs = Backs {
-                    first: 0,
-                    first_optional: 0,
-                    back: vec![0u16; nodes.len() * span],
-                    enter: vec![false; nodes.len() * span],
-                    skipped: vec![false; optional.len() * span],
-                };
+                let mut search = Search::new(&nodes, &optional, em, (a, b), (std::mem::take(&mut out), std::mem::take(&mut occupied)));
+                let mut backs = search.backs(0, nodes.len());
                 ready[a..=b].iter_mut().for_each(|v| *v = NEG);
                 ready[a] = 0.0;
                 search.forward(0..nodes.len(), &mut ready, Some(&mut backs));
@@ -714,10 +698,10 @@ fn place_insertions(labels: &mut [Label], transcript: &Transcript, em: &Emission
     }
 }
 
-/// Back-pointers of the nodes `first..` (rows of the search's frames `lo..=hi`): for a segment node, its length ending at
-/// `t`; for a pause, 0 = skipped (ready at `t`), 1 = occupied up to `t`; `enter`: pause frame
-/// `t - 1` entered the pause rather than stayed in it; `skipped`: an optional word of the block
-/// (from `first_optional` on) was skipped to be ready at `t`.
+/// Back-pointers of the nodes `first..`, one row of the search's frames `lo..=hi` each: for a
+/// segment node, its length ending at `t`; for a pause, 0 = skipped (ready at `t`), 1 = occupied
+/// up to `t`; `enter`: pause frame `t - 1` entered the pause rather than stayed in it; `skipped`:
+/// an optional run of the block (from `first_optional` on) was skipped to be ready at `t`.
 struct Backs {
     first: usize,
     first_optional: usize,
@@ -734,7 +718,6 @@ struct Search<'a> {
     opens: Vec<Option<usize>>,
     closes: Vec<Option<usize>>,
     em: &'a Emissions,
-    width: usize,
     /// The first and last entries of `ready` searched (a pause's own frames, or all of them).
     lo: usize,
     hi: usize,
@@ -743,12 +726,37 @@ struct Search<'a> {
     window: VecDeque<(usize, f64)>,
 }
 
-impl Search<'_> {
+impl<'a> Search<'a> {
+    /// A search of `nodes` over the entries `lo..=hi` of `ready`, with scratch buffers
+    /// (`out`, `occupied`) as long as `ready`.
+    fn new(nodes: &'a [Node], optional: &'a [Optional], em: &'a Emissions, (lo, hi): (usize, usize), (out, occupied): (Vec<f64>, Vec<f64>)) -> Self {
+        let mut opens = vec![None; nodes.len()];
+        let mut closes = vec![None; nodes.len()];
+        for (i, o) in optional.iter().enumerate() {
+            opens[o.first] = Some(i);
+            closes[o.end - 1] = Some(i);
+        }
+        Search { nodes, optional, opens, closes, em, lo, hi, out, occupied, window: VecDeque::new() }
+    }
+
+    /// Empty back-pointers for the nodes `first..end` (which split no optional run).
+    fn backs(&self, first: usize, end: usize) -> Backs {
+        let span = self.hi + 1 - self.lo;
+        let first_optional = self.optional.iter().position(|o| o.first >= first).unwrap_or(self.optional.len());
+        let runs = self.optional[first_optional..].iter().take_while(|o| o.first < end).count();
+        Backs {
+            first,
+            first_optional,
+            back: vec![0u16; (end - first) * span],
+            enter: vec![false; (end - first) * span],
+            skipped: vec![false; runs * span],
+        }
+    }
+
     /// Advances `ready` (the best score of having passed the nodes before `range` at each frame)
     /// over the nodes of `range`, which splits no optional word, writing their back-pointers
     /// when `backs` is given.
     fn forward(&mut self, range: std::ops::Range<usize>, ready: &mut Vec<f64>, mut backs: Option<&mut Backs>) {
-        let width = self.width;
         let (lo, hi) = (self.lo, self.hi);
         let span = hi + 1 - lo;
         let em = self.em;
@@ -787,23 +795,10 @@ impl Search<'_> {
                     }
                 }
                 NodeKind::Phone(_) | NodeKind::Free(_) | NodeKind::FillerVowel => {
-                    let free_sum;
                     let sum: &[f64] = match node.kind {
                         NodeKind::Phone(ph) => em.phone[ph.code() as usize / 4].as_deref().unwrap_or(&em.silence),
                         NodeKind::FillerVowel => &em.filler_vowel,
-                        _ => {
-                            // any sound: the audio's best score, a little below so it never beats a
-                            // phone that fits
-                            let mut acc = 0.0f64;
-                            let mut s = Vec::with_capacity(width);
-                            s.push(0.0);
-                            for b in &em.best {
-                                acc += (*b - 0.5) as f64;
-                                s.push(acc);
-                            }
-                            free_sum = s;
-                            &free_sum
-                        }
+                        _ => &em.any_sound,
                     };
                     let window = &mut self.window;
                     window.clear();
@@ -953,42 +948,13 @@ fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams, back
     // about sqrt(nodes) blocks at least, so that the saved scores do not outgrow the back-pointers
     let block = (backpointer_cells / width).max(nodes.len().isqrt()).max(1);
     let starts = node_blocks(nodes.len(), &optional, block);
-    let mut opens = vec![None; nodes.len()];
-    let mut closes = vec![None; nodes.len()];
-    for (i, o) in optional.iter().enumerate() {
-        opens[o.first] = Some(i);
-        closes[o.end - 1] = Some(i);
-    }
-    let mut search = Search {
-        nodes: &nodes,
-        optional: &optional,
-        opens,
-        closes,
-        em: &em,
-        width,
-        lo: 0,
-        hi: t_len,
-        out: vec![NEG; width],
-        occupied: vec![NEG; width],
-        window: VecDeque::new(),
-    };
-    let new_backs = |first: usize, end: usize| {
-        let first_optional = optional.iter().position(|o| o.first >= first).unwrap_or(optional.len());
-        let spans = optional[first_optional..].iter().take_while(|o| o.first < end).count();
-        Backs {
-            first,
-            first_optional,
-            back: vec![0u16; (end - first) * width],
-            enter: vec![false; (end - first) * width],
-            skipped: vec![false; spans * width],
-        }
-    };
+    let mut search = Search::new(&nodes, &optional, &em, (0, t_len), (vec![NEG; width], vec![NEG; width]));
     let mut ready = vec![NEG; width];
     ready[0] = 0.0;
     let mut labels = vec![Label::Pause; t_len];
     if starts.len() == 2 {
         // one block: back-pointers in the one pass
-        let mut backs = new_backs(0, nodes.len());
+        let mut backs = search.backs(0, nodes.len());
         search.forward(0..nodes.len(), &mut ready, Some(&mut backs));
         if ready[t_len] <= NEG / 2.0 {
             return whole(FallbackReason::ScriptTooLong);
@@ -1005,7 +971,7 @@ fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams, back
         }
         let mut t = t_len;
         for (pair, mut start) in starts.windows(2).zip(saved).rev() {
-            let mut backs = new_backs(pair[0], pair[1]);
+            let mut backs = search.backs(pair[0], pair[1]);
             search.forward(pair[0]..pair[1], &mut start, Some(&mut backs));
             t = search.trace(&backs, pair[1], t, &mut labels);
         }

@@ -11,10 +11,12 @@
 //! `--script-edit add` appends the next file's script: the robustness runs of the issue.
 //! `--boundaries` prints the share of aligned phones starting within 20 ms of the reference;
 //! `--closures` where the reference's P/B/M frames are missed with and without the script;
-//! `--aligned FILE` writes the aligned phones. A transcripts file may give each line's language
-//! (`id<TAB>language<TAB>text`, as the shared multilingual set's); the scores are then printed per
-//! language too (a language this build cannot read yet has its scripts read as English). With a script, the paired block-bootstrap
-//! intervals of each score's difference (with minus without) are printed too.
+//! `--aligned FILE` writes the aligned phones, `--stretches FILE` the stretches and their sources,
+//! `--per-file` each file's scores and share of speech time from the script. A transcripts file
+//! may give each line's language (`id<TAB>language<TAB>text`, as the shared multilingual set's);
+//! the scores are then printed per language too (a language this build cannot read yet has its
+//! scripts read as English). With a script, the paired block-bootstrap intervals of each score's
+//! difference (with minus without) are printed too.
 //!
 //! `cargo run --release --no-default-features --features training --example lipsync_benchmark --
 //! --manifest FILE --out DIR [--transcripts FILE]`
