@@ -291,10 +291,10 @@ fn lipsync_formats_fps_and_calibration() {
     let out = sketch_face(&["lipsync", s(&wav), "--out", s(&dir.join("en_gb")), "--language", "en-GB"]);
     assert_eq!(code(&out), 0, "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read_to_string(dir.join("en_gb/bobby.tsv")).unwrap(), expected.to_tsv());
-    let out = sketch_face(&["lipsync", s(&wav), "--language", "fr"]);
+    let out = sketch_face(&["lipsync", s(&wav), "--language", "nl"]);
     assert_eq!(code(&out), 2);
     let message = String::from_utf8_lossy(&out.stderr);
-    assert!(message.contains("\"fr\"") && message.contains("supported: en"), "{message}");
+    assert!(message.contains("\"nl\"") && message.contains("supported: en, fr, es, de, it, pt"), "{message}");
     // line.wav and line.ogg in one folder would both write line.tsv
     let same = dir.join("same");
     std::fs::create_dir_all(&same).unwrap();

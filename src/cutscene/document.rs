@@ -745,15 +745,17 @@ mod tests {
         assert_eq!(back.line_language(), Ok(Language::English));
         let options = crate::cutscene::lip_sync_options(&back, &crate::cutscene::CutsceneInputs::default()).unwrap();
         assert_eq!(options.language(), Language::English);
-        // a language this build cannot read yet, or no tag at all, is a typed error naming the
+        let french = Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"fr\"))", Path::new("fr")).unwrap();
+        assert_eq!(french.line_language(), Ok(Language::French));
+        // a language this build cannot read, or no tag at all, is a typed error naming the
         // supported ones
-        let french = Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"fr\"))", Path::new("fr"));
-        match french {
-            Err(CutsceneError::Language(LanguageError::Unsupported { tag })) => assert_eq!(tag, "fr"),
+        let dutch = Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"nl\"))", Path::new("nl"));
+        match dutch {
+            Err(CutsceneError::Language(LanguageError::Unsupported { tag })) => assert_eq!(tag, "nl"),
             other => panic!("{other:?}"),
         }
-        let error = Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"fr\"))", Path::new("fr")).unwrap_err();
-        assert!(error.to_string().contains("supported: en"), "{error}");
+        let error = Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"nl\"))", Path::new("nl")).unwrap_err();
+        assert!(error.to_string().contains("supported: en, fr"), "{error}");
         assert!(matches!(
             Cutscene::from_ron("(version: 3, character: \"c.glb\", language: Some(\"\"))", Path::new("x")),
             Err(CutsceneError::Language(LanguageError::Malformed { .. }))

@@ -138,13 +138,13 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
             .map_err(|e| CutsceneError::LipSync(format!("speaker calibration {path}: {e}")))?;
         options = options.with_calibration(calibration);
     }
-    if let Some(text) = &cutscene.transcript {
-        let transcript =
-            Transcript::parse(text).map_err(|e| CutsceneError::LipSync(format!("the cutscene's transcript: {e}")))?;
-        options = options.with_transcript(transcript);
-    }
     if let Some(tag) = &cutscene.language {
         options = options.with_language(tag)?;
+    }
+    if let Some(text) = &cutscene.transcript {
+        let transcript = Transcript::parse_in(text, options.language())
+            .map_err(|e| CutsceneError::LipSync(format!("the cutscene's transcript: {e}")))?;
+        options = options.with_transcript(transcript);
     }
     Ok(options)
 }

@@ -36,6 +36,7 @@ use std::collections::VecDeque;
 use crate::face::MouthShape;
 
 use super::features::FRAME_SECONDS;
+use super::language::Language;
 use super::lexicon::Phone;
 use super::model::FrameOutput;
 use super::phones::{PhoneGroup, allowed_shapes, is_closed, phone_openness, primary_shape, shape_openness};
@@ -125,6 +126,12 @@ pub struct AlignParams {
     /// A placed filled pause or repetition whose own mean per-frame gap is below this (log
     /// units, negative) is dropped: its frames keep the no-transcript analysis.
     pub inserted_fit: f32,
+    /// For a script in a language other than English, [`AlignParams::poor_fit`] and
+    /// [`AlignParams::inserted_fit`] are this much lower: the acoustic model, trained on English
+    /// speech, is less sure of other languages' sounds, so a right script's words fit lower
+    /// (median word fit -0.25 to -0.40 against English's -0.09 on generated sets; chosen on
+    /// generated sets in five languages, right scripts against another line's).
+    pub language_allowance: f32,
     /// Fewest frames of the vowel of a placed filled pause (a shorter one is a word's tail).
     pub min_filler_vowel_frames: u16,
     /// Frames either side of each edge of a gap in the speech (a pause, unscripted speech,
@@ -170,6 +177,7 @@ impl Default for AlignParams {
             filler_cost: 3.0,
             repeat_cost: 4.0,
             inserted_fit: -0.5,
+            language_allowance: 0.25,
             min_filler_vowel_frames: 8,
             edge_frames: 6,
             edge_mix: 0.6,
@@ -1001,6 +1009,14 @@ const START: usize = 1 << (usize::BITS - 1);
 /// group, blended over `blend_radius` frames). Frames where the fit is poor keep their
 /// no-transcript values. Returns what was done.
 pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: &AlignParams) -> AlignmentReport {
+    let other_language;
+    let p = if transcript.language == Language::English {
+        p
+    } else {
+        let allowance = p.language_allowance;
+        other_language = AlignParams { poor_fit: p.poor_fit - allowance, inserted_fit: p.inserted_fit - allowance, ..*p };
+        &other_language
+    };
     let duration = frames.len() as f64 * FRAME_SECONDS;
     let (mut labels, gap, heard_silence, whole) = search(frames, transcript, p, BACKPOINTER_CELLS);
     lengthen_filled_pause_nasals(&mut labels, transcript, p.filled_pause_nasal_share);

@@ -24,7 +24,7 @@ use super::features::HOP;
 use super::language::{Language, LanguageError};
 use super::model::{FrameOutput, ModelParams};
 use super::track::{AudioAnalysis, LipSyncTrack, StreamingCues, analyze_samples_with};
-use super::transcript::Transcript;
+use super::transcript::{Transcript, TranscriptError};
 
 /// Where the audio of an analysis comes from. Every variant but [`SpeechSource::Samples`] is
 /// decoded by content (WAV, Ogg Vorbis, FLAC or MP3) and resampled to 16 kHz as it streams.
@@ -186,8 +186,17 @@ impl LipSync {
         self
     }
 
-    /// The language of the line, as a BCP-47 tag (`"en"`, `"en-GB"`). An unsupported tag is an
-    /// error naming the supported ones ([`Language::SUPPORTED`]).
+    /// Aligns the script `text`, read in the line's language (so set [`LipSync::with_language`]
+    /// first): [`Transcript::parse_in`] and [`LipSync::with_transcript`] in one call.
+    pub fn with_script(self, text: &str) -> Result<LipSync, TranscriptError> {
+        let transcript = Transcript::parse_in(text, self.language)?;
+        Ok(self.with_transcript(transcript))
+    }
+
+    /// The language of the line, as a BCP-47 tag (`"en"`, `"fr-CA"`): its script is read with
+    /// that language's lexicon and spelling ([`LipSync::with_script`],
+    /// [`Transcript::parse_in`]). An unsupported tag is an error naming the supported ones
+    /// ([`Language::SUPPORTED`]).
     pub fn with_language(mut self, tag: &str) -> Result<LipSync, LanguageError> {
         self.language = Language::from_tag(tag)?;
         Ok(self)
@@ -450,7 +459,12 @@ mod tests {
     #[test]
     fn languages_are_checked() {
         assert_eq!(LipSync::new().with_language("en-GB").unwrap().language(), Language::English);
-        let error = LipSync::new().with_language("fr").unwrap_err();
-        assert!(matches!(error, LanguageError::Unsupported { ref tag } if tag == "fr"), "{error}");
+        assert_eq!(LipSync::new().with_language("fr-CA").unwrap().language(), Language::French);
+        let error = LipSync::new().with_language("nl").unwrap_err();
+        assert!(matches!(error, LanguageError::Unsupported { ref tag } if tag == "nl"), "{error}");
+        // the script is read in the line's language: French spelling, not English
+        let line = LipSync::new().with_language("fr").unwrap().with_script("Bonjour, l'Arnaudière.").unwrap();
+        let words: Vec<&str> = line.transcript().unwrap().words.iter().map(|w| w.text.as_str()).collect();
+        assert_eq!(words, ["bonjour", "l'", "arnaudière"]);
     }
 }

@@ -91,7 +91,7 @@ pub fn script_beside(audio: &Path) -> Option<PathBuf> {
 
 fn analyze_line(options: &LipSync, input: &Path, script: Option<&str>, fps: f64) -> (Result<CueTrack, LineError>, Option<String>) {
     let mut line = options.clone();
-    line.transcript = match script.map(Transcript::parse) {
+    line.transcript = match script.map(|text| Transcript::parse_in(text, options.language())) {
         None => None,
         Some(Ok(transcript)) => Some(transcript),
         Some(Err(e)) => return (Err(e.into()), None),

@@ -1,7 +1,8 @@
-//! [`Language`]: the language a voice line is spoken in, from its BCP-47 tag. The script path's
-//! lexicon and letter-to-sound rules are English's (CMUdict), so English is the one language a
-//! tag may name for now; any other tag is a typed error naming the supported ones rather than a
-//! script silently read with English spelling rules. Imports nothing of the crate.
+//! [`Language`]: the language a voice line is spoken in, from its BCP-47 tag. It chooses the
+//! script's lexicon and letter-to-sound rules (English: CMUdict; French, Spanish, German, Italian,
+//! Portuguese: gruut's Wiktionary lexicons in IPA) and its spelling rules (numbers, elisions,
+//! filled pauses). Any other tag is a typed error naming the supported ones rather than a script
+//! silently read with another language's spelling. Imports nothing of the crate.
 
 /// The language of a voice line.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -10,6 +11,16 @@ pub enum Language {
     /// English (CMUdict pronunciations, ARPAbet phones).
     #[default]
     English,
+    /// French (`fr`).
+    French,
+    /// Spanish (`es`).
+    Spanish,
+    /// German (`de`).
+    German,
+    /// Italian (`it`).
+    Italian,
+    /// Portuguese (`pt`).
+    Portuguese,
 }
 
 /// A language tag that cannot be used.
@@ -33,7 +44,11 @@ pub enum LanguageError {
 
 impl Language {
     /// The primary subtags of the supported languages.
-    pub const SUPPORTED: &'static [&'static str] = &["en"];
+    pub const SUPPORTED: &'static [&'static str] = &["en", "fr", "es", "de", "it", "pt"];
+
+    /// Every supported language, in the order of [`Language::SUPPORTED`].
+    pub const ALL: [Language; 6] =
+        [Language::English, Language::French, Language::Spanish, Language::German, Language::Italian, Language::Portuguese];
 
     /// The language of a BCP-47 tag; only the primary subtag decides (`en-GB` and `en-US` are
     /// English), case-insensitively, and `_` is read as `-`.
@@ -49,6 +64,11 @@ impl Language {
         }
         match primary {
             "en" | "eng" => Ok(Language::English),
+            "fr" | "fra" | "fre" => Ok(Language::French),
+            "es" | "spa" => Ok(Language::Spanish),
+            "de" | "deu" | "ger" => Ok(Language::German),
+            "it" | "ita" => Ok(Language::Italian),
+            "pt" | "por" => Ok(Language::Portuguese),
             _ => Err(LanguageError::Unsupported { tag: tag.to_string() }),
         }
     }
@@ -57,6 +77,11 @@ impl Language {
     pub fn tag(self) -> &'static str {
         match self {
             Language::English => "en",
+            Language::French => "fr",
+            Language::Spanish => "es",
+            Language::German => "de",
+            Language::Italian => "it",
+            Language::Portuguese => "pt",
         }
     }
 
@@ -64,6 +89,11 @@ impl Language {
     pub fn name(self) -> &'static str {
         match self {
             Language::English => "English",
+            Language::French => "French",
+            Language::Spanish => "Spanish",
+            Language::German => "German",
+            Language::Italian => "Italian",
+            Language::Portuguese => "Portuguese",
         }
     }
 }
@@ -96,9 +126,15 @@ mod tests {
 
     #[test]
     fn other_and_broken_tags_are_typed_errors() {
-        assert!(matches!(Language::from_tag("fr-FR"), Err(LanguageError::Unsupported { .. })));
-        let message = Language::from_tag("de").unwrap_err().to_string();
-        assert!(message.contains("\"de\"") && message.contains("supported: en"), "{message}");
+        assert!(matches!(Language::from_tag("nl-NL"), Err(LanguageError::Unsupported { .. })));
+        let message = Language::from_tag("ru").unwrap_err().to_string();
+        assert!(message.contains("\"ru\"") && message.contains("supported: en, fr, es, de, it, pt"), "{message}");
+        for (language, tag) in Language::ALL.iter().zip(Language::SUPPORTED) {
+            assert_eq!(Language::from_tag(tag), Ok(*language));
+            assert_eq!(language.tag(), *tag);
+        }
+        assert_eq!(Language::from_tag("pt-BR"), Ok(Language::Portuguese));
+        assert_eq!(Language::from_tag("fr_CA"), Ok(Language::French));
         for tag in ["", "e", "english", "en--GB", "12", "en-toolongsubtag", "é"] {
             assert!(matches!(Language::from_tag(tag), Err(LanguageError::Malformed { .. })), "{tag}");
         }

@@ -1,5 +1,11 @@
-//! Words to phones: the pronouncing dictionary (CMUdict, `assets/lipsync/cmudict.bin`, built
-//! by `tools/build_lexicon.py`) and letter-to-sound rules learned from it for words it lacks.
+//! Words to phones: the pronouncing dictionaries (English: CMUdict, `assets/lipsync/cmudict.bin`,
+//! built by `tools/build_lexicon.py`; French, Spanish, German, Italian and Portuguese: gruut's
+//! Wiktionary lexicons in IPA, `assets/lipsync/lexicon_XX.bin`, built by
+//! `tools/build_lexicon_gruut.py`) and letter-to-sound rules learned from each for words it
+//! lacks. The IPA dictionaries' phones become ARPAbet mouth phones through [`super::ipa`]; they
+//! store only the words their rules read wrongly (and the held-back test words), since the rules
+//! read every other word of the source lexicon exactly. May import [`super::ipa`] and
+//! [`super::language`].
 //!
 //! The asset is decoded once into three flat arrays (word bytes, phone bytes, entry offsets;
 //! about 2 MB) and looked up by binary search. The rules predict, for each letter, the output
@@ -7,6 +13,8 @@
 //! stored; they do not predict stress.
 
 use std::sync::OnceLock;
+
+use super::language::Language;
 
 /// ARPAbet phones in the asset's index order (CMUdict's 39).
 pub const ARPABET: [&str; 39] = [
@@ -75,6 +83,9 @@ pub enum LexiconError {
     /// The file ends early or holds an impossible value.
     #[error("pronouncing dictionary file is corrupt at byte {0}; rebuild it with tools/build_lexicon.py")]
     Corrupt(usize),
+    /// An IPA dictionary names a phone the inventory (`assets/lipsync/ipa_phones.tsv`) lacks.
+    #[error("pronouncing dictionary file uses the phone {0:?}, which assets/lipsync/ipa_phones.tsv does not list; add it there or rebuild the dictionary")]
+    UnknownPhone(String),
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -124,10 +135,29 @@ pub struct Lexicon {
     entries: Vec<Entry>,
     rule_outputs: Vec<Vec<Phone>>,
     levels: Vec<RuleLevel>,
+    /// Which Latin-1 letters the rules read (others are skipped).
+    alphabet: [bool; 256],
+    /// An IPA dictionary: a phone repeated within a word is one (see [`collapse_repeats`]).
+    ipa: bool,
+}
+
+/// Joins runs of one mouth phone in `phones[from..]`: a geminate (Italian `pizza`, t t͡s) or two
+/// IPA phones with one mouth is one longer phone on the lips, and the alignment's minimum
+/// duration per phone would otherwise ask twice the time of it.
+fn collapse_repeats(phones: &mut Vec<Phone>, from: usize) {
+    let mut word = phones.split_off(from);
+    word.dedup();
+    phones.extend(word);
 }
 
 const MAGIC: &[u8; 8] = b"LSYNLEX1";
+const MAGIC_IPA: &[u8; 8] = b"LSYNLEX2";
 const BUILTIN: &[u8] = include_bytes!("../../assets/lipsync/cmudict.bin");
+const BUILTIN_FR: &[u8] = include_bytes!("../../assets/lipsync/lexicon_fr.bin");
+const BUILTIN_ES: &[u8] = include_bytes!("../../assets/lipsync/lexicon_es.bin");
+const BUILTIN_DE: &[u8] = include_bytes!("../../assets/lipsync/lexicon_de.bin");
+const BUILTIN_IT: &[u8] = include_bytes!("../../assets/lipsync/lexicon_it.bin");
+const BUILTIN_PT: &[u8] = include_bytes!("../../assets/lipsync/lexicon_pt.bin");
 
 /// Where a word's phones came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -148,11 +178,28 @@ impl Lexicon {
         LEXICON.get_or_init(|| Lexicon::from_bytes(BUILTIN).expect("the built-in pronouncing dictionary is valid"))
     }
 
-    /// Decodes the asset format of `tools/build_lexicon.py`.
+    /// The shipped dictionary of `language`, decoded on first use.
+    pub fn of(language: Language) -> &'static Lexicon {
+        static LEXICONS: [OnceLock<Lexicon>; 5] = [const { OnceLock::new() }; 5];
+        let (slot, bytes) = match language {
+            Language::English => return Lexicon::builtin(),
+            Language::French => (0, BUILTIN_FR),
+            Language::Spanish => (1, BUILTIN_ES),
+            Language::German => (2, BUILTIN_DE),
+            Language::Italian => (3, BUILTIN_IT),
+            Language::Portuguese => (4, BUILTIN_PT),
+        };
+        // The shipped bytes are checked by a unit test; failing here would be a build defect.
+        LEXICONS[slot].get_or_init(|| Lexicon::from_bytes(bytes).expect("a built-in pronouncing dictionary is valid"))
+    }
+
+    /// Decodes the asset formats of `tools/build_lexicon.py` (ARPAbet) and
+    /// `tools/build_lexicon_gruut.py` (IPA).
     pub fn from_bytes(bytes: &[u8]) -> Result<Lexicon, LexiconError> {
-        if bytes.len() < 12 || &bytes[..8] != MAGIC {
+        if bytes.len() < 12 || (&bytes[..8] != MAGIC && &bytes[..8] != MAGIC_IPA) {
             return Err(LexiconError::BadMagic);
         }
+        let ipa = &bytes[..8] == MAGIC_IPA;
         let mut pos = 8;
         let take = |pos: &mut usize, n: usize| -> Result<&[u8], LexiconError> {
             let slice = bytes.get(*pos..*pos + n).ok_or(LexiconError::Corrupt(*pos))?;
@@ -162,6 +209,35 @@ impl Lexicon {
         let u32_at = |pos: &mut usize| -> Result<usize, LexiconError> {
             let b = take(pos, 4)?;
             Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+        };
+        let mut alphabet = [false; 256];
+        // the IPA formats' phone table: each stored phone index as the mouth's ARPAbet phones
+        let mut table: Vec<Vec<Phone>> = Vec::new();
+        if ipa {
+            let n = take(&mut pos, 1)?[0] as usize;
+            for &letter in take(&mut pos, n)? {
+                alphabet[letter as usize] = true;
+            }
+            let phones = take(&mut pos, 1)?[0] as usize;
+            for _ in 0..phones {
+                let at = pos;
+                let n = take(&mut pos, 1)?[0] as usize;
+                let symbol = std::str::from_utf8(take(&mut pos, n)?).map_err(|_| LexiconError::Corrupt(at))?;
+                let phone = super::ipa::phone(symbol).ok_or_else(|| LexiconError::UnknownPhone(symbol.to_string()))?;
+                table.push(phone.mouth.clone());
+            }
+        } else {
+            alphabet[b'a' as usize..=b'z' as usize].fill(true);
+        }
+        let decode = |codes: &[u8], at: usize, out: &mut Vec<Phone>| -> Result<(), LexiconError> {
+            for &code in codes {
+                if ipa {
+                    out.extend_from_slice(table.get(code as usize).ok_or(LexiconError::Corrupt(at))?);
+                } else {
+                    out.push(Phone::from_code(code).ok_or(LexiconError::Corrupt(at))?);
+                }
+            }
+            Ok(())
         };
         let count = u32_at(&mut pos)?;
         if count > bytes.len() {
@@ -183,14 +259,16 @@ impl Lexicon {
             words.extend_from_slice(take(&mut pos, suffix_len)?);
             let phone_len = take(&mut pos, 1)?[0] as usize;
             let phone_start = phones.len();
-            for &code in take(&mut pos, phone_len)? {
-                phones.push(Phone::from_code(code).ok_or(LexiconError::Corrupt(pos))?);
+            decode(take(&mut pos, phone_len)?, pos, &mut phones)?;
+            if ipa {
+                collapse_repeats(&mut phones, phone_start);
             }
+            let phone_len = u8::try_from(phones.len() - phone_start).map_err(|_| LexiconError::Corrupt(at))?;
             let word_len = shared + suffix_len;
             if entries.last().is_some_and(|e: &Entry| words[e.word as usize..][..e.word_len as usize] >= words[start..]) {
                 return Err(LexiconError::Corrupt(at)); // unsorted: binary search would miss words
             }
-            entries.push(Entry { word: start as u32, word_len: word_len as u8, phones: phone_start as u32, phone_len: phone_len as u8 });
+            entries.push(Entry { word: start as u32, word_len: word_len as u8, phones: phone_start as u32, phone_len });
             previous = (start, word_len);
         }
         let output_count = take(&mut pos, 1)?[0] as usize;
@@ -198,8 +276,9 @@ impl Lexicon {
         for _ in 0..output_count {
             let n = take(&mut pos, 1)?[0] as usize;
             let at = pos;
-            let out: Option<Vec<Phone>> = take(&mut pos, n)?.iter().map(|&c| Phone::from_code(c)).collect();
-            rule_outputs.push(out.ok_or(LexiconError::Corrupt(at))?);
+            let mut out = Vec::with_capacity(n);
+            decode(take(&mut pos, n)?, at, &mut out)?;
+            rule_outputs.push(out);
         }
         let level_count = take(&mut pos, 1)?[0] as usize;
         let mut levels = Vec::with_capacity(level_count);
@@ -235,7 +314,7 @@ impl Lexicon {
         }
         words.shrink_to_fit();
         phones.shrink_to_fit();
-        Ok(Lexicon { words, phones, entries, rule_outputs, levels })
+        Ok(Lexicon { words, phones, entries, rule_outputs, levels, alphabet, ipa })
     }
 
     /// Words in the dictionary.
@@ -268,10 +347,16 @@ impl Lexicon {
         })
     }
 
-    /// The letter-to-sound rules' pronunciation of a word: its ASCII letters are read (case
-    /// ignored), anything else is skipped. Empty for a word without letters.
+    /// The letter-to-sound rules' pronunciation of a word: the letters of the dictionary's
+    /// alphabet are read (case ignored; English: a-z, the others their accented letters too),
+    /// anything else is skipped. Empty for a word without letters.
     pub fn guess(&self, word: &str) -> Vec<Phone> {
-        let letters: Vec<u8> = word.bytes().filter(u8::is_ascii_alphabetic).map(|b| b.to_ascii_lowercase()).collect();
+        let letters: Vec<u8> = word
+            .chars()
+            .flat_map(char::to_lowercase)
+            .filter_map(|c| u8::try_from(u32::from(c)).ok())
+            .filter(|&b| self.alphabet[b as usize])
+            .collect();
         let mut out = Vec::with_capacity(letters.len() + 2);
         let top = &self.levels[self.levels.len() - 1];
         let mut window = [b'#'; 16];
@@ -288,6 +373,9 @@ impl Lexicon {
                     break;
                 }
             }
+        }
+        if self.ipa {
+            collapse_repeats(&mut out, 0);
         }
         out
     }
@@ -383,6 +471,62 @@ mod tests {
         println!("letter-to-sound on {words} held-back words: word accuracy {word_accuracy:.3}, phone error rate {phone_error:.3}");
         assert!(words > 5000);
         assert!(word_accuracy > 0.45 && phone_error < 0.15, "{word_accuracy} {phone_error}");
+    }
+
+    /// Issue 19: every other language's dictionary loads, reads its common words as the source
+    /// lexicon does, and its letter-to-sound rules are measured on the held-back words (the
+    /// asset keeps them; the rules never saw them). The floors sit a little under what was
+    /// measured when the assets were built (`tools/build_lexicon_gruut.py` reports the same
+    /// numbers over IPA).
+    #[test]
+    fn each_language_reads_its_words_and_guesses_held_back_ones() {
+        let cases = [
+            (Language::French, "bonjour", "B AO ZH UW R", 0.70),
+            (Language::French, "lune", "L UW N", 0.70),
+            (Language::Spanish, "lobo", "L OW B OW", 0.80),
+            (Language::Spanish, "perro", "P EY R OW", 0.80),
+            (Language::German, "zeit", "T S AA EY T", 0.60),
+            (Language::German, "schön", "SH UH N", 0.60),
+            (Language::Italian, "pizza", "P IY T S AA", 0.60),
+            (Language::Italian, "figlio", "F IY L OW", 0.60),
+            (Language::Portuguese, "mãe", "M AH Y", 0.55),
+            (Language::Portuguese, "bom", "B OW", 0.55),
+        ];
+        for (language, word, expected, floor) in cases {
+            let lexicon = Lexicon::of(language);
+            let (phones, _) = lexicon.pronounce(word);
+            assert_eq!(names(&phones), expected, "{language:?} {word}");
+            let (mut words, mut right, mut errors, mut total) = (0usize, 0usize, 0usize, 0usize);
+            for (word, truth) in lexicon.words() {
+                if !held_back(word) {
+                    continue;
+                }
+                let guess = lexicon.guess(word);
+                words += 1;
+                right += (guess == truth) as usize;
+                errors += edit_distance(&guess, truth);
+                total += truth.len();
+            }
+            let (accuracy, phone_error) = (right as f64 / words as f64, errors as f64 / total as f64);
+            println!("{language:?}: {} words kept; letter-to-sound on {words} held-back words: word accuracy {accuracy:.3}, mouth-phone error rate {phone_error:.3}", lexicon.len());
+            assert!(words > 1000, "{language:?}: {words} held-back words");
+            assert!(accuracy > floor && phone_error < 0.08, "{language:?}: {accuracy} {phone_error}");
+        }
+    }
+
+    #[test]
+    fn ipa_dictionary_files_are_checked() {
+        let bytes = BUILTIN_FR;
+        for cut in [12, 40, bytes.len() / 2, bytes.len() - 1] {
+            assert!(Lexicon::from_bytes(&bytes[..cut]).is_err(), "cut at {cut}");
+        }
+        // a phone the inventory lacks is named
+        let mut bad = bytes.to_vec();
+        let alphabet = bad[8] as usize;
+        let first_phone = 8 + 1 + alphabet + 1;
+        assert_eq!(bad[first_phone], 1, "the first phone is one byte long");
+        bad[first_phone + 1] = b'Q';
+        assert!(matches!(Lexicon::from_bytes(&bad), Err(LexiconError::UnknownPhone(p)) if p == "Q"));
     }
 
     fn edit_distance(a: &[Phone], b: &[Phone]) -> usize {

@@ -17,9 +17,12 @@
 //! - [`model`]: a small perceptron over stacked frames -> phone-group probabilities and jaw,
 //!   co-articulation smoothing, shape weights and decision scores.
 //! - [`track`]: [`LipSyncTrack`], readable at any frame rate and as mouth cues.
-//! - [`lexicon`]: words to phones (CMUdict and letter-to-sound rules learned from it).
+//! - [`lexicon`]: words to phones (CMUdict for English, gruut's Wiktionary lexicons in IPA for
+//!   French, Spanish, German, Italian and Portuguese, and letter-to-sound rules learned from each).
+//! - [`ipa`]: the phone inventory over IPA and each phone's mouth (ARPAbet mouth phones).
 //! - [`transcript`]: a line's script (numbers, punctuation, disfluencies, non-speech, inline
-//!   pronunciations) as words with phones.
+//!   pronunciations) as words with phones, in its language (the other languages' number words,
+//!   elisions and filled pauses are in the private `spelling` module).
 //! - [`align`]: the script's phones placed on the audio, with a per-stretch fallback to the
 //!   no-transcript analysis where they do not fit.
 //! - [`curve`]: [`MouthCurve`], the compact form playback keeps (shape weights and jaw, 16-bit).
@@ -44,11 +47,13 @@ pub mod coded;
 pub mod cues;
 pub mod curve;
 pub mod features;
+pub mod ipa;
 pub mod language;
 pub mod lexicon;
 pub mod model;
 pub mod phones;
 pub mod samples;
+mod spelling;
 #[cfg(feature = "bevy")]
 pub mod player;
 #[cfg(feature = "training")]

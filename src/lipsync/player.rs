@@ -129,7 +129,8 @@ impl AnalysisSource {
         match self {
             AnalysisSource::Audio { source, mut options, transcript } => {
                 if let Some(text) = transcript {
-                    options = options.with_transcript(Transcript::parse(&text)?);
+                    let language = options.language();
+                    options = options.with_transcript(Transcript::parse_in(&text, language)?);
                 }
                 let result = options.curve(source)?;
                 Ok((result.output, result.alignment.map(|a| a.summary())))

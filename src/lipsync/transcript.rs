@@ -21,10 +21,20 @@
 //! - Words in another script (Cyrillic, CJK, ...) cannot be pronounced here: each becomes an
 //!   [`WordKind::Unpronounceable`] stretch whose mouth comes from the no-transcript analysis.
 //!
+//! In French, Spanish, German, Italian and Portuguese ([`Transcript::parse_in`]) words keep their
+//! accents and are read with that language's lexicon and letter-to-sound rules; elided words
+//! (`l'homme`, `qu'il`, `dell'arte`) are split at the apostrophe; numbers use the language's
+//! words, `,` as the decimal mark and `.` between groups of three digits; each language's
+//! filled pauses (`euh`, `äh`, `ehm`, ...) are disfluencies; an inline pronunciation may be IPA
+//! (`Nguyen{ŋ u j ɛ n}`). Letters outside Latin-1 (Cyrillic, Greek, CJK) are unpronounceable, as
+//! in English.
+//!
 //! Errors ([`TranscriptError`]): an empty text, a text with nothing to say (only punctuation or
 //! whitespace), more than [`MAX_WORDS`] words, a bad inline pronunciation, an unclosed bracket.
 
+use super::language::Language;
 use super::lexicon::{Lexicon, Phone, PhoneSource};
+use super::{ipa, spelling};
 
 /// Longest script accepted, in words (about 6 hours of speech): a line, a scene or a chapter,
 /// never a whole book at once.
@@ -75,6 +85,9 @@ pub struct ScriptWord {
 pub struct Transcript {
     /// The words in order.
     pub words: Vec<ScriptWord>,
+    /// The language it was read in (the alignment allows lower fits outside English, see
+    /// [`super::AlignParams::language_allowance`]).
+    pub language: Language,
 }
 
 /// A script that cannot be used.
@@ -95,8 +108,8 @@ pub enum TranscriptError {
         /// [`MAX_WORDS`].
         max: usize,
     },
-    /// A `{...}` pronunciation with a phone that is not ARPAbet.
-    #[error("inline pronunciation {{{text}}} at byte {at}: {phone:?} is not an ARPAbet phone (e.g. `{{Z AO1 R B L AE2 K S}}`)")]
+    /// A `{...}` pronunciation with a phone that is neither ARPAbet nor in the IPA inventory.
+    #[error("inline pronunciation {{{text}}} at byte {at}: {phone:?} is neither an ARPAbet phone (e.g. `{{Z AO1 R B L AE2 K S}}`) nor an IPA phone of assets/lipsync/ipa_phones.tsv (e.g. `{{z ɔ ʁ b l a k s}}`)")]
     BadPronunciation {
         /// The braces' contents.
         text: String,
@@ -123,8 +136,17 @@ impl Transcript {
         Transcript::parse_with(Lexicon::builtin(), text)
     }
 
-    /// Parses a script with `lexicon`.
+    /// Parses a script in `language` with its built-in dictionary and spelling rules.
+    pub fn parse_in(text: &str, language: Language) -> Result<Transcript, TranscriptError> {
+        Transcript::parse_text(Lexicon::of(language), language, text)
+    }
+
+    /// Parses an English script with `lexicon`.
     pub fn parse_with(lexicon: &Lexicon, text: &str) -> Result<Transcript, TranscriptError> {
+        Transcript::parse_text(lexicon, Language::English, text)
+    }
+
+    fn parse_text(lexicon: &Lexicon, language: Language, text: &str) -> Result<Transcript, TranscriptError> {
         if text.trim().is_empty() {
             return Err(TranscriptError::Empty);
         }
@@ -134,7 +156,10 @@ impl Transcript {
         let mut token_start = 0;
         let flush = |token: &mut String, start: usize, end: usize, words: &mut Vec<ScriptWord>| {
             if !token.is_empty() {
-                push_token(lexicon, token, start..end, words);
+                match language {
+                    Language::English => push_token(lexicon, token, start..end, words),
+                    _ => push_token_in(lexicon, language, token, start..end, words),
+                }
                 token.clear();
             }
         };
@@ -172,12 +197,19 @@ impl Transcript {
             if c == '{' {
                 let end = text[at..].find('}').ok_or(TranscriptError::Unclosed { open: '{', at })? + at;
                 let body = &text[at + 1..end];
-                let phones = body
-                    .split_whitespace()
-                    .map(|p| {
-                        Phone::parse(p).ok_or_else(|| TranscriptError::BadPronunciation { text: body.into(), phone: p.into(), at })
-                    })
-                    .collect::<Result<Vec<_>, _>>()?;
+                let arpabet: Option<Vec<Phone>> = body.split_whitespace().map(Phone::parse).collect();
+                // ARPAbet is ASCII with at least one phone of it; anything else is read as IPA
+                let looks_arpabet = body.is_ascii() && body.split_whitespace().any(|p| Phone::parse(p).is_some());
+                let phones = match arpabet {
+                    Some(phones) => phones,
+                    None if looks_arpabet => {
+                        let phone = body.split_whitespace().find(|p| Phone::parse(p).is_none()).unwrap_or_default();
+                        return Err(TranscriptError::BadPronunciation { text: body.into(), phone: phone.into(), at });
+                    }
+                    None => ipa::parse(body)
+                        .map(|p| p.iter().flat_map(|p| p.mouth.iter().copied()).collect())
+                        .map_err(|phone| TranscriptError::BadPronunciation { text: body.into(), phone, at })?,
+                };
                 let name = if token.is_empty() { body.trim().to_lowercase() } else { std::mem::take(&mut token).to_lowercase() };
                 let start = if name.is_empty() || token_start > at { at } else { token_start };
                 if !phones.is_empty() {
@@ -229,7 +261,10 @@ impl Transcript {
         if words.is_empty() {
             return Err(TranscriptError::NoWords);
         }
-        Ok(Transcript { words })
+        if language == Language::Spanish {
+            spanish_approximants(&mut words);
+        }
+        Ok(Transcript { words, language })
     }
 
     /// Phones to align, over all spoken words.
@@ -366,6 +401,149 @@ fn pronounce_word(lexicon: &Lexicon, word: &str) -> (Vec<Phone>, PhoneSource) {
         return (p.to_vec(), PhoneSource::Dictionary);
     }
     (lexicon.guess(word), PhoneSource::Rules)
+}
+
+/// The mouth phones of an IPA text from the spelling tables (which a unit test checks).
+fn ipa_phones(text: &str) -> Vec<Phone> {
+    ipa::parse(text).map(|p| p.iter().flat_map(|p| p.mouth.iter().copied()).collect()).unwrap_or_default()
+}
+
+/// A word of a script in a language other than English (see the module doc).
+fn push_token_in(lexicon: &Lexicon, language: Language, token: &str, source: std::ops::Range<usize>, words: &mut Vec<ScriptWord>) {
+    let word_of = |text: String, phones: Vec<Phone>, kind: WordKind| ScriptWord { text, phones, kind, pause_after: PauseHint::None, source: source.clone() };
+    if token.starts_with(|c: char| c.is_ascii_digit() || c == '-') && token.chars().any(|c| c.is_ascii_digit()) {
+        for word in number_words_in(language, token) {
+            let (phones, how) = pronounce_in(lexicon, &word);
+            words.push(word_of(word, phones, WordKind::Spoken(how)));
+        }
+        return;
+    }
+    let word: String = token.chars().flat_map(char::to_lowercase).collect::<String>().replace('œ', "oe").replace('æ', "ae");
+    let foreign = word.chars().any(|c| (c.is_alphabetic() && u32::from(c) > 0xFF) || (c.is_numeric() && !c.is_ascii_digit()));
+    if foreign || !word.chars().any(char::is_alphanumeric) {
+        let kind = if foreign { WordKind::Unpronounceable } else { WordKind::NonSpeech };
+        words.push(word_of(word, Vec::new(), kind));
+        return;
+    }
+    if let Some(ipa) = spelling::filler(language, &word) {
+        words.push(word_of(word, ipa_phones(ipa), WordKind::Disfluency));
+        return;
+    }
+    if let Some(p) = lexicon.lookup(&word) {
+        words.push(word_of(word.clone(), p.to_vec(), WordKind::Spoken(PhoneSource::Dictionary)));
+        return;
+    }
+    // an elided word before an apostrophe (l'homme, qu'il, dell'arte, un po')
+    if let Some((head, tail)) = word.split_once('\'') {
+        if let Some(ipa) = spelling::enclitic(language, tail) {
+            push_token_in(lexicon, language, head, source.clone(), words);
+            words.push(word_of(format!("'{tail}"), ipa_phones(ipa), WordKind::Spoken(PhoneSource::Dictionary)));
+            return;
+        }
+        match spelling::elision(language, head) {
+            Some(ipa) => words.push(word_of(format!("{head}'"), ipa_phones(ipa), WordKind::Spoken(PhoneSource::Dictionary))),
+            None if !head.is_empty() => {
+                let (phones, how) = pronounce_in(lexicon, head);
+                words.push(word_of(head.to_string(), phones, WordKind::Spoken(how)));
+            }
+            None => {}
+        }
+        if !tail.is_empty() {
+            push_token_in(lexicon, language, tail, source.clone(), words);
+        }
+        return;
+    }
+    if word.contains('-') {
+        for part in word.split('-').filter(|p| !p.is_empty()) {
+            push_token_in(lexicon, language, part, source.clone(), words);
+        }
+        return;
+    }
+    let (phones, how) = pronounce_in(lexicon, &word);
+    words.push(word_of(word, phones, WordKind::Spoken(how)));
+}
+
+/// Spanish /b d/ are approximants [β ð] except after a pause, a nasal (and /d/ after /l/): the
+/// lips come near for [β] but do not close. The lexicon is phonemic (`lobo` l o b o), so the rule
+/// runs over the script's words, across word boundaries where no punctuation marks a pause.
+fn spanish_approximants(words: &mut [ScriptWord]) {
+    let [b, d, v, dh] = ["B", "D", "V", "DH"].map(|p| Phone::parse(p).expect("ARPAbet"));
+    let mut previous: Option<Phone> = None;
+    for word in words.iter_mut() {
+        if !matches!(word.kind, WordKind::Spoken(_)) {
+            previous = None;
+            continue;
+        }
+        for phone in word.phones.iter_mut() {
+            let after = previous.map(|p| p.name());
+            let stop_stays = |extra: &str| after.is_none_or(|a| matches!(a, "M" | "N" | "NG") || a == extra);
+            if *phone == b && !stop_stays("M") {
+                *phone = v;
+            } else if *phone == d && !stop_stays("L") {
+                *phone = dh;
+            }
+            previous = Some(*phone);
+        }
+        if word.pause_after != PauseHint::None {
+            previous = None;
+        }
+    }
+}
+
+/// A lower-case word's phones from the dictionary, else from the rules.
+fn pronounce_in(lexicon: &Lexicon, word: &str) -> (Vec<Phone>, PhoneSource) {
+    match lexicon.lookup(word) {
+        Some(p) => (p.to_vec(), PhoneSource::Dictionary),
+        None => (lexicon.guess(word), PhoneSource::Rules),
+    }
+}
+
+/// Words of a numeric token in a language other than English: sign, digits with `.` between
+/// groups of three, a decimal part after `,` (or after a `.` that does not group three digits),
+/// `%`. A letter suffix (`1er`, `2º`) is not read.
+fn number_words_in(language: Language, token: &str) -> Vec<String> {
+    let (decimal_mark, percent_words, minus) = spelling::number_words(language);
+    let mut out: Vec<String> = Vec::new();
+    let mut rest = token;
+    if let Some(r) = rest.strip_prefix('-') {
+        out.push(minus.into());
+        rest = r;
+    }
+    let percent = rest.ends_with('%');
+    rest = rest.trim_end_matches('%');
+    let end = rest.find(|c: char| !(c.is_ascii_digit() || c == '.' || c == ',')).unwrap_or(rest.len());
+    let number = rest[..end].trim_end_matches(['.', ',']);
+    let (integer, decimals) = match number.split_once(',') {
+        Some((i, d)) => (i.replace('.', ""), d.replace(['.', ','], "")),
+        None => {
+            let groups: Vec<&str> = number.split('.').collect();
+            if groups.len() > 1 && groups[1..].iter().all(|g| g.len() == 3) {
+                (groups.concat(), String::new())
+            } else {
+                (groups[0].to_string(), groups[1..].concat())
+            }
+        }
+    };
+    let digits = |text: &str, out: &mut Vec<String>| {
+        for d in text.bytes() {
+            spelling::cardinal(language, (d - b'0') as u64, out);
+        }
+    };
+    match integer.parse::<u64>() {
+        Ok(v) => spelling::cardinal(language, v, &mut out),
+        Err(_) => digits(&integer, &mut out),
+    }
+    if !decimals.is_empty() {
+        out.push(decimal_mark.into());
+        match decimals.parse::<u64>() {
+            Ok(v) if decimals.len() <= 2 && !decimals.starts_with('0') => spelling::cardinal(language, v, &mut out),
+            _ => digits(&decimals, &mut out),
+        }
+    }
+    if percent {
+        out.extend(percent_words.split(' ').map(String::from));
+    }
+    out
 }
 
 fn disfluency_phones(word: &str) -> Vec<Phone> {
@@ -617,5 +795,43 @@ mod tests {
         assert_eq!(foreign.words[3].kind, WordKind::Spoken(PhoneSource::Dictionary));
         // symbols alone are non-speech noise, not words
         assert_eq!(Transcript::parse("[silence]").unwrap().words[0].kind, WordKind::NonSpeech);
+    }
+
+    /// Issue 19: each language's lexicon, elisions, numbers, fillers, inline IPA and a word in
+    /// another script.
+    #[test]
+    fn scripts_in_other_languages() {
+        let words = |t: &Transcript| t.words.iter().map(|w| w.text.as_str()).collect::<Vec<_>>().join(" ");
+        let fr = Transcript::parse_in("L'homme qu'Aurélien voit, c'est aujourd'hui: 21 euros, euh, 3,5%.", Language::French).unwrap();
+        // whole when the lexicon has the elided pair (l'homme), split at the apostrophe when not
+        assert_eq!(words(&fr), "l'homme qu' aurélien voit c'est aujourd'hui vingt et un euros euh trois virgule cinq pour cent");
+        assert_eq!(fr.words[1].phones.iter().map(|p| p.name()).collect::<Vec<_>>(), ["K"], "qu' is k");
+        assert_eq!(fr.words.iter().find(|w| w.text == "euh").unwrap().kind, WordKind::Disfluency);
+        assert!(fr.words.iter().all(|w| !w.phones.is_empty()), "{fr:?}");
+        let es = Transcript::parse_in("¡Hola! Tengo 1.500 pesos y 45 años.", Language::Spanish).unwrap();
+        assert_eq!(words(&es), "hola tengo mil quinientos pesos y cuarenta y cinco años");
+        // Spanish b and d between vowels are approximants: the lips do not close for lobo's b,
+        // they do after a pause or a nasal (un beso, Bueno)
+        assert_eq!(phones(&Transcript::parse_in("lobo", Language::Spanish).unwrap()), "L OW V OW");
+        assert_eq!(phones(&Transcript::parse_in("nada", Language::Spanish).unwrap()), "N AA DH AA");
+        assert_eq!(phones(&Transcript::parse_in("Bueno, un beso", Language::Spanish).unwrap()), "B W EY N OW UW N B EY S OW");
+        assert_eq!(phones(&Transcript::parse_in("la boca", Language::Spanish).unwrap()), "L AA V OW K AA");
+        let de = Transcript::parse_in("Äh, wie geht's? Über 21 Brücken, ähm.", Language::German).unwrap();
+        assert_eq!(words(&de), "äh wie geht 's über ein und zwanzig brücken ähm");
+        let it = Transcript::parse_in("Dell'arte, un po' di 23 pizze.", Language::Italian).unwrap();
+        assert_eq!(words(&it), "dell' arte un po di ventitré pizze");
+        let pt = Transcript::parse_in("Não sei, hã, são 2010 coisas.", Language::Portuguese).unwrap();
+        assert_eq!(words(&pt), "não sei hã são dois mil e dez coisas");
+        // the lips close for the bilabials of each language, and the rounded front vowel rounds
+        assert_eq!(phones(&Transcript::parse_in("bonjour", Language::French).unwrap()), "B AO ZH UW R");
+        assert_eq!(phones(&Transcript::parse_in("tu", Language::French).unwrap()), "T UW");
+        // inline IPA, and a word in another script is unpronounceable, not guessed
+        let named = Transcript::parse_in("Voici Nguyen{ŋ u j ɛ n} et Москва.", Language::French).unwrap();
+        assert_eq!(named.words[1].kind, WordKind::Spoken(PhoneSource::Given));
+        assert_eq!(phones(&Transcript { words: vec![named.words[1].clone()], language: Language::French }), "NG UW Y EH N");
+        assert_eq!(named.words[3].kind, WordKind::Unpronounceable);
+        assert!(matches!(Transcript::parse_in("x{ʘ}", Language::French), Err(TranscriptError::BadPronunciation { .. })));
+        // English is unchanged by the language path
+        assert_eq!(Transcript::parse_in("Don't!", Language::English).unwrap(), Transcript::parse("Don't!").unwrap());
     }
 }

@@ -1019,7 +1019,7 @@ impl StudioState {
     pub fn set_transcript(&mut self, text: Option<String>) -> bool {
         let text = text.filter(|t| !t.trim().is_empty());
         if let Some(t) = &text
-            && let Err(e) = crate::lipsync::Transcript::parse(t)
+            && let Err(e) = crate::lipsync::Transcript::parse_in(t, self.cutscene.line_language().unwrap_or_default())
         {
             self.error(format!("the script cannot be used: {e}"));
             return false;

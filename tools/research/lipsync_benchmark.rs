@@ -138,6 +138,7 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "filler_cost" => p.filler_cost = v,
         "repeat_cost" => p.repeat_cost = v,
         "inserted_fit" => p.inserted_fit = v,
+        "language_allowance" => p.language_allowance = v,
         "min_filler_vowel_frames" => p.min_filler_vowel_frames = v as u16,
         "edge_frames" => p.edge_frames = v as usize,
         "edge_mix" => p.edge_mix = v,
@@ -313,7 +314,8 @@ fn main() {
         let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
         let phones = parse_phones(&text).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
         let transcript = scripts.as_ref().map(|s| {
-            Transcript::parse(&s[index]).unwrap_or_else(|e| fail(format!("{}: script {:?}: {e}", entry.id, s[index])))
+            let language = languages.get(&entry.id).and_then(|tag| Language::from_tag(tag).ok()).unwrap_or_default();
+            Transcript::parse_in(&s[index], language).unwrap_or_else(|e| fail(format!("{}: script {:?}: {e}", entry.id, s[index])))
         });
         let mut result = None;
         for _ in 0..args.repeat.max(1) {

@@ -1,0 +1,442 @@
+//! Spelling rules of the languages other than English, for [`super::transcript`]: numbers as
+//! words, elided articles and pronouns (French `l'`, `qu'`, Italian `dell'`), and each language's
+//! filled pauses. English's rules stay in `transcript.rs`. Imports only [`super::language`].
+
+use super::language::Language;
+
+/// Filled pauses of `language` with their IPA (aligned when heard, skipped when not).
+pub(super) fn filler(language: Language, word: &str) -> Option<&'static str> {
+    let ipa = match (language, word) {
+        (_, "mm" | "mmm" | "hmm" | "hm") => "m",
+        (Language::French, "euh" | "heu" | "euhh") => "ø",
+        (Language::French, "hum") => "œ m",
+        (Language::French, "bah") => "b a",
+        (Language::Spanish, "eh" | "ehh") => "e",
+        (Language::Spanish, "em" | "emm" | "ehm") => "e m",
+        (Language::German, "äh" | "ähh") => "ɛ",
+        (Language::German, "ähm" | "öhm") => "ɛ m",
+        (Language::German, "öh") => "ø",
+        (Language::Italian, "eh" | "ehh") => "e",
+        (Language::Italian, "ehm" | "uhm") => "e m",
+        (Language::Portuguese, "hã" | "ahn") => "ɐ̃",
+        (Language::Portuguese, "hum") => "ũ",
+        (Language::Portuguese, "eh") => "e",
+        _ => return None,
+    };
+    Some(ipa)
+}
+
+/// The IPA of an elided word before an apostrophe (`l'` in `l'homme`, `qu'` in `qu'il`), for
+/// the words whose sound the lexicon's letters would not give.
+pub(super) fn elision(language: Language, prefix: &str) -> Option<&'static str> {
+    Some(match (language, prefix) {
+        (Language::French, "l") => "l",
+        (Language::French, "d") => "d",
+        (Language::French, "j") => "ʒ",
+        (Language::French, "m") => "m",
+        (Language::French, "n") => "n",
+        (Language::French, "s") => "s",
+        (Language::French, "t") => "t",
+        (Language::French, "c") => "s",
+        (Language::French, "qu") => "k",
+        (Language::French, "jusqu") => "ʒ y s k",
+        (Language::French, "lorsqu") => "l ɔ ʁ s k",
+        (Language::French, "puisqu") => "p ɥ i s k",
+        (Language::French, "quelqu") => "k ɛ l k",
+        (Language::French, "presqu") => "p ʁ ɛ s k",
+        (Language::Italian, "l") => "l",
+        (Language::Italian, "d") => "d",
+        (Language::Italian, "c") => "tʃ",
+        (Language::Italian, "un") => "u n",
+        (Language::Italian, "dell") => "d e l",
+        (Language::Italian, "nell") => "n e l",
+        (Language::Italian, "all") => "a l",
+        (Language::Italian, "dall") => "d a l",
+        (Language::Italian, "sull") => "s u l",
+        (Language::Italian, "quell") => "k w e l",
+        (Language::Italian, "quest") => "k w e s t",
+        (Language::Italian, "bell") => "b ɛ l",
+        (Language::Italian, "po") => "p ɔ",
+        (Language::Portuguese, "d") => "d",
+        (Language::German, "s") => "s",
+        _ => return None,
+    })
+}
+
+/// The IPA of a clitic after an apostrophe that is not a word of its own (German `geht's`).
+pub(super) fn enclitic(language: Language, suffix: &str) -> Option<&'static str> {
+    match (language, suffix) {
+        (Language::German, "s") => Some("s"),
+        _ => None,
+    }
+}
+
+/// The words of a whole number below 10^12 in `language` (digits one by one beyond).
+pub(super) fn cardinal(language: Language, n: u64, out: &mut Vec<String>) {
+    if n >= 1_000_000_000_000 {
+        for d in n.to_string().bytes() {
+            cardinal(language, (d - b'0') as u64, out);
+        }
+        return;
+    }
+    let words = match language {
+        Language::French => french(n),
+        Language::Spanish => spanish(n),
+        Language::German => german(n),
+        Language::Italian => italian(n),
+        Language::Portuguese => portuguese(n),
+        Language::English => unreachable_english(n),
+    };
+    out.extend(words.split([' ', '-']).filter(|w| !w.is_empty()).map(String::from));
+}
+
+/// English numbers are read in `transcript.rs`; the digits alone keep this total.
+fn unreachable_english(n: u64) -> String {
+    n.to_string()
+}
+
+/// `(decimal separator word, percent words, minus word)` of `language`.
+pub(super) fn number_words(language: Language) -> (&'static str, &'static str, &'static str) {
+    match language {
+        Language::French => ("virgule", "pour cent", "moins"),
+        Language::Spanish => ("coma", "por ciento", "menos"),
+        Language::German => ("komma", "prozent", "minus"),
+        Language::Italian => ("virgola", "per cento", "meno"),
+        Language::Portuguese => ("vírgula", "por cento", "menos"),
+        Language::English => ("point", "percent", "minus"),
+    }
+}
+
+/// Splits `n` into (billions, millions, thousands, rest) groups of three digits.
+fn groups(n: u64) -> [u64; 4] {
+    [n / 1_000_000_000, n / 1_000_000 % 1000, n / 1000 % 1000, n % 1000]
+}
+
+fn french(n: u64) -> String {
+    const ONES: [&str; 17] =
+        ["zéro", "un", "deux", "trois", "quatre", "cinq", "six", "sept", "huit", "neuf", "dix", "onze", "douze", "treize", "quatorze", "quinze", "seize"];
+    const TENS: [&str; 7] = ["", "dix", "vingt", "trente", "quarante", "cinquante", "soixante"];
+    fn below_hundred(n: u64) -> String {
+        let n = n as usize;
+        match n {
+            0..=16 => ONES[n].into(),
+            17..=19 => format!("dix {}", ONES[n - 10]),
+            20..=69 => match n % 10 {
+                0 => TENS[n / 10].into(),
+                1 => format!("{} et un", TENS[n / 10]),
+                u => format!("{} {}", TENS[n / 10], ONES[u]),
+            },
+            70..=79 => if n == 71 { "soixante et onze".into() } else { format!("soixante {}", below_hundred(n as u64 - 60)) },
+            80 => "quatre vingts".into(),
+            _ => format!("quatre vingt {}", below_hundred(n as u64 - 80)),
+        }
+    }
+    fn below_thousand(n: u64) -> String {
+        let (h, r) = (n / 100, n % 100);
+        let hundreds = match h {
+            0 => String::new(),
+            1 => "cent".into(),
+            _ if r == 0 => format!("{} cents", ONES[h as usize]),
+            _ => format!("{} cent", ONES[h as usize]),
+        };
+        match (hundreds.is_empty(), r) {
+            (true, _) => below_hundred(r),
+            (false, 0) => hundreds,
+            (false, _) => format!("{hundreds} {}", below_hundred(r)),
+        }
+    }
+    if n == 0 {
+        return ONES[0].into();
+    }
+    let [b, m, t, r] = groups(n);
+    let mut parts = Vec::new();
+    for (g, one, many) in [(b, "un milliard", "milliards"), (m, "un million", "millions")] {
+        match g {
+            0 => {}
+            1 => parts.push(one.to_string()),
+            _ => parts.push(format!("{} {many}", below_thousand(g))),
+        }
+    }
+    match t {
+        0 => {}
+        1 => parts.push("mille".into()),
+        _ => parts.push(format!("{} mille", below_thousand(t).trim_end_matches('s'))),
+    }
+    if r > 0 {
+        parts.push(below_thousand(r));
+    }
+    parts.join(" ")
+}
+
+fn spanish(n: u64) -> String {
+    const ONES: [&str; 30] = [
+        "cero", "uno", "dos", "tres", "cuatro", "cinco", "seis", "siete", "ocho", "nueve", "diez", "once", "doce", "trece", "catorce",
+        "quince", "dieciséis", "diecisiete", "dieciocho", "diecinueve", "veinte", "veintiuno", "veintidós", "veintitrés",
+        "veinticuatro", "veinticinco", "veintiséis", "veintisiete", "veintiocho", "veintinueve",
+    ];
+    const TENS: [&str; 10] = ["", "", "", "treinta", "cuarenta", "cincuenta", "sesenta", "setenta", "ochenta", "noventa"];
+    const HUNDREDS: [&str; 10] =
+        ["", "ciento", "doscientos", "trescientos", "cuatrocientos", "quinientos", "seiscientos", "setecientos", "ochocientos", "novecientos"];
+    fn below_thousand(n: u64) -> String {
+        let (h, r) = ((n / 100) as usize, (n % 100) as usize);
+        let rest = match r {
+            0 => String::new(),
+            1..=29 => ONES[r].into(),
+            _ if r % 10 == 0 => TENS[r / 10].into(),
+            _ => format!("{} y {}", TENS[r / 10], ONES[r % 10]),
+        };
+        match (h, r) {
+            (0, _) => rest,
+            (1, 0) => "cien".into(),
+            (_, 0) => HUNDREDS[h].into(),
+            _ => format!("{} {rest}", HUNDREDS[h]),
+        }
+    }
+    // "uno" shortens to "un" before a noun such as mil or millones
+    let short = |g: u64| {
+        let words = below_thousand(g);
+        if let Some(stem) = words.strip_suffix("veintiuno") {
+            format!("{stem}veintiún")
+        } else if let Some(stem) = words.strip_suffix("uno") {
+            format!("{stem}un")
+        } else {
+            words
+        }
+    };
+    if n == 0 {
+        return ONES[0].into();
+    }
+    let [b, m, t, r] = groups(n);
+    let millions = b * 1000 + m;
+    let mut parts = Vec::new();
+    match millions {
+        0 => {}
+        1 => parts.push("un millón".to_string()),
+        _ => {
+            let mut words = Vec::new();
+            if millions >= 1000 {
+                words.push(if millions / 1000 == 1 { "mil".to_string() } else { format!("{} mil", short(millions / 1000)) });
+            }
+            if millions % 1000 > 0 {
+                words.push(short(millions % 1000));
+            }
+            parts.push(format!("{} millones", words.join(" ")));
+        }
+    }
+    match t {
+        0 => {}
+        1 => parts.push("mil".into()),
+        _ => parts.push(format!("{} mil", short(t))),
+    }
+    if r > 0 {
+        parts.push(below_thousand(r));
+    }
+    parts.join(" ")
+}
+
+fn german(n: u64) -> String {
+    const ONES: [&str; 20] = [
+        "null", "eins", "zwei", "drei", "vier", "fünf", "sechs", "sieben", "acht", "neun", "zehn", "elf", "zwölf", "dreizehn",
+        "vierzehn", "fünfzehn", "sechzehn", "siebzehn", "achtzehn", "neunzehn",
+    ];
+    const TENS: [&str; 10] = ["", "", "zwanzig", "dreißig", "vierzig", "fünfzig", "sechzig", "siebzig", "achtzig", "neunzig"];
+    // the parts of a compound are separate words so that the lexicon finds each
+    fn below_thousand(n: u64, final_eins: bool) -> String {
+        let (h, r) = ((n / 100) as usize, (n % 100) as usize);
+        let unit = |u: usize| if u == 1 { "ein" } else { ONES[u] };
+        let rest = match r {
+            0 => String::new(),
+            1 if final_eins => "eins".into(),
+            1 => "ein".into(),
+            2..=19 => ONES[r].into(),
+            _ if r % 10 == 0 => TENS[r / 10].into(),
+            _ => format!("{} und {}", unit(r % 10), TENS[r / 10]),
+        };
+        match h {
+            0 => rest,
+            _ => format!("{} hundert {rest}", unit(h)),
+        }
+    }
+    if n == 0 {
+        return ONES[0].into();
+    }
+    let [b, m, t, r] = groups(n);
+    let mut parts = Vec::new();
+    for (g, one, many) in [(b, "eine milliarde", "milliarden"), (m, "eine million", "millionen")] {
+        match g {
+            0 => {}
+            1 => parts.push(one.to_string()),
+            _ => parts.push(format!("{} {many}", below_thousand(g, false))),
+        }
+    }
+    if t > 0 {
+        parts.push(format!("{} tausend", below_thousand(t, false)));
+    }
+    if r > 0 {
+        parts.push(below_thousand(r, true));
+    }
+    parts.join(" ")
+}
+
+fn italian(n: u64) -> String {
+    const ONES: [&str; 20] = [
+        "zero", "uno", "due", "tre", "quattro", "cinque", "sei", "sette", "otto", "nove", "dieci", "undici", "dodici", "tredici",
+        "quattordici", "quindici", "sedici", "diciassette", "diciotto", "diciannove",
+    ];
+    const TENS: [&str; 10] = ["", "", "venti", "trenta", "quaranta", "cinquanta", "sessanta", "settanta", "ottanta", "novanta"];
+    fn below_hundred(r: usize) -> String {
+        match r {
+            0..=19 => ONES[r].into(),
+            _ => {
+                let (t, u) = (TENS[r / 10], r % 10);
+                match u {
+                    0 => t.into(),
+                    // the tens lose their vowel before uno and otto
+                    1 | 8 => format!("{}{}", &t[..t.len() - 1], ONES[u]),
+                    3 => format!("{t}tré"),
+                    _ => format!("{t}{}", ONES[u]),
+                }
+            }
+        }
+    }
+    fn below_thousand(n: u64) -> String {
+        let (h, r) = ((n / 100) as usize, (n % 100) as usize);
+        let rest = if r == 0 { String::new() } else { below_hundred(r) };
+        match h {
+            0 => rest,
+            1 => format!("cento{rest}"),
+            _ => format!("{}cento{rest}", ONES[h]),
+        }
+    }
+    if n == 0 {
+        return ONES[0].into();
+    }
+    let [b, m, t, r] = groups(n);
+    let mut parts = Vec::new();
+    for (g, one, many) in [(b, "un miliardo", "miliardi"), (m, "un milione", "milioni")] {
+        match g {
+            0 => {}
+            1 => parts.push(one.to_string()),
+            _ => parts.push(format!("{} {many}", below_thousand(g))),
+        }
+    }
+    match t {
+        0 => {}
+        1 => parts.push("mille".into()),
+        _ => parts.push(format!("{}mila", below_thousand(t))),
+    }
+    if r > 0 {
+        parts.push(below_thousand(r));
+    }
+    parts.join(" ")
+}
+
+fn portuguese(n: u64) -> String {
+    const ONES: [&str; 20] = [
+        "zero", "um", "dois", "três", "quatro", "cinco", "seis", "sete", "oito", "nove", "dez", "onze", "doze", "treze", "catorze",
+        "quinze", "dezesseis", "dezessete", "dezoito", "dezenove",
+    ];
+    const TENS: [&str; 10] = ["", "", "vinte", "trinta", "quarenta", "cinquenta", "sessenta", "setenta", "oitenta", "noventa"];
+    const HUNDREDS: [&str; 10] =
+        ["", "cento", "duzentos", "trezentos", "quatrocentos", "quinhentos", "seiscentos", "setecentos", "oitocentos", "novecentos"];
+    fn below_thousand(n: u64) -> String {
+        let (h, r) = ((n / 100) as usize, (n % 100) as usize);
+        let rest = match r {
+            0 => String::new(),
+            1..=19 => ONES[r].into(),
+            _ if r % 10 == 0 => TENS[r / 10].into(),
+            _ => format!("{} e {}", TENS[r / 10], ONES[r % 10]),
+        };
+        match (h, r) {
+            (0, _) => rest,
+            (1, 0) => "cem".into(),
+            (_, 0) => HUNDREDS[h].into(),
+            _ => format!("{} e {rest}", HUNDREDS[h]),
+        }
+    }
+    if n == 0 {
+        return ONES[0].into();
+    }
+    let [b, m, t, r] = groups(n);
+    let mut parts = Vec::new();
+    for (g, one, many) in [(b, "um bilhão", "bilhões"), (m, "um milhão", "milhões")] {
+        match g {
+            0 => {}
+            1 => parts.push(one.to_string()),
+            _ => parts.push(format!("{} {many}", below_thousand(g))),
+        }
+    }
+    match t {
+        0 => {}
+        1 => parts.push("mil".into()),
+        _ => parts.push(format!("{} mil", below_thousand(t))),
+    }
+    if r > 0 {
+        if !parts.is_empty() && (r < 100 || r % 100 == 0) {
+            parts.push("e".into());
+        }
+        parts.push(below_thousand(r));
+    }
+    parts.join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn say(language: Language, n: u64) -> String {
+        let mut out = Vec::new();
+        cardinal(language, n, &mut out);
+        out.join(" ")
+    }
+
+    #[test]
+    fn numbers_in_each_language() {
+        use Language::*;
+        let cases = [
+            (French, 21, "vingt et un"),
+            (French, 71, "soixante et onze"),
+            (French, 80, "quatre vingts"),
+            (French, 97, "quatre vingt dix sept"),
+            (French, 200, "deux cents"),
+            (French, 2024, "deux mille vingt quatre"),
+            (French, 1_000_000, "un million"),
+            (Spanish, 16, "dieciséis"),
+            (Spanish, 45, "cuarenta y cinco"),
+            (Spanish, 100, "cien"),
+            (Spanish, 101, "ciento uno"),
+            (Spanish, 21_000, "veintiún mil"),
+            (Spanish, 1999, "mil novecientos noventa y nueve"),
+            (Spanish, 3_000_000, "tres millones"),
+            (German, 1, "eins"),
+            (German, 21, "ein und zwanzig"),
+            (German, 101, "ein hundert eins"),
+            (German, 1984, "ein tausend neun hundert vier und achtzig"),
+            (German, 2_000_000, "zwei millionen"),
+            (Italian, 21, "ventuno"),
+            (Italian, 23, "ventitré"),
+            (Italian, 38, "trentotto"),
+            (Italian, 1999, "mille novecentonovantanove"),
+            (Italian, 3000, "tremila"),
+            (Portuguese, 21, "vinte e um"),
+            (Portuguese, 100, "cem"),
+            (Portuguese, 123, "cento e vinte e três"),
+            (Portuguese, 2010, "dois mil e dez"),
+            (Portuguese, 0, "zero"),
+        ];
+        for (language, n, expected) in cases {
+            assert_eq!(say(language, n), expected, "{language:?} {n}");
+        }
+        assert_eq!(say(French, 1_000_000_000_000), "un zéro zéro zéro zéro zéro zéro zéro zéro zéro zéro zéro zéro");
+    }
+
+    #[test]
+    fn elisions_and_fillers() {
+        assert_eq!(elision(Language::French, "qu"), Some("k"));
+        assert_eq!(elision(Language::Italian, "dell"), Some("d e l"));
+        assert_eq!(elision(Language::Spanish, "l"), None);
+        assert_eq!(filler(Language::French, "euh"), Some("ø"));
+        assert_eq!(filler(Language::German, "ähm"), Some("ɛ m"));
+        assert_eq!(filler(Language::Spanish, "este"), None, "a real word is never a filler");
+    }
+}
