@@ -178,10 +178,10 @@ fn script_alignment_of_real_speech_beats_rhubarb_and_survives_wrong_scripts() {
 /// alignment then falls back where the words do not fit (measured: five of the eight lines whole,
 /// by the whole-line rule, three by stretch; 29 % of the French speech time still followed the
 /// script, `lipsync_benchmark` on `multilingual.manifest`), never panics, and its stretches tile
-/// the line. Naming the language is refused until French is read.
+/// the line.
 #[test]
 fn a_french_script_read_as_english_falls_back_by_stretch() {
-    use bevy_sketch_face::lipsync::{LanguageError, StretchSource, Transcript};
+    use bevy_sketch_face::lipsync::{StretchSource, Transcript};
     let Some(dir) = speech_dir() else { return };
     let dir = dir.join("multilingual");
     let table = std::fs::read_to_string(dir.join("transcripts.tsv")).expect("transcripts.tsv readable");
@@ -218,5 +218,60 @@ fn a_french_script_read_as_english_falls_back_by_stretch() {
     // most of the French falls back, but by stretch: some lines keep stretches that fit
     assert!(fell_back > 0.3 * total && fell_back < total, "{fell_back:.1} of {total:.1} s fell back");
     assert!(followed > 0, "no French line kept a stretch of its script");
-    assert!(matches!(LipSync::new().with_language("fr"), Err(LanguageError::Unsupported { .. })));
+}
+
+/// Issue 19's must-show on the shared five-language set, each script read in its language:
+/// at least 90 % of the audio from the script, pooled and per language; pooled, every score with
+/// the script at least the no-script one; without scripts every language above Rhubarb's
+/// phonetic recognizer (the folder's README). Measured when written: 95.9 % of the speech time
+/// from the script; with it 0.950 / 0.723 / 0.991 / 0.046 / 0.729 against 0.880 / 0.713 /
+/// 0.921 / 0.047 / 0.660 without (per language Spanish's and Portuguese's closed_f1 and
+/// Portuguese's open_r are lower with the script: see the README's multilingual table).
+#[test]
+fn scripts_in_five_languages_align_in_their_language() {
+    use bevy_sketch_face::lipsync::Transcript;
+    let Some(dir) = speech_dir() else { return };
+    let dir = dir.join("multilingual");
+    let table = std::fs::read_to_string(dir.join("transcripts.tsv")).expect("transcripts.tsv readable");
+    let rhubarb: [(&str, [f64; 5]); 5] = [
+        ("fr", [0.704, 0.218, 0.368, 0.080, 0.245]),
+        ("es", [0.777, 0.194, 0.371, 0.097, 0.169]),
+        ("de", [0.797, 0.364, 0.455, 0.058, 0.227]),
+        ("it", [0.802, 0.307, 0.462, 0.095, 0.270]),
+        ("pt", [0.792, 0.295, 0.404, 0.075, 0.250]),
+    ];
+    let (mut plain, mut scripted) = (ScoreAccumulator::new(30.0, 1), ScoreAccumulator::new(30.0, 1));
+    for (tag, rhubarb) in rhubarb {
+        let (mut language_plain, mut total, mut fell_back) = (ScoreAccumulator::new(30.0, 1), 0.0, 0.0);
+        for line in table.lines().filter(|l| !l.starts_with('#')) {
+            let mut parts = line.splitn(3, '\t');
+            let (Some(id), Some(language), Some(text)) = (parts.next(), parts.next(), parts.next()) else { continue };
+            if language != tag {
+                continue;
+            }
+            let phones = parse_phones(&std::fs::read_to_string(dir.join(format!("{id}.phones.tsv"))).expect("alignment readable")).expect("alignment parses");
+            let wav = dir.join(format!("{id}.wav"));
+            let options = LipSync::new().with_language(language).unwrap_or_else(|e| panic!("{id}: {e}"));
+            let plain_cues = options.analyze(&wav).unwrap_or_else(|e| panic!("{id}: {e}")).output.to_cues(30.0);
+            let transcript = Transcript::parse_in(text, options.language()).unwrap_or_else(|e| panic!("{id}: {e}"));
+            assert!(transcript.words.iter().all(|w| w.kind != bevy_sketch_face::lipsync::transcript::WordKind::Unpronounceable), "{id}");
+            let result = options.with_transcript(transcript).analyze(&wav).unwrap_or_else(|e| panic!("{id}: {e}"));
+            let report = result.alignment.expect("a script gives a report");
+            total += report.duration;
+            fell_back += report.fallback_seconds();
+            let cues = result.output.to_cues(30.0);
+            for acc in [&mut plain, &mut language_plain] {
+                acc.add(&phones, &plain_cues.cues);
+            }
+            scripted.add(&phones, &cues.cues);
+        }
+        let share = 1.0 - fell_back / total;
+        let s = language_plain.scores();
+        println!("{tag}: {:.1} % of {total:.1} s from the script; no script {s}", 100.0 * share);
+        assert!(share >= 0.9, "{tag}: {:.1} % from the script", 100.0 * share);
+        assert!(s.set_acc > rhubarb[0] && s.closed_f1 > rhubarb[1] && s.pbm_rec > rhubarb[2] && s.vow_closed < rhubarb[3] && s.open_r > rhubarb[4], "{tag}: {s} against Rhubarb {rhubarb:?}");
+    }
+    let (p, w) = (plain.scores(), scripted.scores());
+    println!("pooled: no script {p}; with the scripts {w}");
+    assert!(w.set_acc >= p.set_acc && w.closed_f1 >= p.closed_f1 && w.pbm_rec >= p.pbm_rec && w.vow_closed <= p.vow_closed && w.open_r >= p.open_r, "{w} against {p}");
 }
