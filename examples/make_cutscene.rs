@@ -12,6 +12,7 @@ use std::path::PathBuf;
 
 use bevy_sketch_face::cutscene::{Blinks, Cutscene, CutsceneKey, GazeKey, LipSyncSource, Look};
 use bevy_sketch_face::face::{Expression, FaceRegion};
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::sketch::profile::canonical_stroke;
 use bevy_sketch_face::sketch::{RecognitionMode, SketchProfile, SketchRecognizer, Stroke};
 use bevy_sketch_face::timeline::interpolate::Interpolation;

@@ -90,6 +90,7 @@ pub mod prelude {
         PreparedCutscene,
     };
     pub use crate::face::{EyeGaze, Expression, FacePose, FaceRegion, LayerPose, LayerWeights, MouthShape};
+    pub use crate::io::RonDocument;
     pub use crate::lipsync::{
         LipSync, LipSyncAnalysis, LipSyncAnalysisFailed, LipSyncFailed, LipSyncPlayback, LipSyncPlugin, LipSyncReady, LipSyncSystems,
         LiveVoiceMouth, MouthCurve, VoiceEnded, VoiceSamples,

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use bevy_sketch_face::capture::library::TransitionLibrary;
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::lipsync::phones::parse_phones;
 use bevy_sketch_face::lipsync::{CueTrack, LipSync, ModelParams, SpeakerCalibration};
 use serde_json::Value;

@@ -641,10 +641,10 @@ fn the_gaze_lane_bakes_eye_joint_rotations_and_eye_weights() {
     cutscene.gaze.insert_key(GazeKey { time: 0.0, look: Look::Direction { yaw: 20.0, pitch: 0.0 } });
     cutscene.gaze.insert_key(GazeKey { time: 1.5, look: Look::Direction { yaw: -10.0, pitch: 10.0 } });
     // round trip through the file form first
-    let cutscene = Cutscene::from_ron(&cutscene.to_ron(), Path::new("eyes.cutscene.ron")).unwrap();
+    let cutscene = Cutscene::from_ron(&cutscene.to_ron().unwrap(), Path::new("eyes.cutscene.ron")).unwrap();
     let (prepared, _) = PreparedCutscene::from_inputs(cutscene, &CutsceneInputs::default()).unwrap();
     let bytes = eyed_character();
-    let rig = bevy_sketch_face::rig::FaceRigFile::from_ron(r#"(version: 1, base: Empty, mouth: { Happy: { "Smile": 1.0 } })"#).unwrap();
+    let rig = bevy_sketch_face::rig::FaceRigFile::from_ron(r#"(version: 1, base: Empty, mouth: { Happy: { "Smile": 1.0 } })"#, std::path::Path::new("-")).unwrap();
     let frames = export::sample_frames(&prepared, &bytes, Some(&rig), 30.0).unwrap();
     for (k, &t) in frames.times.iter().enumerate() {
         assert_eq!(frames.gaze[k], prepared.sample(t as f64).gaze, "frame {k}");

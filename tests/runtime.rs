@@ -158,6 +158,7 @@ fn morph_test_model_reports_no_face_targets() {
     // The same model driven by an explicit rig file.
     let rig_file = FaceRigFile::from_ron(
         r#"(version: 1, base: Empty, mouth: { Happy: { "Key 1": 1.0, "Key 2": 0.5 } })"#,
+        std::path::Path::new("-"),
     )
     .unwrap();
     let handle = app.world_mut().resource_mut::<Assets<FaceRigFile>>().add(rig_file);

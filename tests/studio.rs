@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use bevy_egui::egui;
 use bevy_sketch_face::cutscene::{Cutscene, CutsceneKey, LipSyncSource};
 use bevy_sketch_face::face::{Expression, FacePose, FaceRegion};
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::sketch::{RecognitionMode, SketchProfile, SketchRecognizer, Stroke};
 use bevy_sketch_face::studio::files::{ExportKind, Recovery};
 use bevy_sketch_face::studio::panels::studio_ui;

@@ -5,6 +5,7 @@
 
 use std::path::Path;
 
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::lipsync::{CueTrack, MouthCurve, SpeakerCalibration};
 use bevy_sketch_face::rig::FaceRigFile;
 use bevy_sketch_face::sketch::SketchProfile;
@@ -14,15 +15,15 @@ use libfuzzer_sys::fuzz_target;
 fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let path = Path::new("fuzz.ron");
-    if let Ok(rig) = FaceRigFile::from_ron(text) {
-        let again = FaceRigFile::from_ron(&rig.to_ron().expect("a parsed rig file serialises"));
+    if let Ok(rig) = FaceRigFile::from_ron(text, path) {
+        let again = FaceRigFile::from_ron(&rig.to_ron().expect("a parsed rig file serialises"), path);
         assert!(again.is_ok(), "a rig file that parsed does not parse after saving: {again:?}");
     }
     if let Ok(profile) = SketchProfile::from_ron(text, path) {
-        let again = SketchProfile::from_ron(&profile.to_ron(), path);
+        let again = SketchProfile::from_ron(&profile.to_ron().expect("a parsed profile serialises"), path);
         assert!(again.is_ok(), "a profile that parsed does not parse after saving: {again:?}");
     }
-    let _ = SpeakerCalibration::from_ron(text);
+    let _ = SpeakerCalibration::from_ron(text, path);
     for parsed in [CueTrack::from_tsv(text), CueTrack::from_json(text), CueTrack::from_xml(text)] {
         if let Ok(cues) = parsed {
             let again = CueTrack::from_tsv(&cues.to_tsv());

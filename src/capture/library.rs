@@ -263,6 +263,7 @@ impl TransitionLibrary {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::io::RonDocument;
     use std::path::Path;
 
     fn synthetic_take() -> WeightCapture {

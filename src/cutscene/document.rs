@@ -40,6 +40,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::face::{Expression, FacePose, FaceRegion};
+use crate::io::RonDocument;
 use crate::lipsync::{Language, LanguageError};
 use crate::sketch::Stroke;
 use crate::timeline::interpolate::Interpolation;
@@ -526,6 +527,41 @@ pub enum CutsceneError {
     },
 }
 
+/// Cutscenes are RON documents (`*.cutscene.ron`; see [`RonDocument`]).
+impl RonDocument for Cutscene {
+    type Error = CutsceneError;
+    const EXTENSION: &'static str = "cutscene.ron";
+
+    /// Parses RON text; `path` names the file in errors. Keys are sorted by time and every value
+    /// checked ([`Cutscene::validate`], without the timeline's length, which needs the audio).
+    fn from_ron(text: &str, path: &Path) -> Result<Cutscene, CutsceneError> {
+        let mut cutscene: Cutscene = ron::from_str(text).map_err(|e| CutsceneError::Parse {
+            path: path.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        if !(OLDEST_CUTSCENE_VERSION..=CUTSCENE_VERSION).contains(&cutscene.version) {
+            return Err(CutsceneError::Version { found: cutscene.version });
+        }
+        // read as this version: saving writes it
+        cutscene.version = CUTSCENE_VERSION;
+        cutscene.validate(None)?;
+        Ok(cutscene)
+    }
+
+    /// Pretty RON text.
+    fn to_ron(&self) -> Result<String, CutsceneError> {
+        let config = ron::ser::PrettyConfig::new().depth_limit(5).indentor("    ".to_string());
+        ron::ser::to_string_pretty(self, config)
+            .map_err(|e| CutsceneError::Io { path: PathBuf::new(), source: std::io::Error::other(format!("could not write the cutscene: {e}")) })
+    }
+
+    fn io_error(path: &Path, source: std::io::Error) -> CutsceneError {
+        CutsceneError::Io { path: path.to_path_buf(), source }
+    }
+}
+
 impl Cutscene {
     /// An empty cutscene for a character (no audio, no keys).
     pub fn new(character: impl Into<String>) -> Cutscene {
@@ -551,43 +587,6 @@ impl Cutscene {
     /// The line's language: [`Cutscene::language`] read as a tag, English when there is none.
     pub fn line_language(&self) -> Result<Language, LanguageError> {
         self.language.as_deref().map_or(Ok(Language::English), Language::from_tag)
-    }
-
-    /// Parses RON text; `path` names the file in errors. Keys are sorted by time and every value
-    /// checked ([`Cutscene::validate`], without the timeline's length, which needs the audio).
-    pub fn from_ron(text: &str, path: &Path) -> Result<Cutscene, CutsceneError> {
-        let mut cutscene: Cutscene = ron::from_str(text).map_err(|e| CutsceneError::Parse {
-            path: path.to_path_buf(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            message: e.code.to_string(),
-        })?;
-        if !(OLDEST_CUTSCENE_VERSION..=CUTSCENE_VERSION).contains(&cutscene.version) {
-            return Err(CutsceneError::Version { found: cutscene.version });
-        }
-        // read as this version: saving writes it
-        cutscene.version = CUTSCENE_VERSION;
-        cutscene.validate(None)?;
-        Ok(cutscene)
-    }
-
-    /// Pretty RON text.
-    pub fn to_ron(&self) -> String {
-        let config = ron::ser::PrettyConfig::new().depth_limit(5).indentor("    ".to_string());
-        // Every field is plain data with string keys: serialising cannot fail.
-        ron::ser::to_string_pretty(self, config).unwrap_or_else(|e| unreachable!("cutscene serialisation: {e}"))
-    }
-
-    /// Reads a cutscene file.
-    pub fn load(path: &Path) -> Result<Cutscene, CutsceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| CutsceneError::Io { path: path.to_path_buf(), source })?;
-        Cutscene::from_ron(&text, path)
-    }
-
-    /// Saves atomically (a temporary file beside `path`, then a rename): a crash never leaves a
-    /// torn file.
-    pub fn save(&self, path: &Path) -> Result<(), CutsceneError> {
-        crate::io::write_atomic(path, self.to_ron().as_bytes()).map_err(|source| CutsceneError::Io { path: path.to_path_buf(), source })
     }
 
     /// Sorts the keys by time and checks every value: key times finite, distinct and (when
@@ -715,7 +714,7 @@ mod tests {
     #[test]
     fn ron_round_trip_keeps_everything() {
         let c = sample();
-        let text = c.to_ron();
+        let text = c.to_ron().unwrap();
         let back = Cutscene::from_ron(&text, Path::new("x.cutscene.ron")).unwrap();
         assert_eq!(back, c);
         assert_eq!(back.keys[1].pose().dominant_expression(FaceRegion::Mouth), Expression::Surprised);
@@ -735,10 +734,10 @@ mod tests {
         let old = Cutscene::from_ron("(version: 2, character: \"c.glb\", transcript: Some(\"Hi.\"))", Path::new("old")).unwrap();
         assert_eq!(old.language, None);
         assert_eq!(old.line_language(), Ok(Language::English));
-        assert!(!old.to_ron().contains("language"));
+        assert!(!old.to_ron().unwrap().contains("language"));
         let mut british = Cutscene::new("c.glb");
         british.language = Some("en-GB".into());
-        let text = british.to_ron();
+        let text = british.to_ron().unwrap();
         assert!(text.contains("language: Some(\"en-GB\")"), "{text}");
         let back = Cutscene::from_ron(&text, Path::new("gb")).unwrap();
         assert_eq!(back, british);
@@ -777,7 +776,7 @@ mod tests {
         ] {
             c.gaze.insert_key(GazeKey { time, look });
         }
-        let back = Cutscene::from_ron(&c.to_ron(), Path::new("x.cutscene.ron")).unwrap();
+        let back = Cutscene::from_ron(&c.to_ron().unwrap(), Path::new("x.cutscene.ron")).unwrap();
         assert_eq!(back, c);
         assert_eq!(back.gaze.keys.iter().map(|k| k.time).collect::<Vec<_>>(), [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
         assert_eq!(back.gaze.key_at(1.5).map(|k| &k.look), Some(&Look::Camera));
@@ -787,13 +786,13 @@ mod tests {
         let ahead = back.gaze.stand_in_point(&Look::Direction { yaw: 0.0, pitch: 0.0 }).unwrap();
         assert!(ahead[0].abs() < 1e-6 && ahead[1].abs() < 1e-6 && ahead[2] > 1.0);
         // the file says which version wrote it
-        let text = c.to_ron();
+        let text = c.to_ron().unwrap();
         assert!(text.contains(&format!("version: {CUTSCENE_VERSION}")), "{text}");
         // a version 1 file (no gaze lane) loads, empty lane, and saves as the current version
         let old = Cutscene::from_ron("(version: 1, character: \"c.glb\", keys: [(time: 1.0)])", Path::new("old")).unwrap();
         assert!(old.gaze.is_empty());
         assert_eq!(old.version, CUTSCENE_VERSION);
-        assert!(!old.to_ron().contains("gaze"), "an empty lane is not written");
+        assert!(!old.to_ron().unwrap().contains("gaze"), "an empty lane is not written");
     }
 
     #[test]

@@ -42,6 +42,7 @@ use super::prepared::PreparedCutscene;
 use super::sources::{CutsceneInputs, InputKind};
 use super::document::Look;
 use super::gaze_lane::GazeClaim;
+use crate::io::RonDocument;
 use crate::runtime::{AutoGaze, CutsceneLayer, CutsceneLookAt, FaceSystems, LookAt};
 
 /// A loaded cutscene: prepared (lip-sync analysed, intervals planned) and with its audio's

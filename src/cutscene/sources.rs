@@ -10,6 +10,7 @@ use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use crate::io::RonDocument;
 use crate::lipsync::align::summary_of;
 use crate::lipsync::{CueTrack, LipSync, MonoStream, MouthCurve, SpeakerCalibration, Stretch, Transcript};
 use crate::timeline::library::TransitionLibrary;
@@ -134,7 +135,7 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
             .calibration
             .as_deref()
             .ok_or_else(|| CutsceneError::LipSync(format!("the speaker calibration {path} was not read")))?;
-        let calibration = SpeakerCalibration::from_ron(&text(bytes, "speaker calibration", path)?)
+        let calibration = SpeakerCalibration::from_ron(&text(bytes, "speaker calibration", path)?, std::path::Path::new(path))
             .map_err(|e| CutsceneError::LipSync(format!("speaker calibration {path}: {e}")))?;
         options = options.with_calibration(calibration);
     }

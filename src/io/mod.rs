@@ -1,7 +1,14 @@
-//! Small file helpers shared by every module that saves user work or loads text assets.
+//! File helpers shared by every module that saves user work or loads text assets: atomic
+//! writes, asset text, and [`RonDocument`], the one shape of the crate's RON files with its one
+//! asset loader. Imports nothing of the crate.
 
 use std::io::Write;
 use std::path::Path;
+
+mod document;
+#[cfg(feature = "bevy")]
+pub use document::RonDocumentLoader;
+pub use document::RonDocument;
 
 /// Writes `bytes` to `path` atomically: a temporary file in the same folder is written,
 /// flushed to disk and renamed over `path`, so readers see either the old or the new file,

@@ -2,18 +2,21 @@
 //! model to them. The calibration replaces the normaliser's prior cepstral mean with the
 //! speaker's own (so the first seconds of every recording start adapted) and learns one bias per
 //! phone group and one for the jaw, correcting the model's systematic confusions for that voice.
-//! It is a small RON file ([`SpeakerCalibration::to_ron`]), and a Bevy asset: files named
+//! It is a small RON file ([`RonDocument`]), and a Bevy asset: files named
 //! `*.calibration.ron` load through [`SpeakerCalibrationLoader`] (registered by `LipSyncPlugin`).
 
 use std::path::Path;
 
 #[cfg(feature = "bevy")]
-use bevy::asset::{Asset, AssetLoader, LoadContext, io::Reader};
+use bevy::asset::Asset;
 #[cfg(feature = "bevy")]
 use bevy::reflect::TypePath;
 use serde::{Deserialize, Serialize};
 
+use crate::io::RonDocument;
+
 use super::features::extract;
+use super::language::{Language, LanguageError};
 use super::model::{INPUT_DIM, ModelParams, assemble_input, statics_of};
 use super::phones::{PhoneGroup, PhoneInterval, labels_of};
 
@@ -33,6 +36,12 @@ pub struct SpeakerCalibration {
     pub jaw_bias: f32,
     /// Labelled frames the calibration was fitted on.
     pub frames: usize,
+    /// The language of the labelled speech, a BCP-47 tag ([`SpeakerCalibration::with_language`];
+    /// `None`: not recorded, as in files written before it). It documents the calibration and is
+    /// checked on load; a calibration fitted in one language adapts the model to the voice for
+    /// lines in any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub language: Option<String>,
 }
 
 /// Calibration failures.
@@ -53,9 +62,17 @@ pub enum CalibrationError {
     /// Serialising failed.
     #[error("calibration could not be written as RON: {0}")]
     RonWrite(#[from] ron::Error),
-    /// File I/O failed.
-    #[error("calibration file I/O failed: {0}")]
-    Io(#[from] std::io::Error),
+    /// Reading or writing the file failed.
+    #[error("calibration file {path}: {source}")]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// Its `language` is not a supported BCP-47 tag.
+    #[error("calibration's language: {0}")]
+    Language(#[from] LanguageError),
 }
 
 /// Minimum labelled speech frames for a calibration (two seconds).
@@ -71,7 +88,16 @@ impl SpeakerCalibration {
             group_bias: [0.0; PhoneGroup::COUNT],
             jaw_bias: 0.0,
             frames: 0,
+            language: None,
         }
+    }
+
+    /// Records the language of the labelled speech (checked: an unsupported tag is an error
+    /// naming the supported ones).
+    pub fn with_language(mut self, tag: &str) -> Result<SpeakerCalibration, LanguageError> {
+        Language::from_tag(tag)?;
+        self.language = Some(tag.trim().to_string());
+        Ok(self)
     }
 
     /// Fits a calibration from 16 kHz mono `samples` and their phone alignment.
@@ -144,7 +170,7 @@ impl SpeakerCalibration {
             }
             jaw_bias -= 0.5 * (jaw_grad / n + 0.01 * jaw_bias);
         }
-        Ok(SpeakerCalibration { name: name.to_string(), cepstral_mean, cepstral_var, group_bias: bias, jaw_bias, frames: statics.len() })
+        Ok(SpeakerCalibration { name: name.to_string(), cepstral_mean, cepstral_var, group_bias: bias, jaw_bias, frames: statics.len(), language: None })
     }
 
     /// The model adapted by this calibration.
@@ -159,52 +185,35 @@ impl SpeakerCalibration {
         adapted
     }
 
+}
+
+/// Calibrations are RON documents (`*.calibration.ron`; see [`RonDocument`]).
+impl RonDocument for SpeakerCalibration {
+    type Error = CalibrationError;
+    const EXTENSION: &'static str = "calibration.ron";
+
+    /// Parses RON text (and checks its language tag, when it has one).
+    fn from_ron(text: &str, _path: &Path) -> Result<SpeakerCalibration, CalibrationError> {
+        let calibration: SpeakerCalibration = ron::from_str(text)?;
+        if let Some(tag) = &calibration.language {
+            Language::from_tag(tag)?;
+        }
+        Ok(calibration)
+    }
+
     /// RON text of this calibration.
-    pub fn to_ron(&self) -> Result<String, CalibrationError> {
+    fn to_ron(&self) -> Result<String, CalibrationError> {
         Ok(ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())?)
     }
 
-    /// Parses RON text.
-    pub fn from_ron(text: &str) -> Result<SpeakerCalibration, CalibrationError> {
-        Ok(ron::from_str(text)?)
-    }
-
-    /// Saves as RON, atomically.
-    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), CalibrationError> {
-        super::cues::write_atomic(path.as_ref(), self.to_ron()?.as_bytes())?;
-        Ok(())
-    }
-
-    /// Loads a RON file.
-    pub fn load(path: impl AsRef<Path>) -> Result<SpeakerCalibration, CalibrationError> {
-        SpeakerCalibration::from_ron(&std::fs::read_to_string(path)?)
+    fn io_error(path: &Path, source: std::io::Error) -> CalibrationError {
+        CalibrationError::Io { path: path.to_path_buf(), source }
     }
 }
 
-/// Loads `*.calibration.ron` files as [`SpeakerCalibration`] assets.
+/// Loads `*.calibration.ron` files as [`SpeakerCalibration`] assets (registered by `LipSyncPlugin`).
 #[cfg(feature = "bevy")]
-#[derive(Default, TypePath)]
-pub struct SpeakerCalibrationLoader;
-
-#[cfg(feature = "bevy")]
-impl AssetLoader for SpeakerCalibrationLoader {
-    type Asset = SpeakerCalibration;
-    type Settings = ();
-    type Error = CalibrationError;
-
-    async fn load(
-        &self,
-        reader: &mut dyn Reader,
-        _settings: &(),
-        _load_context: &mut LoadContext<'_>,
-    ) -> Result<SpeakerCalibration, CalibrationError> {
-        SpeakerCalibration::from_ron(&crate::io::read_asset_text(reader).await?)
-    }
-
-    fn extensions(&self) -> &[&str] {
-        &["calibration.ron"]
-    }
-}
+pub type SpeakerCalibrationLoader = crate::io::RonDocumentLoader<SpeakerCalibration>;
 
 #[cfg(test)]
 mod tests {
@@ -230,8 +239,16 @@ mod tests {
         let mean = |t: &crate::lipsync::LipSyncTrack| t.frames[100..300].iter().map(|f| f.groups[open]).sum::<f32>() / 200.0;
         assert!(mean(&after) >= mean(&before), "{} -> {}", mean(&before), mean(&after));
         let text = calibration.to_ron().unwrap();
-        assert_eq!(SpeakerCalibration::from_ron(&text).unwrap(), calibration);
-        assert!(matches!(SpeakerCalibration::from_ron("(name: 3)"), Err(CalibrationError::Ron(_))));
+        assert_eq!(SpeakerCalibration::from_ron(&text, std::path::Path::new("-")).unwrap(), calibration);
+        assert!(matches!(SpeakerCalibration::from_ron("(name: 3)", std::path::Path::new("-")), Err(CalibrationError::Ron(_))));
+        // the language of the labelled speech round-trips and is checked; files without it load
+        assert!(!text.contains("language"), "no language, no field: {text}");
+        let french = calibration.clone().with_language("fr-CA").unwrap();
+        let text = french.to_ron().unwrap();
+        assert_eq!(SpeakerCalibration::from_ron(&text, std::path::Path::new("-")).unwrap().language.as_deref(), Some("fr-CA"));
+        assert!(calibration.clone().with_language("nl").is_err());
+        let dutch = text.replace("fr-CA", "nl");
+        assert!(matches!(SpeakerCalibration::from_ron(&dutch, std::path::Path::new("-")), Err(CalibrationError::Language(_))));
     }
 
     #[test]

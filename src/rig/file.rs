@@ -26,13 +26,14 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 #[cfg(feature = "bevy")]
-use bevy::asset::{Asset, AssetLoader, LoadContext, io::Reader};
+use bevy::asset::Asset;
 #[cfg(feature = "bevy")]
 use bevy::reflect::TypePath;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::face::{Expression, FaceRegion, MouthShape};
+use crate::io::RonDocument;
 
 use super::{FaceRig, PresetSource, TargetPose};
 
@@ -133,36 +134,29 @@ pub enum RigFileError {
     Serialize(#[from] ron::Error),
 }
 
-impl FaceRigFile {
+/// Rig files are RON documents (`*.facerig.ron`): load, atomic save, text (see [`RonDocument`]).
+impl RonDocument for FaceRigFile {
+    type Error = RigFileError;
+    const EXTENSION: &'static str = "facerig.ron";
+
     /// Parses and validates a rig file's text.
-    pub fn from_ron(text: &str) -> Result<FaceRigFile, RigFileError> {
+    fn from_ron(text: &str, _path: &Path) -> Result<FaceRigFile, RigFileError> {
         let file: FaceRigFile = ron::from_str(text)?;
         file.validate()?;
         Ok(file)
     }
 
     /// Pretty RON text of this rig file.
-    pub fn to_ron(&self) -> Result<String, RigFileError> {
+    fn to_ron(&self) -> Result<String, RigFileError> {
         Ok(ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())?)
     }
 
-    /// Reads and validates a rig file from disk.
-    pub fn load(path: impl AsRef<Path>) -> Result<FaceRigFile, RigFileError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| RigFileError::Io { path: path.display().to_string(), source })?;
-        FaceRigFile::from_ron(&text)
+    fn io_error(path: &Path, source: std::io::Error) -> RigFileError {
+        RigFileError::Io { path: path.display().to_string(), source }
     }
+}
 
-    /// Saves atomically: writes a temporary file beside `path`, then renames it over `path`,
-    /// so a crash never leaves a half-written rig.
-    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), RigFileError> {
-        let path = path.as_ref();
-        let text = self.to_ron()?;
-        crate::io::write_atomic(path, text.as_bytes())
-            .map_err(|source| RigFileError::Io { path: path.display().to_string(), source })
-    }
-
+impl FaceRigFile {
     /// Checks the version and every weight.
     pub fn validate(&self) -> Result<(), RigFileError> {
         if self.version != RIG_FILE_VERSION {
@@ -221,31 +215,7 @@ impl FaceRigFile {
     }
 }
 
-/// Loads `*.facerig.ron` files as [`FaceRigFile`] assets.
+/// Loads `*.facerig.ron` files as [`FaceRigFile`] assets (registered by `FaceRuntimePlugin`).
 #[cfg(feature = "bevy")]
-#[derive(Default, TypePath)]
-pub struct FaceRigFileLoader;
-
-#[cfg(feature = "bevy")]
-impl AssetLoader for FaceRigFileLoader {
-    type Asset = FaceRigFile;
-    type Settings = ();
-    type Error = RigFileError;
-
-    async fn load(
-        &self,
-        reader: &mut dyn Reader,
-        _settings: &(),
-        load_context: &mut LoadContext<'_>,
-    ) -> Result<FaceRigFile, RigFileError> {
-        let text = crate::io::read_asset_text(reader)
-            .await
-            .map_err(|source| RigFileError::Io { path: load_context.path().to_string(), source })?;
-        FaceRigFile::from_ron(&text)
-    }
-
-    fn extensions(&self) -> &[&str] {
-        &["facerig.ron"]
-    }
-}
+pub type FaceRigFileLoader = crate::io::RonDocumentLoader<FaceRigFile>;
 

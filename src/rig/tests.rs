@@ -1,5 +1,6 @@
 use super::*;
 use crate::face::FacePose;
+use crate::io::RonDocument;
 
 fn arkit_names(spelling: ArkitSpelling) -> Vec<String> {
     presets::ARKIT_52.iter().map(|n| spelling.spell(n)).collect()
@@ -198,7 +199,7 @@ fn rig_file_round_trips_and_overrides_a_preset() {
         ..Default::default()
     };
     let text = file.to_ron().unwrap();
-    let back = FaceRigFile::from_ron(&text).unwrap();
+    let back = FaceRigFile::from_ron(&text, std::path::Path::new("-")).unwrap();
     assert_eq!(back, file);
 
     let names = arkit_names(ArkitSpelling::Apple);
@@ -231,7 +232,7 @@ fn explicit_rig_file_maps_generic_targets() {
         mouth: { Happy: { "Key 3": 0.5 } },
         mouth_shapes: { D: { "Key 4": 1.0 } },
     )"#;
-    let file = FaceRigFile::from_ron(text).unwrap();
+    let file = FaceRigFile::from_ron(text, std::path::Path::new("-")).unwrap();
     let names: Vec<String> = (1..=8).map(|i| format!("Key {i}")).collect();
     let (rig, report) = FaceRig::build(&names, Some(&file));
     assert!(report.has_face_targets(), "{report}");
@@ -246,16 +247,16 @@ fn explicit_rig_file_maps_generic_targets() {
 
 #[test]
 fn corrupt_and_foreign_rig_files_get_clear_errors() {
-    assert!(matches!(FaceRigFile::from_ron("(version: 1, left_eye: {"), Err(RigFileError::Parse(_))));
-    assert!(matches!(FaceRigFile::from_ron("\u{0}\u{1}garbage"), Err(RigFileError::Parse(_))));
+    assert!(matches!(FaceRigFile::from_ron("(version: 1, left_eye: {", std::path::Path::new("-")), Err(RigFileError::Parse(_))));
+    assert!(matches!(FaceRigFile::from_ron("\u{0}\u{1}garbage", std::path::Path::new("-")), Err(RigFileError::Parse(_))));
     // Another kind of RON file.
-    let err = FaceRigFile::from_ron("(version: 1, strokes: [])").unwrap_err();
+    let err = FaceRigFile::from_ron("(version: 1, strokes: [])", std::path::Path::new("-")).unwrap_err();
     assert!(err.to_string().contains("not a valid face rig"), "{err}");
-    let err = FaceRigFile::from_ron("(version: 9)").unwrap_err();
+    let err = FaceRigFile::from_ron("(version: 9)", std::path::Path::new("-")).unwrap_err();
     assert!(matches!(err, RigFileError::Version { found: 9, supported: 1 }), "{err}");
-    let err = FaceRigFile::from_ron(r#"(version: 1, mouth: { Happy: { "x": 2.0 } })"#).unwrap_err();
+    let err = FaceRigFile::from_ron(r#"(version: 1, mouth: { Happy: { "x": 2.0 } })"#, std::path::Path::new("-")).unwrap_err();
     assert!(err.to_string().contains("mouth.happy"), "{err}");
-    let err = FaceRigFile::from_ron(r#"(version: 1, mouth_shapes: { A: { "x": NaN } })"#).unwrap_err();
+    let err = FaceRigFile::from_ron(r#"(version: 1, mouth_shapes: { A: { "x": NaN } })"#, std::path::Path::new("-")).unwrap_err();
     assert!(matches!(err, RigFileError::Weight { .. }), "{err}");
     let missing = std::env::temp_dir().join("bsf_no_such_dir/none.facerig.ron");
     assert!(matches!(FaceRigFile::load(missing), Err(RigFileError::Io { .. })));
@@ -366,7 +367,7 @@ fn channels_resolve_for_every_preset_and_rig_files() {
     // A rig file names them for generic targets, and the report shows them.
     let text = r#"(version: 1, base: Empty, mouth_shapes: { D: { "Open": 1.0 } }, jaw: Some({ "Open": 0.9 }),
         blink_left: Some({ "LidL": 1.0 }), blink_right: Some({ "LidR": 1.0 }))"#;
-    let file = FaceRigFile::from_ron(text).unwrap();
+    let file = FaceRigFile::from_ron(text, std::path::Path::new("-")).unwrap();
     let generic: Vec<String> = ["Open", "LidL", "LidR"].map(String::from).to_vec();
     let (rig, report) = FaceRig::build(&generic, Some(&file));
     assert_eq!(report.jaw, Realizable::Fully);
@@ -376,7 +377,7 @@ fn channels_resolve_for_every_preset_and_rig_files() {
     pose.blink = [1.0, 0.0];
     let w = weights(&rig, &generic, &pose);
     assert_eq!(w.iter().map(|(_, v)| *v).collect::<Vec<_>>(), vec![0.9, 1.0, 0.0]);
-    assert!(FaceRigFile::from_ron(r#"(version: 1, jaw: Some({ "x": 3.0 }))"#).is_err());
+    assert!(FaceRigFile::from_ron(r#"(version: 1, jaw: Some({ "x": 3.0 }))"#, std::path::Path::new("-")).is_err());
 }
 
 #[test]

@@ -58,6 +58,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::stroke::{Stroke, StrokeError};
+use crate::io::RonDocument;
 use crate::face::{Expression, FaceRegion};
 
 /// The `format` tag of a profile file.
@@ -192,6 +193,83 @@ struct ProfileHeader {
     version: u32,
 }
 
+/// Sketch profiles are RON documents (see [`RonDocument`]), with a format tag and a version.
+impl RonDocument for SketchProfile {
+    type Error = ProfileError;
+    const EXTENSION: &'static str = "sketch.ron";
+
+    /// Parses RON text written by [`RonDocument::to_ron`] (`path` is used in errors only).
+    fn from_ron(text: &str, path: &Path) -> Result<SketchProfile, ProfileError> {
+        let corrupt = |message: String| ProfileError::Corrupt {
+            path: path.to_path_buf(),
+            message,
+        };
+        let header: ProfileHeader = match ron::from_str(text) {
+            Ok(h) => h,
+            Err(e) => {
+                // Valid RON of another shape is foreign; anything else is damaged.
+                return Err(match ron::from_str::<ron::Value>(text) {
+                    Ok(_) => ProfileError::Foreign {
+                        path: path.to_path_buf(),
+                        found: None,
+                    },
+                    Err(_) => corrupt(e.to_string()),
+                });
+            }
+        };
+        if header.format != PROFILE_FORMAT {
+            let found = (!header.format.is_empty()).then_some(header.format);
+            return Err(ProfileError::Foreign {
+                path: path.to_path_buf(),
+                found,
+            });
+        }
+        let version = header.version;
+        if version > PROFILE_VERSION {
+            return Err(ProfileError::NewerVersion {
+                path: path.to_path_buf(),
+                found: version,
+                supported: PROFILE_VERSION,
+            });
+        }
+        if version == 0 {
+            return Err(corrupt("missing or zero version".to_string()));
+        }
+        let file: ProfileFile = ron::from_str(text).map_err(|e| corrupt(e.to_string()))?;
+        file.profile.validate()?;
+        Ok(file.profile)
+    }
+
+    /// Loads a profile file (text that is not UTF-8 is [`ProfileError::Corrupt`]).
+    fn load(path: impl AsRef<Path>) -> Result<SketchProfile, ProfileError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| ProfileError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let text = String::from_utf8(bytes).map_err(|_| ProfileError::Corrupt {
+            path: path.to_path_buf(),
+            message: "not UTF-8 text".to_string(),
+        })?;
+        SketchProfile::from_ron(&text, path)
+    }
+
+    /// The profile as RON text (with format tag and version).
+    fn to_ron(&self) -> Result<String, ProfileError> {
+        let file = ProfileFile {
+            format: PROFILE_FORMAT.to_string(),
+            version: PROFILE_VERSION,
+            profile: self.clone(),
+        };
+        ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::new().depth_limit(3))
+            .map_err(|e| ProfileError::Corrupt { path: PathBuf::new(), message: format!("could not write the profile: {e}") })
+    }
+
+    fn io_error(path: &Path, source: std::io::Error) -> ProfileError {
+        ProfileError::Io { path: path.to_path_buf(), source }
+    }
+}
+
 impl SketchProfile {
     /// An empty profile.
     pub fn new(name: impl Into<String>) -> Self {
@@ -288,79 +366,6 @@ impl SketchProfile {
                 })?;
         }
         Ok(())
-    }
-
-    /// The profile as RON text (with format tag and version).
-    pub fn to_ron(&self) -> String {
-        let file = ProfileFile {
-            format: PROFILE_FORMAT.to_string(),
-            version: PROFILE_VERSION,
-            profile: self.clone(),
-        };
-        ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::new().depth_limit(3))
-            .expect("a profile always serialises")
-    }
-
-    /// Parses RON text written by [`SketchProfile::to_ron`] (`path` is used in errors only).
-    pub fn from_ron(text: &str, path: &Path) -> Result<SketchProfile, ProfileError> {
-        let corrupt = |message: String| ProfileError::Corrupt {
-            path: path.to_path_buf(),
-            message,
-        };
-        let header: ProfileHeader = match ron::from_str(text) {
-            Ok(h) => h,
-            Err(e) => {
-                // Valid RON of another shape is foreign; anything else is damaged.
-                return Err(match ron::from_str::<ron::Value>(text) {
-                    Ok(_) => ProfileError::Foreign {
-                        path: path.to_path_buf(),
-                        found: None,
-                    },
-                    Err(_) => corrupt(e.to_string()),
-                });
-            }
-        };
-        if header.format != PROFILE_FORMAT {
-            let found = (!header.format.is_empty()).then_some(header.format);
-            return Err(ProfileError::Foreign {
-                path: path.to_path_buf(),
-                found,
-            });
-        }
-        let version = header.version;
-        if version > PROFILE_VERSION {
-            return Err(ProfileError::NewerVersion {
-                path: path.to_path_buf(),
-                found: version,
-                supported: PROFILE_VERSION,
-            });
-        }
-        if version == 0 {
-            return Err(corrupt("missing or zero version".to_string()));
-        }
-        let file: ProfileFile = ron::from_str(text).map_err(|e| corrupt(e.to_string()))?;
-        file.profile.validate()?;
-        Ok(file.profile)
-    }
-
-    /// Loads a profile file.
-    pub fn load(path: &Path) -> Result<SketchProfile, ProfileError> {
-        let bytes = std::fs::read(path).map_err(|source| ProfileError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let text = String::from_utf8(bytes).map_err(|_| ProfileError::Corrupt {
-            path: path.to_path_buf(),
-            message: "not UTF-8 text".to_string(),
-        })?;
-        SketchProfile::from_ron(&text, path)
-    }
-
-    /// Saves atomically: writes a temporary file beside `path`, flushes it, then renames it
-    /// over `path`, so a crash never leaves a half-written profile.
-    pub fn save(&self, path: &Path) -> Result<(), ProfileError> {
-        crate::io::write_atomic(path, self.to_ron().as_bytes())
-            .map_err(|source| ProfileError::Io { path: path.to_path_buf(), source })
     }
 
     /// The default profile (module doc): every [`default_variants`] stroke of each region and
@@ -588,7 +593,7 @@ mod tests {
             Err(ProfileError::Foreign { found: None, .. })
         ));
         let newer = SketchProfile::default_profile()
-            .to_ron()
+            .to_ron().unwrap()
             .replace("version: 1", "version: 7");
         assert!(matches!(
             SketchProfile::from_ron(&newer, p),
@@ -606,7 +611,7 @@ mod tests {
             any_start: false,
         });
         assert!(matches!(
-            SketchProfile::from_ron(&broken.to_ron(), p),
+            SketchProfile::from_ron(&broken.to_ron().unwrap(), p),
             Err(ProfileError::InvalidTemplate {
                 index: 0,
                 error: StrokeError::SinglePoint,
@@ -645,12 +650,12 @@ mod tests {
     fn old_profile_files_load_with_stroke_intensity_on() {
         let mut profile = SketchProfile::new("old");
         profile.add(FaceRegion::Mouth, Expression::Happy, canonical_stroke(FaceRegion::Mouth, Expression::Happy)).unwrap();
-        let text = profile.to_ron();
+        let text = profile.to_ron().unwrap();
         let old = text.replace("stroke_intensity: true,", "");
         assert_ne!(old, text, "the field is written");
         assert!(SketchProfile::from_ron(&old, Path::new("old.ron")).unwrap().stroke_intensity);
         profile.stroke_intensity = false;
-        let back = SketchProfile::from_ron(&profile.to_ron(), Path::new("off.ron")).unwrap();
+        let back = SketchProfile::from_ron(&profile.to_ron().unwrap(), Path::new("off.ron")).unwrap();
         assert!(!back.stroke_intensity);
     }
 

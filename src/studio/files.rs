@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cutscene::{Cutscene, CutsceneInputs, LipSyncSource, PreparedCutscene};
 use crate::export;
+use crate::io::RonDocument;
 use crate::rig::FaceRigFile;
 use crate::sketch::RecognitionMode;
 

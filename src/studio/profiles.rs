@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::io::RonDocument;
 use crate::sketch::{ProfileError, RecognitionMode, SketchProfile, SketchRecognizer};
 
 use super::history::ProfileState;

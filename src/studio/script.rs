@@ -18,6 +18,7 @@ use bevy::prelude::*;
 
 use crate::cutscene::Cutscene;
 use crate::face::{Expression, FaceRegion};
+use crate::io::RonDocument;
 use crate::runtime::FrameFace;
 use crate::sketch::Stroke;
 use crate::sketch::profile::canonical_stroke;

@@ -10,10 +10,12 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
 #[cfg(feature = "bevy")]
-use bevy::asset::{Asset, AssetLoader, LoadContext, io::Reader};
+use bevy::asset::Asset;
 #[cfg(feature = "bevy")]
 use bevy::reflect::TypePath;
 use serde::{Deserialize, Serialize};
+
+use crate::io::RonDocument;
 
 use super::blink::BlinkTiming;
 use super::progress::{IntervalShape, ProgressModel, direction_of};
@@ -184,20 +186,6 @@ impl TransitionLibrary {
         out
     }
 
-    /// Reads a library from RON text; `path` names the file in errors.
-    pub fn from_ron(text: &str, path: &Path) -> Result<TransitionLibrary, LibraryError> {
-        let library: TransitionLibrary = ron::from_str(text).map_err(|e| LibraryError::Parse {
-            path: path.to_path_buf(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            message: e.code.to_string(),
-        })?;
-        if library.format_version != FORMAT_VERSION {
-            return Err(LibraryError::Version { path: path.to_path_buf(), found: library.format_version });
-        }
-        Ok(library)
-    }
-
     /// The library shipped in `assets/transitions/default.transitions.ron` (built by
     /// `sketch-face transitions` from the MIT Live Link Face takes), compiled into the crate so
     /// the data-driven interpolators work without any file. Parsed on first use, then shared.
@@ -237,27 +225,6 @@ impl TransitionLibrary {
         Ok(library)
     }
 
-    /// Loads a library file.
-    pub fn load(path: &Path) -> Result<TransitionLibrary, LibraryError> {
-        let text = std::fs::read_to_string(path).map_err(|source| LibraryError::Io { path: path.to_path_buf(), source })?;
-        TransitionLibrary::from_ron(&text, path)
-    }
-
-    /// RON text of the library.
-    pub fn to_ron(&self) -> Result<String, LibraryError> {
-        let config = ron::ser::PrettyConfig::new().depth_limit(3).indentor("  ".to_string());
-        ron::ser::to_string_pretty(self, config).map_err(|e| LibraryError::Serialize(e.to_string()))
-    }
-
-    /// Saves atomically: writes a temporary file next to `path`, then renames it over `path`.
-    pub fn save(&self, path: &Path) -> Result<(), LibraryError> {
-        let text = self.to_ron()?;
-        let io = |source| LibraryError::Io { path: path.to_path_buf(), source };
-        let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(io)?;
-        crate::io::write_atomic(path, text.as_bytes()).map_err(io)
-    }
-
     /// The paper method's curve for an interval: among the curves of the interval's region (the
     /// region itself, else whole-face curves) and direction (else any direction), the one whose
     /// own length (lead + duration) is closest to the interval's, so that it needs the least
@@ -288,33 +255,40 @@ impl TransitionLibrary {
     }
 }
 
+/// Transition libraries are RON documents (`*.transitions.ron`; see [`RonDocument`]).
+impl RonDocument for TransitionLibrary {
+    type Error = LibraryError;
+    const EXTENSION: &'static str = "transitions.ron";
+
+    /// Reads a library from RON text; `path` names the file in errors.
+    fn from_ron(text: &str, path: &Path) -> Result<TransitionLibrary, LibraryError> {
+        let library: TransitionLibrary = ron::from_str(text).map_err(|e| LibraryError::Parse {
+            path: path.to_path_buf(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        if library.format_version != FORMAT_VERSION {
+            return Err(LibraryError::Version { path: path.to_path_buf(), found: library.format_version });
+        }
+        Ok(library)
+    }
+
+    /// RON text of the library.
+    fn to_ron(&self) -> Result<String, LibraryError> {
+        let config = ron::ser::PrettyConfig::new().depth_limit(3).indentor("  ".to_string());
+        ron::ser::to_string_pretty(self, config).map_err(|e| LibraryError::Serialize(e.to_string()))
+    }
+
+    fn io_error(path: &Path, source: std::io::Error) -> LibraryError {
+        LibraryError::Io { path: path.to_path_buf(), source }
+    }
+}
+
 /// Loads `*.transitions.ron` files as [`TransitionLibrary`] assets, so a game can ship its own
 /// library (built from its own capture) and share one copy between every cutscene.
 #[cfg(feature = "bevy")]
-#[derive(Default, TypePath)]
-pub struct TransitionLibraryLoader;
-
-#[cfg(feature = "bevy")]
-impl AssetLoader for TransitionLibraryLoader {
-    type Asset = TransitionLibrary;
-    type Settings = ();
-    type Error = LibraryError;
-
-    async fn load(
-        &self,
-        reader: &mut dyn Reader,
-        _settings: &(),
-        load_context: &mut LoadContext<'_>,
-    ) -> Result<TransitionLibrary, LibraryError> {
-        let path = PathBuf::from(load_context.path().to_string());
-        let text = crate::io::read_asset_text(reader).await.map_err(|source| LibraryError::Io { path: path.clone(), source })?;
-        TransitionLibrary::from_ron(&text, &path)
-    }
-
-    fn extensions(&self) -> &[&str] {
-        &["transitions.ron"]
-    }
-}
+pub type TransitionLibraryLoader = crate::io::RonDocumentLoader<TransitionLibrary>;
 
 #[cfg(test)]
 mod tests {

@@ -24,6 +24,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::lipsync::model::ModelParams;
 use bevy_sketch_face::face::MouthShape;
 use bevy_sketch_face::lipsync::phones::{phone_openness, shape_openness};

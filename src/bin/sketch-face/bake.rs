@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use bevy_sketch_face::cutscene::{CutsceneInputs, PreparedCutscene};
 use bevy_sketch_face::export::{self, csv::live_link_face_csv};
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::rig::FaceRigFile;
 use clap::Args;
 use serde_json::json;

@@ -6,6 +6,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use bevy_sketch_face::gltf_tools::{DECODED_EXTENSIONS, decompress_gltf};
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::rig::{FaceRig, FaceRigFile, GltfInspectError, GltfTargets, inspect_gltf, inspect_gltf_bytes};
 use serde_json::{Value, json};
 

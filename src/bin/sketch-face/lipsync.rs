@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::lipsync::batch::{LineResult, analyze_lines, default_jobs, find_audio_files, script_beside};
 use bevy_sketch_face::lipsync::{CueTrack, LipSync, SUPPORTED_FORMATS, SpeakerCalibration};
 use clap::Args;
