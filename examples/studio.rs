@@ -8,7 +8,7 @@
 //! # scripted smoke run: open, a stroke on each slot, play a second, save, screenshot, quit
 //! cargo run --features studio --example studio -- --script smoke --screenshot docs/studio.png --save /tmp/x.cutscene.ron
 //! # the studio's per-frame CPU cost over 300 frames of playback
-//! cargo run --features studio --example studio -- --measure-frames 300 --character ict_face_arkit53.glb --audio line.wav
+//! cargo run --features studio,studio_profiling --example studio -- --measure-frames 300 --character ict_face_arkit53.glb --audio line.wav
 //! ```
 
 use std::path::PathBuf;
@@ -71,7 +71,13 @@ fn main() -> AppExit {
             eprintln!("error: unknown script {other:?} (known: smoke)");
             return AppExit::error();
         }
+        #[cfg(feature = "studio_profiling")]
         (None, Some(frames)) => Some(StudioScript::measure(frames)),
+        #[cfg(not(feature = "studio_profiling"))]
+        (None, Some(_)) => {
+            eprintln!("error: --measure-frames needs the studio's timers: run with --features studio,studio_profiling");
+            return AppExit::error();
+        }
         (None, None) => None,
     };
     let mut app = App::new();

@@ -28,12 +28,15 @@
 //! - [`canvas`], [`timeline`], [`curves`], [`panels`]: the UI;
 //! - [`viewport`]: the 3D view (cameras, orbit, the free central rectangle);
 //! - [`plugin`]: [`StudioPlugin`], [`StudioSettings`], [`StudioSystems`];
-//! - [`script`]: scripted runs (the smoke test) and per-frame cost measurement.
+//! - [`script`]: scripted runs (the smoke test; with `studio_profiling` a cost measurement).
+//! - `frame_costs` (feature `studio_profiling`): what the studio costs per frame.
 
 pub mod canvas;
 pub mod curves;
 pub mod dialog;
 pub mod files;
+#[cfg(feature = "studio_profiling")]
+pub mod frame_costs;
 pub mod history;
 pub mod media;
 pub mod panels;
@@ -46,6 +49,8 @@ pub mod timeline;
 pub mod viewport;
 
 pub use plugin::{StudioCharacter, StudioOpen, StudioPlugin, StudioSettings, StudioSystems, register_studio_file_source};
-pub use script::{StudioFrameCosts, StudioScript};
+#[cfg(feature = "studio_profiling")]
+pub use frame_costs::{FrameCost, StudioFrameCosts};
+pub use script::StudioScript;
 pub use state::{MessageLevel, SketchMode, StudioMessage, StudioRequest, StudioState};
 pub use viewport::StudioCamera;

@@ -37,7 +37,9 @@ use crate::cutscene::{CutsceneAsset, CutscenePlayer};
 use crate::runtime::{FaceCharacter, FaceRigBound, SketchLayer};
 use crate::sketch::{ActiveSketchProfile, SketchSystems, StrokeFinished};
 
-use super::script::{StudioFrameCosts, run_script, time_egui_pass_end, time_egui_pass_start, time_output_end, time_output_start};
+#[cfg(feature = "studio_profiling")]
+use super::frame_costs::{StudioFrameCosts, time_egui_pass_end, time_egui_pass_start, time_output_end, time_output_start};
+use super::script::run_script;
 use super::state::{CharacterStatus, StudioRequest, StudioState};
 use super::viewport;
 
@@ -193,7 +195,6 @@ impl Plugin for StudioPlugin {
             .insert_resource(StudioOpen(self.settings.start_open || self.settings.toggle_key.is_none()))
             .insert_resource(state)
             .init_resource::<StudioStage>()
-            .init_resource::<StudioFrameCosts>()
             .register_type::<StudioSettings>()
             .register_type::<StudioOpen>()
             .register_type::<StudioCharacter>()
@@ -226,6 +227,10 @@ impl Plugin for StudioPlugin {
                     .in_set(StudioSystems::View),
             )
             .add_systems(EguiPrimaryContextPass, studio_ui_system.in_set(StudioSystems::Ui))
+            .add_systems(Last, save_on_exit)
+            .add_observer(on_rig_bound);
+        #[cfg(feature = "studio_profiling")]
+        app.init_resource::<StudioFrameCosts>()
             .add_systems(PostUpdate, time_egui_pass_start.before(bevy_egui::EguiPostUpdateSet::EndPass))
             .add_systems(
                 PostUpdate,
@@ -234,9 +239,7 @@ impl Plugin for StudioPlugin {
                     .after(bevy_egui::EguiPostUpdateSet::EndPass)
                     .before(bevy_egui::EguiPostUpdateSet::ProcessOutput),
             )
-            .add_systems(PostUpdate, time_output_end.after(bevy_egui::EguiPostUpdateSet::ProcessOutput))
-            .add_systems(Last, save_on_exit)
-            .add_observer(on_rig_bound);
+            .add_systems(PostUpdate, time_output_end.after(bevy_egui::EguiPostUpdateSet::ProcessOutput));
     }
 }
 
@@ -270,9 +273,15 @@ fn toggle_studio(settings: Res<StudioSettings>, keys: Res<ButtonInput<KeyCode>>,
     }
 }
 
-fn tick_state(time: Res<Time<Real>>, mut state: ResMut<StudioState>, mut costs: ResMut<StudioFrameCosts>) {
+fn tick_state(
+    time: Res<Time<Real>>,
+    mut state: ResMut<StudioState>,
+    #[cfg(feature = "studio_profiling")] mut costs: ResMut<StudioFrameCosts>,
+) {
+    #[cfg(feature = "studio_profiling")]
     let start = std::time::Instant::now();
     state.tick(time.delta_secs_f64());
+    #[cfg(feature = "studio_profiling")]
     costs.add_systems(start.elapsed());
 }
 
@@ -315,8 +324,9 @@ fn apply_requests(
     mut commands: Commands,
     mut strokes: MessageWriter<StrokeFinished>,
     mut exit: MessageWriter<AppExit>,
-    mut costs: ResMut<StudioFrameCosts>,
+    #[cfg(feature = "studio_profiling")] mut costs: ResMut<StudioFrameCosts>,
 ) {
+    #[cfg(feature = "studio_profiling")]
     let start = std::time::Instant::now();
     for request in state.take_requests() {
         match request {
@@ -374,6 +384,7 @@ fn apply_requests(
             }
         }
     }
+    #[cfg(feature = "studio_profiling")]
     costs.add_systems(start.elapsed());
 }
 
@@ -424,8 +435,9 @@ fn sync_cutscene(
     mut players: Query<&mut CutscenePlayer>,
     mut profile: ResMut<ActiveSketchProfile>,
     mut commands: Commands,
-    mut costs: ResMut<StudioFrameCosts>,
+    #[cfg(feature = "studio_profiling")] mut costs: ResMut<StudioFrameCosts>,
 ) {
+    #[cfg(feature = "studio_profiling")]
     let start = std::time::Instant::now();
     // the game's sketch input (and anything else reading the active profile) reads the same way
     if profile.profile() != state.profiles().active() || profile.recognizer().settings().mode != state.profiles().mode() {
@@ -434,6 +446,7 @@ fn sync_cutscene(
         }
     }
     if !open.0 || !stage.installed {
+        #[cfg(feature = "studio_profiling")]
         costs.add_systems(start.elapsed());
         return;
     }
@@ -449,6 +462,7 @@ fn sync_cutscene(
                 state.transport.playhead = t;
             }
         }
+        #[cfg(feature = "studio_profiling")]
         costs.add_systems(start.elapsed());
         return;
     };
@@ -490,6 +504,7 @@ fn sync_cutscene(
     player.looping = state.transport.looping;
     let (t, playing) = (player.time(), player.is_playing());
     state.sync_from_player(t, playing);
+    #[cfg(feature = "studio_profiling")]
     costs.add_systems(start.elapsed());
 }
 
@@ -560,8 +575,9 @@ fn studio_ui_system(
     open: Res<StudioOpen>,
     mut state: ResMut<StudioState>,
     mut styled: Local<bool>,
-    mut costs: ResMut<StudioFrameCosts>,
+    #[cfg(feature = "studio_profiling")] mut costs: ResMut<StudioFrameCosts>,
 ) -> Result {
+    #[cfg(feature = "studio_profiling")]
     let start = std::time::Instant::now();
     let ctx = contexts.ctx_mut()?;
     if !*styled {
@@ -578,6 +594,7 @@ fn studio_ui_system(
         bevy_egui::egui::UiBuilder::new().layer_id(bevy_egui::egui::LayerId::background()).max_rect(ctx.viewport_rect()),
     );
     super::panels::studio_ui(&mut root, &mut state);
+    #[cfg(feature = "studio_profiling")]
     costs.add_ui(start.elapsed());
     Ok(())
 }
