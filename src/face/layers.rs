@@ -3,8 +3,8 @@
 //!
 //! Each source writes its own [`LayerPose`]: the values it wants and, per channel group, how
 //! strongly it wants them ([`LayerWeights`]). [`compose`] starts from the base pose (the
-//! `FacePose` user code writes) and lays the layers over it in a fixed order, the documented
-//! [`LAYER_ORDER`]:
+//! `FacePose` user code writes) and lays the layers over it bottom to top, in the order given
+//! (the Bevy layer's order, with the components, is `runtime::layers::LAYER_ORDER`):
 //!
 //! - **expressions**, per region: `E = E_below + w (E_layer - E_below)`, so a layer of weight 1
 //!   replaces what is below it in that region, 0 leaves it, and a sketch over one eye leaves the
@@ -87,26 +87,6 @@ impl LayerPose {
     }
 }
 
-/// The sources, bottom to top: the order in which [`compose`] lays their layers over the base.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[cfg_attr(feature = "bevy", derive(Reflect))]
-pub enum LayerSource {
-    /// Where the eyes look: look-at and idle eyes ([`crate::gaze`]), under everything that
-    /// might key the eyes.
-    Gaze,
-    /// A playing cutscene (keys, its lip-sync and its blinks).
-    Cutscene,
-    /// Lip-sync playback of a line or live voice, outside a cutscene.
-    LipSync,
-    /// Strokes being sketched (the studio's and the in-game sketch input).
-    Sketch,
-    /// Procedural blinks outside a cutscene.
-    Blink,
-}
-
-/// [`LayerSource`]s bottom to top. The base (user code's `FacePose`) lies under all of them.
-pub const LAYER_ORDER: [LayerSource; 5] = [LayerSource::Gaze, LayerSource::Cutscene, LayerSource::LipSync, LayerSource::Sketch, LayerSource::Blink];
-
 fn lerp(a: f32, b: f32, w: f32) -> f32 {
     // `(1 - w) a + w b` gives exactly `a` at 0 and exactly `b` at 1.
     (1.0 - w) * a + w * b
@@ -117,7 +97,7 @@ fn weight(w: f32) -> f32 {
     if w.is_finite() { w.clamp(0.0, 1.0) } else { 0.0 }
 }
 
-/// Composes `base` and `layers` (bottom to top, see [`LAYER_ORDER`]) into `out`, by the rules of
+/// Composes `base` and `layers` (bottom to top) into `out`, by the rules of
 /// the module docs. Reuses `out`'s override storage: allocation-free once the override names are
 /// known.
 pub fn compose<'a>(base: &FacePose, layers: impl IntoIterator<Item = &'a LayerPose>, out: &mut FacePose) {

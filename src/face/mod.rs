@@ -8,7 +8,7 @@
 
 pub mod layers;
 
-pub use layers::{LayerPose, LayerSource, LayerWeights, compose};
+pub use layers::{LayerPose, LayerWeights, compose};
 
 #[cfg(feature = "bevy")]
 use bevy::prelude::*;

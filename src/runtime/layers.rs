@@ -1,5 +1,6 @@
-//! The Bevy side of face layers ([`crate::face::layers`]): one component per source, merged by
-//! one system, so no writer of a face overwrites another by system order.
+//! Face layers in Bevy: one component per source, their order ([`LAYER_ORDER`], here beside the
+//! components it orders), and one system merging them with [`crate::face::layers`]'s ECS-free
+//! composition, so no writer of a face overwrites another by system order.
 //!
 //! | component | written by | claims |
 //! |---|---|---|
@@ -12,7 +13,7 @@
 //!
 //! Sources write their layer in `Update`, or in `PostUpdate` in [`FaceSystems::Layers`]
 //! (`FaceSystems` is in the runtime module); [`compose_face_layers`] then merges the base and every
-//! layer in [`LAYER_ORDER`](crate::face::layers::LAYER_ORDER) into [`ComposedFacePose`] in
+//! layer in [`LAYER_ORDER`] into [`ComposedFacePose`] in
 //! [`FaceSystems::Compose`], and only when one of them changed; [`FaceSystems::Apply`] writes the
 //! composed pose into `MorphWeights`.
 //!
@@ -27,8 +28,36 @@ use crate::face::{FacePose, LayerPose, LayerWeights, compose};
 
 use super::FaceRuntimeSettings;
 
+/// The sources of face layers, bottom to top: the order in which their layers are laid over
+/// the base ([`LAYER_ORDER`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
+pub enum LayerSource {
+    /// Where the eyes look: look-at and idle eyes ([`crate::gaze`]), under everything that
+    /// might key the eyes.
+    Gaze,
+    /// A playing cutscene (keys, its lip-sync and its blinks).
+    Cutscene,
+    /// Lip-sync playback of a line or live voice, outside a cutscene.
+    LipSync,
+    /// Strokes being sketched (the studio's and the in-game sketch input).
+    Sketch,
+    /// Procedural blinks outside a cutscene.
+    Blink,
+}
+
+/// [`LayerSource`]s bottom to top. The base (user code's `FacePose`) lies under all of them;
+/// [`compose_face_layers`] composes the components in this order (a unit test checks that the
+/// components' sources read in it).
+pub const LAYER_ORDER: [LayerSource; 5] = [LayerSource::Gaze, LayerSource::Cutscene, LayerSource::LipSync, LayerSource::Sketch, LayerSource::Blink];
+
+/// A layer component: its source, whose place in [`LAYER_ORDER`] is its place in the face.
+pub trait FaceLayer: Component {
+    /// Which source writes it.
+    const SOURCE: LayerSource;
+}
+
 macro_rules! layer_component {
-    ($(#[$doc:meta])* $name:ident, $weights:expr) => {
+    ($(#[$doc:meta])* $name:ident, $source:expr, $weights:expr) => {
         $(#[$doc])*
         #[derive(Component, Clone, Debug, PartialEq, Reflect, Deref, DerefMut)]
         #[reflect(Component, Default, Clone, Debug)]
@@ -39,6 +68,10 @@ macro_rules! layer_component {
                 $name(LayerPose::claiming($weights))
             }
         }
+
+        impl FaceLayer for $name {
+            const SOURCE: LayerSource = $source;
+        }
     };
 }
 
@@ -46,6 +79,7 @@ layer_component!(
     /// Where the eyes look, written by `AutoGaze` (look-at and idle eyes). Claims the gaze by
     /// default.
     GazeLayer,
+    LayerSource::Gaze,
     LayerWeights::GAZE
 );
 layer_component!(
@@ -55,23 +89,27 @@ layer_component!(
     /// [`PreparedCutscene::gaze_claim`](crate::cutscene::PreparedCutscene::gaze_claim)), so
     /// without one the eyes below it keep moving.
     CutsceneLayer,
+    LayerSource::Cutscene,
     LayerWeights { gaze: 0.0, ..LayerWeights::ALL }
 );
 layer_component!(
     /// Lip-sync's contribution (mouth shapes, jaw and speech strength), written by lip-sync
     /// playback and live voice. Claims the speech channels by default.
     LipSyncLayer,
+    LayerSource::LipSync,
     LayerWeights::SPEECH
 );
 layer_component!(
     /// Sketch input's contribution: each region claimed once a stroke was recognized for it.
     /// Claims nothing until then.
     SketchLayer,
+    LayerSource::Sketch,
     LayerWeights::NONE
 );
 layer_component!(
     /// Procedural blinks' contribution, written by `AutoBlink`. Claims the blinks by default.
     BlinkLayer,
+    LayerSource::Blink,
     LayerWeights::BLINK
 );
 
@@ -228,6 +266,16 @@ mod tests {
 
     fn composed(world: &World, face: Entity) -> FacePose {
         world.get::<ComposedFacePose>(face).unwrap().pose().clone()
+    }
+
+    #[test]
+    fn the_components_are_composed_in_the_layer_order() {
+        // the order of FaceLayersQuery, and so of compose_layered's list
+        let sources = [GazeLayer::SOURCE, CutsceneLayer::SOURCE, LipSyncLayer::SOURCE, SketchLayer::SOURCE, BlinkLayer::SOURCE];
+        assert_eq!(sources, LAYER_ORDER);
+        let mut sorted = LAYER_ORDER;
+        sorted.sort();
+        assert_eq!(sorted, LAYER_ORDER, "the enum's own order is the layer order");
     }
 
     #[test]

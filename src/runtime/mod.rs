@@ -22,7 +22,10 @@ pub mod layers;
 pub use blinks::{AutoBlink, drive_auto_blinks};
 pub use gaze::{AutoGaze, CutsceneLookAt, GazeJoints, LookAt, drive_gaze, find_gaze_joints, turn_gaze_joints};
 pub use framing::{FaceMeshes, FrameFace, estimated_eyes_center, face_bounds, face_focus, face_front, frame_faces, framing_transform, framing_transform_from};
-pub use layers::{BlinkLayer, ComposedFacePose, CutsceneLayer, GazeLayer, LipSyncLayer, SketchLayer, compose_face_layers};
+pub use layers::{
+    BlinkLayer, ComposedFacePose, CutsceneLayer, FaceLayer, GazeLayer, LAYER_ORDER, LayerSource, LipSyncLayer, SketchLayer,
+    compose_face_layers,
+};
 
 use std::path::Path;
 use std::sync::Arc;
