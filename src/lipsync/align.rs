@@ -244,6 +244,10 @@ pub struct Stretch {
     pub end: f64,
     /// Where its mouth comes from.
     pub source: StretchSource,
+    /// Seconds of it the analysis without the script hears as speech (its frames whose silence
+    /// probability is below one half), so a report can say how much of the speech, not of the
+    /// audio, followed the script.
+    pub speech: f64,
 }
 
 /// One aligned phone.
@@ -312,7 +316,16 @@ impl AlignmentReport {
         self.stretches.iter().any(|s| s.source != StretchSource::Script)
     }
 
-    /// One line for logs: share of the audio from the script and each fallback reason.
+    /// Seconds of speech (as the analysis without the script hears it) and how many of them
+    /// followed the script.
+    pub fn speech_seconds(&self) -> (f64, f64) {
+        let speech = self.stretches.iter().map(|s| s.speech).sum();
+        let followed = self.stretches.iter().filter(|s| s.source == StretchSource::Script).map(|s| s.speech).sum();
+        (speech, followed)
+    }
+
+    /// One line for logs: share of the audio and of the speech from the script, and each
+    /// fallback reason with how much speech it holds.
     pub fn summary(&self) -> String {
         summary_of(&self.stretches, self.duration)
     }
@@ -321,23 +334,31 @@ impl AlignmentReport {
 /// [`AlignmentReport::summary`] from the stretches alone (all a cached analysis keeps).
 pub fn summary_of(stretches: &[Stretch], duration: f64) -> String {
     let fallback_seconds: f64 = stretches.iter().filter(|s| s.source != StretchSource::Script).map(|s| s.end - s.start).sum();
-    let mut reasons: Vec<(FallbackReason, f64)> = Vec::new();
+    let mut reasons: Vec<(FallbackReason, f64, f64)> = Vec::new();
     for s in stretches {
         if let StretchSource::Fallback(r) = s.source {
-            match reasons.iter_mut().find(|(q, _)| *q == r) {
-                Some((_, t)) => *t += s.end - s.start,
-                None => reasons.push((r, s.end - s.start)),
+            match reasons.iter_mut().find(|(q, _, _)| *q == r) {
+                Some((_, t, speech)) => {
+                    *t += s.end - s.start;
+                    *speech += s.speech;
+                }
+                None => reasons.push((r, s.end - s.start, s.speech)),
             }
         }
     }
+    let speech: f64 = stretches.iter().map(|s| s.speech).sum();
+    let followed: f64 = stretches.iter().filter(|s| s.source == StretchSource::Script).map(|s| s.speech).sum();
     let mut text = format!(
         "{:.1} of {:.1} s from the script",
         // rounding can leave a tiny negative when all of it fell back: never print "-0.0"
         (duration - fallback_seconds).max(0.0),
         duration
     );
-    for (r, t) in reasons {
-        text.push_str(&format!(", {t:.1} s fallback ({r:?})"));
+    if speech > 0.0 {
+        text.push_str(&format!(" ({:.0} % of the {speech:.1} s of speech)", 100.0 * followed / speech));
+    }
+    for (r, t, speech) in reasons {
+        text.push_str(&format!(", {t:.1} s fallback ({r:?}, {speech:.1} s of it speech)"));
     }
     text
 }
@@ -1018,6 +1039,9 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
         &other_language
     };
     let duration = frames.len() as f64 * FRAME_SECONDS;
+    // speech as the analysis without the script hears it, before the script rewrites the frames
+    let heard_speech: Vec<bool> = frames.iter().map(|f| f.groups[PhoneGroup::Silence.index()] < 0.5).collect();
+    let speech_in = |a: usize, b: usize| heard_speech[a..b].iter().filter(|&&s| s).count() as f64 * FRAME_SECONDS;
     let (mut labels, gap, heard_silence, whole) = search(frames, transcript, p, BACKPOINTER_CELLS);
     lengthen_filled_pause_nasals(&mut labels, transcript, p.filled_pause_nasal_share);
     let t_len = frames.len();
@@ -1025,7 +1049,7 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
     let mut report = AlignmentReport { duration, ..AlignmentReport::default() };
     if let Some(reason) = whole {
         if t_len > 0 {
-            report.stretches.push(Stretch { start: 0.0, end: duration, source: StretchSource::Fallback(reason) });
+            report.stretches.push(Stretch { start: 0.0, end: duration, source: StretchSource::Fallback(reason), speech: speech_in(0, t_len) });
         }
         return report;
     }
@@ -1110,7 +1134,8 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
     }
     if word_frames > 0 && poor_frames as f32 > p.whole_fallback_share * word_frames as f32 {
         report.words.iter_mut().for_each(|w| w.fell_back = true);
-        report.stretches = vec![Stretch { start: 0.0, end: duration, source: StretchSource::Fallback(FallbackReason::PoorFit) }];
+        report.stretches =
+            vec![Stretch { start: 0.0, end: duration, source: StretchSource::Fallback(FallbackReason::PoorFit), speech: speech_in(0, t_len) }];
         return report;
     }
     // a pause between two fallen-back stretches belongs to them (the mouth must not snap shut
@@ -1134,7 +1159,7 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
     let mut start = 0;
     for t in 1..=t_len {
         if t == t_len || source[t] != source[start] {
-            report.stretches.push(Stretch { start: at(start), end: at(t), source: source[start] });
+            report.stretches.push(Stretch { start: at(start), end: at(t), source: source[start], speech: speech_in(start, t) });
             start = t;
         }
     }

@@ -414,6 +414,15 @@ mod tests {
         for (a, b) in plain.words.iter().zip(&late.words) {
             assert!((b.start - a.start - 3.0).abs() <= 0.03, "{a:?} vs {b:?}");
         }
+        // the report counts speech, not audio: the 3 s of silence add audio but no speech, so
+        // the share of the speech from the script stays while the share of the audio rises
+        let ((speech, followed), (late_speech, late_followed)) = (plain.speech_seconds(), late.speech_seconds());
+        assert!(speech > 3.0 && speech < plain.duration, "{speech} s of speech in {} s", plain.duration);
+        // (the per-line prior moves a few frames' silence probability: 5.64 s and 5.77 s measured)
+        assert!((late_speech - speech).abs() <= 0.2, "{late_speech} against {speech}");
+        assert!(followed <= speech && late_followed <= late_speech);
+        assert!((late_followed / late_speech - followed / speech).abs() <= 0.1);
+        assert!(late.summary().contains("% of the"), "{}", late.summary());
     }
 
     /// A two-minute line (the demo line 17 times, 0.3 s apart, with its script 17 times) aligns

@@ -127,9 +127,11 @@ impl MouthCurve {
 /// Magic bytes of a mouth curve file (a cache of one analysis).
 const FILE_MAGIC: &[u8; 8] = b"BSFMOUTH";
 /// Version of the mouth curve file layout.
-const FILE_VERSION: u32 = 2;
-/// Bytes per stored stretch: start and end (f64), and its source's code.
-const STRETCH_BYTES: usize = 8 + 8 + 1;
+const FILE_VERSION: u32 = 3;
+/// Bytes per stored stretch: start and end (f64), its source's code, and its speech seconds (f64).
+const STRETCH_BYTES: usize = 8 + 8 + 1 + 8;
+/// A stretch of a version 2 file, which had no speech seconds.
+const STRETCH_BYTES_V2: usize = 8 + 8 + 1;
 
 /// Header bytes: magic, version, source hash, duration, frame count.
 const FILE_HEADER: usize = 8 + 4 + 32 + 8 + 4;
@@ -197,6 +199,7 @@ impl MouthCurve {
             out.extend_from_slice(&s.start.to_le_bytes());
             out.extend_from_slice(&s.end.to_le_bytes());
             out.push(source_code(s.source));
+            out.extend_from_slice(&s.speech.to_le_bytes());
         }
         out
     }
@@ -224,7 +227,7 @@ impl MouthCurve {
         let frame_bytes = count.saturating_mul(CHANNELS * 2);
         let (frame_data, rest) = match version {
             1 if body.len() == frame_bytes => (body, &[][..]),
-            2 if body.len() >= frame_bytes.saturating_add(4) => body.split_at(frame_bytes),
+            2 | 3 if body.len() >= frame_bytes.saturating_add(4) => body.split_at(frame_bytes),
             _ => return Err(CurveFileError::Invalid("frame data does not match its count")),
         };
         let frames = frame_data
@@ -232,20 +235,26 @@ impl MouthCurve {
             .map(|c| std::array::from_fn(|k| u16::from_le_bytes([c[2 * k], c[2 * k + 1]])))
             .collect();
         let mut stretches = Vec::new();
-        if version == 2 {
+        if version >= 2 {
             let stretch_count = u32::from_le_bytes([rest[0], rest[1], rest[2], rest[3]]) as usize;
             let data = &rest[4..];
-            if data.len() != stretch_count.saturating_mul(STRETCH_BYTES) {
+            let size = if version == 2 { STRETCH_BYTES_V2 } else { STRETCH_BYTES };
+            if data.len() != stretch_count.saturating_mul(size) {
                 return Err(CurveFileError::Invalid("stretch data does not match its count"));
             }
-            for s in data.chunks_exact(STRETCH_BYTES) {
+            for s in data.chunks_exact(size) {
                 let f64_at = |i: usize| f64::from_le_bytes(s[i..i + 8].try_into().expect("8 bytes"));
                 let (start, end) = (f64_at(0), f64_at(8));
                 let source = source_of(s[16]).ok_or(CurveFileError::Invalid("unknown stretch source"))?;
                 if !(start.is_finite() && end.is_finite() && start <= end) {
                     return Err(CurveFileError::Invalid("a stretch's times are out of order"));
                 }
-                stretches.push(Stretch { start, end, source });
+                // version 2 kept no speech seconds: the whole stretch counts
+                let speech = if version == 2 { end - start } else { f64_at(17) };
+                if !(speech.is_finite() && (0.0..=end - start + 1e-6).contains(&speech)) {
+                    return Err(CurveFileError::Invalid("a stretch's speech seconds are out of range"));
+                }
+                stretches.push(Stretch { start, end, source, speech });
             }
         }
         Ok(CurveFile { curve: MouthCurve { frames, duration }, source_hash: hash, stretches })
@@ -321,18 +330,19 @@ mod tests {
         let curve = crate::lipsync::LipSync::new().curve(&speechlike()).unwrap().output;
         let hash = [7u8; 32];
         let stretches = [
-            Stretch { start: 0.0, end: 0.4, source: StretchSource::Script },
-            Stretch { start: 0.4, end: 1.1, source: StretchSource::Fallback(FallbackReason::NonSpeech) },
+            Stretch { start: 0.0, end: 0.4, source: StretchSource::Script, speech: 0.3 },
+            Stretch { start: 0.4, end: 1.1, source: StretchSource::Fallback(FallbackReason::NonSpeech), speech: 0.0 },
         ];
         let with_stretches = curve.to_bytes(&hash, &stretches);
         let read = MouthCurve::from_bytes(&with_stretches).unwrap();
         assert_eq!(read, CurveFile { curve: curve.clone(), source_hash: hash, stretches: stretches.to_vec() });
         for reason in FallbackReason::ALL {
-            let one = [Stretch { start: 0.0, end: 1.0, source: StretchSource::Fallback(reason) }];
+            let one = [Stretch { start: 0.0, end: 1.0, source: StretchSource::Fallback(reason), speech: 0.5 }];
             assert_eq!(MouthCurve::from_bytes(&curve.to_bytes(&hash, &one)).unwrap().stretches, one);
         }
         let mut unknown = with_stretches.clone();
-        *unknown.last_mut().unwrap() = 200;
+        let source_byte = unknown.len() - 9;
+        unknown[source_byte] = 200;
         assert_eq!(MouthCurve::from_bytes(&unknown).unwrap_err(), CurveFileError::Invalid("unknown stretch source"));
         let bytes = curve.to_bytes(&hash, &[]);
         assert_eq!(MouthCurve::from_bytes(&bytes).unwrap(), CurveFile { curve: curve.clone(), source_hash: hash, stretches: vec![] });

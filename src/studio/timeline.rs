@@ -386,10 +386,16 @@ pub fn script_strip(g: &TimelineGeometry) -> egui::Rect {
 /// A stretch in words, for its hover text.
 pub fn describe_stretch(s: &Stretch) -> String {
     match s.source {
-        StretchSource::Script => format!("{:.2}-{:.2} s: the mouth follows the script", s.start, s.end),
-        StretchSource::Fallback(reason) => {
-            format!("{:.2}-{:.2} s: fell back to the analysis without the script: {}", s.start, s.end, reason.describe())
+        StretchSource::Script => {
+            format!("{:.2}-{:.2} s ({:.1} s of speech): the mouth follows the script", s.start, s.end, s.speech)
         }
+        StretchSource::Fallback(reason) => format!(
+            "{:.2}-{:.2} s ({:.1} s of speech): fell back to the analysis without the script: {}",
+            s.start,
+            s.end,
+            s.speech,
+            reason.describe()
+        ),
     }
 }
 
