@@ -3,7 +3,8 @@
 espeak-ng (Debian package `espeak-ng`), to choose designs for issue 19 on data that is not the
 shared `speech/multilingual` set.
 
-usage: gen_espeak_multilingual.py OUT_DIR [--count N] [--seed S] [--spontaneous]
+usage: gen_espeak_multilingual.py OUT_DIR [--count N] [--seed S] [--spontaneous] [--languages fr,es,de,it,pt]
+                                  [--voice pt=pt-br]
 
 Writes OUT_DIR/mNNNNN.wav (22.05 kHz mono 16-bit), OUT_DIR/mNNNNN.phones.tsv (`start<TAB>end<TAB>
 PHONE`, the ARPAbet mouth phones of `assets/lipsync/ipa_phones.tsv`, `sil` for pauses; times from
@@ -11,7 +12,8 @@ espeak-ng's phoneme events in IPA), OUT_DIR/all.manifest (`id<TAB>phones.tsv<TAB
 OUT_DIR/transcripts.tsv (`id<TAB>language<TAB>text`, what `lipsync_benchmark --transcripts`
 reads). Languages take turns; each line is a random sequence of common words of its language
 (the lists below, the project's own), spoken by a voice variant of that language at a random rate,
-pitch and range. --spontaneous adds what the script omits: each language's filled pauses and a
+pitch and range (--languages picks some, --voice pt=pt-br another espeak-ng voice for one).
+--spontaneous adds what the script omits: each language's filled pauses and a
 repeated word, a long pause, leading and trailing silence, a random level (0 to -30 dB).
 Deterministic for a seed and espeak-ng version; standard library and libespeak-ng.so.1 only.
 """
@@ -115,6 +117,12 @@ def main():
     count = int(args[args.index("--count") + 1]) if "--count" in args else 100
     seed = int(args[args.index("--seed") + 1]) if "--seed" in args else 1
     spont = "--spontaneous" in args
+    chosen = args[args.index("--languages") + 1].split(",") if "--languages" in args else sorted(WORDS)
+    voices = dict(VOICE)
+    for i, a in enumerate(args):
+        if a == "--voice":
+            lang, _, voice = args[i + 1].partition("=")
+            voices[lang] = voice
     os.makedirs(out, exist_ok=True)
     inventory = read_inventory()
     lib = ctypes.CDLL("libespeak-ng.so.1")
@@ -137,12 +145,12 @@ def main():
     callback = CALLBACK(on_synth)
     lib.espeak_SetSynthCallback(callback)
     rng = random.Random(seed)
-    languages = sorted(WORDS)
+    languages = [l for l in sorted(WORDS) if l in chosen]
     words = {l: WORDS[l].split() for l in languages}
     unknown, manifest, scripts = {}, [], []
     for u in range(count):
         lang = languages[u % len(languages)]
-        voice = VOICE[lang] + rng.choice(VARIANTS)
+        voice = voices[lang] + rng.choice(VARIANTS)
         lib.espeak_SetVoiceByName(voice.encode())
         lib.espeak_SetParameter(RATE, rng.randint(120, 230), 0)
         lib.espeak_SetParameter(PITCH, rng.randint(15, 85), 0)
