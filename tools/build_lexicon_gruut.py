@@ -28,6 +28,7 @@ import os
 import sqlite3
 import struct
 import sys
+import unicodedata
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import build_lexicon as base  # noqa: E402
@@ -52,7 +53,7 @@ def split_phones(text, inventory):
     """gruut's space-separated phonemes as inventory phones; None when one is unknown."""
     out = []
     longest = max(len(k) for k in inventory)
-    for token in text.split():
+    for token in unicodedata.normalize("NFC", text).split():
         token = token.translate(MARKS)
         i = 0
         while i < len(token):

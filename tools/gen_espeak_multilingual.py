@@ -20,7 +20,9 @@ Deterministic for a seed and espeak-ng version; standard library and libespeak-n
 import ctypes
 import os
 import random
+import re
 import sys
+import unicodedata
 import wave
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -93,7 +95,8 @@ def read_inventory():
 
 def mouth_phones(name, inventory, unknown):
     """espeak-ng's IPA for one phoneme event as ARPAbet mouth phones (longest match)."""
-    text = name.translate(MARKS).strip()
+    # language switches such as "(en)" and syllable hyphens are not phones
+    text = re.sub(r"\([a-z-]+\)", "", unicodedata.normalize("NFC", name)).translate(MARKS).replace("-", "").strip()
     out, i = [], 0
     longest = max(len(k) for k in inventory)
     while i < len(text):
@@ -219,7 +222,7 @@ def main():
             w.writeframes(b"".join(int(s).to_bytes(2, "little", signed=True) for s in samples))
         with open(os.path.join(out, ident + ".phones.tsv"), "w") as f:
             f.write("".join("%.4f\t%.4f\t%s\n" % r for r in rows))
-        manifest.append("%s\t%s.phones.tsv\t%s.wav" % (ident, ident, ident))
+        manifest.append("%s\t%s.phones.tsv\t%s.wav\tmultilingual:%s" % (ident, ident, ident, voice))
         scripts.append("%s\t%s\t%s" % (ident, lang, text))
     with open(os.path.join(out, "all.manifest"), "w") as f:
         f.write("# espeak-ng multilingual corpus, seed %d (tools/gen_espeak_multilingual.py)\n" % seed + "\n".join(manifest) + "\n")

@@ -14,6 +14,26 @@ const TABLE: &str = include_str!("../../assets/lipsync/ipa_phones.tsv");
 /// Marks removed before lookup: primary and secondary stress, length, non-syllabic, tie bar.
 const MARKS: [char; 5] = ['ˈ', 'ˌ', 'ː', '\u{032F}', '\u{0361}'];
 
+/// The table writes these nasal vowels precomposed (NFC); text may hold them as a vowel and a
+/// combining tilde.
+const PRECOMPOSED: [(char, char); 5] = [('a', 'ã'), ('e', 'ẽ'), ('i', 'ĩ'), ('o', 'õ'), ('u', 'ũ')];
+
+/// `text` without marks, with a vowel and a combining tilde composed where the table does.
+fn clean(text: &str) -> Vec<char> {
+    let mut out: Vec<char> = Vec::with_capacity(text.len());
+    for c in text.chars().filter(|c| !MARKS.contains(c)) {
+        if c == '\u{0303}'
+            && let Some(last) = out.last_mut()
+            && let Some(&(_, composed)) = PRECOMPOSED.iter().find(|(base, _)| base == last)
+        {
+            *last = composed;
+            continue;
+        }
+        out.push(c);
+    }
+    out
+}
+
 /// One phone of the inventory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IpaPhone {
@@ -45,14 +65,14 @@ pub fn inventory() -> &'static [IpaPhone] {
 
 /// The inventory's phone for one IPA symbol (marks are removed first).
 pub fn phone(symbol: &str) -> Option<&'static IpaPhone> {
-    let clean: String = symbol.chars().filter(|c| !MARKS.contains(c)).collect();
+    let clean: String = clean(symbol).into_iter().collect();
     inventory().iter().find(|p| p.symbol == clean)
 }
 
 /// An IPA text as inventory phones, longest match first, whitespace separating nothing but
 /// words (`"ʒə sɥi"`, `"ˈkaːzɐ"`); the first text it cannot read is the error.
 pub fn parse(text: &str) -> Result<Vec<&'static IpaPhone>, String> {
-    let clean: Vec<char> = text.chars().filter(|c| !MARKS.contains(c)).collect();
+    let clean = clean(text);
     let longest = inventory().iter().map(|p| p.symbol.chars().count()).max().unwrap_or(1);
     let mut out = Vec::new();
     let mut i = 0;
@@ -126,6 +146,7 @@ mod tests {
         assert_eq!(symbols("ʒə sɥi"), "ʒ ə s ɥ i");
         assert_eq!(symbols("ˈtsaɪ̯t"), "ts aɪ t");
         assert_eq!(symbols("bɔ̃ʒuʁ"), "b ɔ̃ ʒ u ʁ");
+        assert_eq!(symbols("u\u{303}"), "ũ", "a decomposed nasal vowel is the table's precomposed one");
         assert_eq!(parse("ab§c"), Err("§c".to_string()));
         assert!(parse("").unwrap().is_empty());
     }
