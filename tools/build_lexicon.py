@@ -240,6 +240,34 @@ def accuracy(rules, pairs):
     return words / max(1, len(pairs)), errors / max(1, phones)
 
 
+def encode_body(entries, rules, phone_byte, key_bytes):
+    """The dictionary and rule sections of the asset (after the magic and any header): `entries`
+    (word bytes, phone codes), sorted and front-coded; the rules' outputs with `phone_byte` per
+    phone and their windows as `key_bytes(key)`. Returns the bytes and the output count."""
+    blob = bytearray(struct.pack("<I", len(entries)))
+    previous = b""
+    for word, codes in sorted(entries):
+        shared = 0
+        while shared < min(len(word), len(previous), 255) and word[shared] == previous[shared]:
+            shared += 1
+        suffix = word[shared:]
+        blob += bytes([shared, len(suffix)]) + suffix + bytes([len(codes)]) + bytes(codes)
+        previous = word
+    outputs = sorted({chunk for r in rules for chunk in r.values()}, key=lambda c: (len(c), c))
+    output_index = {c: i for i, c in enumerate(outputs)}
+    assert len(outputs) < 256
+    blob.append(len(outputs))
+    for chunk in outputs:
+        blob.append(len(chunk))
+        blob += bytes(phone_byte(p) for p in chunk)
+    blob.append(len(LEVELS))
+    for (left, right), table in zip(LEVELS, rules):
+        blob += bytes([left, right]) + struct.pack("<I", len(table))
+        for key in sorted(table, key=key_bytes):
+            blob += key_bytes(key) + bytes([output_index[table[key]]])
+    return blob, len(outputs)
+
+
 def main():
     args = sys.argv[1:]
     if len(args) < 2:
@@ -279,34 +307,14 @@ def main():
     say("chosen min count %d; held-back test words (FNV-1a %% %d == 0): %d, word accuracy %.3f, phone error rate %.3f"
         % (best[0], HOLD, len(test), word_acc, per))
 
-    outputs = sorted({chunk for r in rules for chunk in r.values()}, key=lambda c: (len(c), c))
-    output_index = {c: i for i, c in enumerate(outputs)}
-    blob = bytearray(b"LSYNLEX1")
-    entries = sorted((w.encode(), codes) for w, codes in words.items())
-    blob += struct.pack("<I", len(entries))
-    previous = b""
-    for word, codes in entries:
-        shared = 0
-        while shared < min(len(word), len(previous), 255) and word[shared] == previous[shared]:
-            shared += 1
-        suffix = word[shared:]
-        blob += bytes([shared, len(suffix)]) + suffix + bytes([len(codes)]) + bytes(codes)
-        previous = word
-    assert len(outputs) < 256
-    blob.append(len(outputs))
-    for chunk in outputs:
-        blob.append(len(chunk))
-        blob += bytes(PHONE_INDEX[p] * 4 + 3 for p in chunk)
-    blob.append(len(LEVELS))
-    for (left, right), table in zip(LEVELS, rules):
-        blob += bytes([left, right]) + struct.pack("<I", len(table))
-        for key in sorted(table, key=lambda k: k.encode()):
-            blob += key.encode() + bytes([output_index[table[key]]])
+    entries = [(w.encode(), codes) for w, codes in words.items()]
+    body, output_count = encode_body(entries, rules, lambda p: PHONE_INDEX[p] * 4 + 3, str.encode)
+    blob = bytearray(b"LSYNLEX1") + body
     with open(out + ".tmp", "wb") as f:
         f.write(blob)
     import os
     os.replace(out + ".tmp", out)
-    say("wrote %s: %d bytes (%d words, %d rules, %d outputs)" % (out, len(blob), len(entries), sum(len(r) for r in rules), len(outputs)))
+    say("wrote %s: %d bytes (%d words, %d rules, %d outputs)" % (out, len(blob), len(entries), sum(len(r) for r in rules), output_count))
     if report_path:
         with open(report_path, "w") as f:
             f.write("\n".join(log) + "\n")

@@ -26,7 +26,6 @@ phone table (no stress), and rule windows in Latin-1 bytes. Deterministic; stand
 """
 import os
 import sqlite3
-import struct
 import sys
 import unicodedata
 
@@ -152,33 +151,15 @@ def main():
     for p in used:
         b = p.encode()
         blob += bytes([len(b)]) + b
-    entries = sorted((w.encode(), [phone_index[p] for p in ph]) for w, ph in kept.items())
-    blob += struct.pack("<I", len(entries))
-    previous = b""
-    for word, codes in entries:
-        shared = 0
-        while shared < min(len(word), len(previous), 255) and word[shared] == previous[shared]:
-            shared += 1
-        suffix = word[shared:]
-        blob += bytes([shared, len(suffix)]) + suffix + bytes([len(codes)]) + bytes(codes)
-        previous = word
-    outputs = sorted({chunk for r in rules for chunk in r.values()}, key=lambda c: (len(c), c))
-    output_index = {c: i for i, c in enumerate(outputs)}
-    assert len(outputs) < 256 and len(used) < 256
-    blob.append(len(outputs))
-    for chunk in outputs:
-        blob.append(len(chunk))
-        blob += bytes(phone_index[p] for p in chunk)
-    blob.append(len(base.LEVELS))
-    for (left, right), table in zip(base.LEVELS, rules):
-        blob += bytes([left, right]) + struct.pack("<I", len(table))
-        for key in sorted(table, key=lambda k: k.encode("latin-1")):
-            blob += key.encode("latin-1") + bytes([output_index[table[key]]])
+    assert len(used) < 256
+    entries = [(w.encode(), [phone_index[p] for p in ph]) for w, ph in kept.items()]
+    body, output_count = base.encode_body(entries, rules, phone_index.__getitem__, lambda key: key.encode("latin-1"))
+    blob += body
     with open(out + ".tmp", "wb") as f:
         f.write(blob)
     os.replace(out + ".tmp", out)
     say("wrote %s: %d bytes (%d words, %d rules, %d outputs, %d phones, alphabet %s)"
-        % (out, len(blob), len(entries), sum(len(r) for r in rules), len(outputs), len(used), "".join(alphabet)))
+        % (out, len(blob), len(entries), sum(len(r) for r in rules), output_count, len(used), "".join(alphabet)))
     if report_path:
         with open(report_path + ".tmp", "w") as f:
             f.write("\n".join(log) + "\n")

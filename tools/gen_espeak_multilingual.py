@@ -26,6 +26,11 @@ import unicodedata
 import wave
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# the espeak-ng bindings of the English generator and the inventory reader of the lexicon tool
+import build_lexicon_gruut as lexicon_tool  # noqa: E402
+from gen_espeak_corpus import (  # noqa: E402
+    AUDIO_OUTPUT_SYNCHRONOUS, CALLBACK, ENDPAUSE, EVENT_PHONEME, INIT_PHONEME_EVENTS_DONT_EXIT, PITCH, POS_CHARACTER,
+    RANGE, RATE)
 
 WORDS = {
     "fr": """le la les un une des et mais ou donc je tu il elle nous vous ils mon ton son notre bonjour merci
@@ -65,32 +70,13 @@ VOICE = {"fr": "fr", "es": "es", "de": "de", "it": "it", "pt": "pt"}
 MARKS = dict.fromkeys(map(ord, "ˈˌː\u032f\u0361"), None)
 
 
-class Event(ctypes.Structure):
-    _fields_ = [("type", ctypes.c_int), ("unique_identifier", ctypes.c_uint),
-                ("text_position", ctypes.c_int), ("length", ctypes.c_int),
-                ("audio_position", ctypes.c_int), ("sample", ctypes.c_int),
-                ("user_data", ctypes.c_void_p), ("id", ctypes.c_char * 8)]
-
-
-CALLBACK = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctypes.c_int, ctypes.POINTER(Event))
-EVENT_PHONEME = 7
-AUDIO_OUTPUT_SYNCHRONOUS = 2
-# phoneme events, in IPA, and do not exit on error
-INIT = 0x8001 | 0x0002
-POS_CHARACTER = 1
-ENDPAUSE = 0x1000
-RATE, VOLUME, PITCH, RANGE = 1, 2, 3, 4
+# Only the initialisation differs from the English generator's: phoneme events in IPA.
+INIT = INIT_PHONEME_EVENTS_DONT_EXIT | 0x0002
 
 
 def read_inventory():
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "assets", "lipsync", "ipa_phones.tsv")
-    table = {}
-    for line in open(path, encoding="utf-8"):
-        if line.startswith("#") or not line.strip():
-            continue
-        ipa, arpabet, _ = line.rstrip("\n").split("\t")
-        table[ipa] = [] if arpabet == "-" else arpabet.split()
-    return table
+    """The inventory as IPA -> ARPAbet mouth phones (none for `-`)."""
+    return {ipa: [] if arpabet == "-" else arpabet.split() for ipa, arpabet in lexicon_tool.read_inventory().items()}
 
 
 def mouth_phones(name, inventory, unknown):

@@ -437,6 +437,9 @@ fn sort_timed<K: Timed>(keys: &mut [K]) -> Result<(), CutsceneError> {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum CutsceneError {
+    /// The cutscene could not be written as RON (not expected: every field is plain data).
+    #[error("the cutscene could not be written as RON: {0}")]
+    Serialize(String),
     /// The file (or one it names) cannot be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -553,8 +556,7 @@ impl RonDocument for Cutscene {
     /// Pretty RON text.
     fn to_ron(&self) -> Result<String, CutsceneError> {
         let config = ron::ser::PrettyConfig::new().depth_limit(5).indentor("    ".to_string());
-        ron::ser::to_string_pretty(self, config)
-            .map_err(|e| CutsceneError::Io { path: PathBuf::new(), source: std::io::Error::other(format!("could not write the cutscene: {e}")) })
+        ron::ser::to_string_pretty(self, config).map_err(|e| CutsceneError::Serialize(e.to_string()))
     }
 
     fn io_error(path: &Path, source: std::io::Error) -> CutsceneError {

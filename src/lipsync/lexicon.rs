@@ -145,9 +145,14 @@ pub struct Lexicon {
 /// IPA phones with one mouth is one longer phone on the lips, and the alignment's minimum
 /// duration per phone would otherwise ask twice the time of it.
 fn collapse_repeats(phones: &mut Vec<Phone>, from: usize) {
-    let mut word = phones.split_off(from);
-    word.dedup();
-    phones.extend(word);
+    let mut kept = from;
+    for i in from..phones.len() {
+        if kept == from || phones[i] != phones[kept - 1] {
+            phones[kept] = phones[i];
+            kept += 1;
+        }
+    }
+    phones.truncate(kept);
 }
 
 const MAGIC: &[u8; 8] = b"LSYNLEX1";

@@ -4,71 +4,76 @@
 
 use super::language::Language;
 
-/// Filled pauses of `language` with their IPA (aligned when heard, skipped when not).
+use Language::{French, German, Italian, Portuguese, Spanish};
+
+/// Each language's filled pauses with their IPA (`None`: every language but English). Aligned when
+/// heard, skipped when not; a unit test checks that every IPA here reads.
+const FILLERS: &[(Option<Language>, &[&str], &str)] = &[
+    (None, &["mm", "mmm", "hmm", "hm"], "m"),
+    (Some(French), &["euh", "heu", "euhh"], "ø"),
+    (Some(French), &["hum"], "œ m"),
+    (Some(French), &["bah"], "b a"),
+    (Some(Spanish), &["eh", "ehh"], "e"),
+    (Some(Spanish), &["em", "emm", "ehm"], "e m"),
+    (Some(German), &["äh", "ähh"], "ɛ"),
+    (Some(German), &["ähm", "öhm"], "ɛ m"),
+    (Some(German), &["öh"], "ø"),
+    (Some(Italian), &["eh", "ehh"], "e"),
+    (Some(Italian), &["ehm", "uhm"], "e m"),
+    (Some(Portuguese), &["hã", "ahn"], "ɐ̃"),
+    (Some(Portuguese), &["hum"], "ũ"),
+    (Some(Portuguese), &["eh"], "e"),
+];
+
+/// Elided words before an apostrophe (`l'` in `l'homme`) whose sound the lexicon's letters would
+/// not give, with their IPA.
+const ELISIONS: &[(Language, &str, &str)] = &[
+    (French, "l", "l"),
+    (French, "d", "d"),
+    (French, "j", "ʒ"),
+    (French, "m", "m"),
+    (French, "n", "n"),
+    (French, "s", "s"),
+    (French, "t", "t"),
+    (French, "c", "s"),
+    (French, "qu", "k"),
+    (French, "jusqu", "ʒ y s k"),
+    (French, "lorsqu", "l ɔ ʁ s k"),
+    (French, "puisqu", "p ɥ i s k"),
+    (French, "quelqu", "k ɛ l k"),
+    (French, "presqu", "p ʁ ɛ s k"),
+    (Italian, "l", "l"),
+    (Italian, "d", "d"),
+    (Italian, "c", "tʃ"),
+    (Italian, "un", "u n"),
+    (Italian, "dell", "d e l"),
+    (Italian, "nell", "n e l"),
+    (Italian, "all", "a l"),
+    (Italian, "dall", "d a l"),
+    (Italian, "sull", "s u l"),
+    (Italian, "quell", "k w e l"),
+    (Italian, "quest", "k w e s t"),
+    (Italian, "bell", "b ɛ l"),
+    (Italian, "po", "p ɔ"),
+    (Portuguese, "d", "d"),
+];
+
+/// Clitics after an apostrophe that are not words of their own (German `geht's`), with their IPA.
+const ENCLITICS: &[(Language, &str, &str)] = &[(German, "s", "s")];
+
+/// A filled pause of `language` and its IPA.
 pub(super) fn filler(language: Language, word: &str) -> Option<&'static str> {
-    let ipa = match (language, word) {
-        (_, "mm" | "mmm" | "hmm" | "hm") => "m",
-        (Language::French, "euh" | "heu" | "euhh") => "ø",
-        (Language::French, "hum") => "œ m",
-        (Language::French, "bah") => "b a",
-        (Language::Spanish, "eh" | "ehh") => "e",
-        (Language::Spanish, "em" | "emm" | "ehm") => "e m",
-        (Language::German, "äh" | "ähh") => "ɛ",
-        (Language::German, "ähm" | "öhm") => "ɛ m",
-        (Language::German, "öh") => "ø",
-        (Language::Italian, "eh" | "ehh") => "e",
-        (Language::Italian, "ehm" | "uhm") => "e m",
-        (Language::Portuguese, "hã" | "ahn") => "ɐ̃",
-        (Language::Portuguese, "hum") => "ũ",
-        (Language::Portuguese, "eh") => "e",
-        _ => return None,
-    };
-    Some(ipa)
+    FILLERS.iter().find(|(l, words, _)| l.is_none_or(|l| l == language) && words.contains(&word)).map(|(_, _, ipa)| *ipa)
 }
 
-/// The IPA of an elided word before an apostrophe (`l'` in `l'homme`, `qu'` in `qu'il`), for
-/// the words whose sound the lexicon's letters would not give.
+/// The IPA of an elided word before an apostrophe (`l'` in `l'homme`, `qu'` in `qu'il`).
 pub(super) fn elision(language: Language, prefix: &str) -> Option<&'static str> {
-    Some(match (language, prefix) {
-        (Language::French, "l") => "l",
-        (Language::French, "d") => "d",
-        (Language::French, "j") => "ʒ",
-        (Language::French, "m") => "m",
-        (Language::French, "n") => "n",
-        (Language::French, "s") => "s",
-        (Language::French, "t") => "t",
-        (Language::French, "c") => "s",
-        (Language::French, "qu") => "k",
-        (Language::French, "jusqu") => "ʒ y s k",
-        (Language::French, "lorsqu") => "l ɔ ʁ s k",
-        (Language::French, "puisqu") => "p ɥ i s k",
-        (Language::French, "quelqu") => "k ɛ l k",
-        (Language::French, "presqu") => "p ʁ ɛ s k",
-        (Language::Italian, "l") => "l",
-        (Language::Italian, "d") => "d",
-        (Language::Italian, "c") => "tʃ",
-        (Language::Italian, "un") => "u n",
-        (Language::Italian, "dell") => "d e l",
-        (Language::Italian, "nell") => "n e l",
-        (Language::Italian, "all") => "a l",
-        (Language::Italian, "dall") => "d a l",
-        (Language::Italian, "sull") => "s u l",
-        (Language::Italian, "quell") => "k w e l",
-        (Language::Italian, "quest") => "k w e s t",
-        (Language::Italian, "bell") => "b ɛ l",
-        (Language::Italian, "po") => "p ɔ",
-        (Language::Portuguese, "d") => "d",
-        (Language::German, "s") => "s",
-        _ => return None,
-    })
+    ELISIONS.iter().find(|(l, w, _)| *l == language && *w == prefix).map(|(_, _, ipa)| *ipa)
 }
 
 /// The IPA of a clitic after an apostrophe that is not a word of its own (German `geht's`).
 pub(super) fn enclitic(language: Language, suffix: &str) -> Option<&'static str> {
-    match (language, suffix) {
-        (Language::German, "s") => Some("s"),
-        _ => None,
-    }
+    ENCLITICS.iter().find(|(l, w, _)| *l == language && *w == suffix).map(|(_, _, ipa)| *ipa)
 }
 
 /// The words of a whole number below 10^12 in `language` (digits one by one beyond).
@@ -85,14 +90,10 @@ pub(super) fn cardinal(language: Language, n: u64, out: &mut Vec<String>) {
         Language::German => german(n),
         Language::Italian => italian(n),
         Language::Portuguese => portuguese(n),
-        Language::English => unreachable_english(n),
+        // English numbers are read in `transcript.rs`, which never asks here; digits keep this total
+        Language::English => n.to_string(),
     };
     out.extend(words.split([' ', '-']).filter(|w| !w.is_empty()).map(String::from));
-}
-
-/// English numbers are read in `transcript.rs`; the digits alone keep this total.
-fn unreachable_english(n: u64) -> String {
-    n.to_string()
 }
 
 /// `(decimal separator word, percent words, minus word)` of `language`.
@@ -110,6 +111,21 @@ pub(super) fn number_words(language: Language) -> (&'static str, &'static str, &
 /// Splits `n` into (billions, millions, thousands, rest) groups of three digits.
 fn groups(n: u64) -> [u64; 4] {
     [n / 1_000_000_000, n / 1_000_000 % 1000, n / 1000 % 1000, n % 1000]
+}
+
+/// The billions and millions of `n` as words: each group's `one` form ("un milliard") or its
+/// count read by `below_thousand` and the plural.
+fn large_scales(n: u64, names: [(&str, &str); 2], below_thousand: impl Fn(u64) -> String) -> Vec<String> {
+    let [b, m, _, _] = groups(n);
+    let mut parts = Vec::new();
+    for (g, (one, many)) in [b, m].into_iter().zip(names) {
+        match g {
+            0 => {}
+            1 => parts.push(one.to_string()),
+            _ => parts.push(format!("{} {many}", below_thousand(g))),
+        }
+    }
+    parts
 }
 
 fn french(n: u64) -> String {
@@ -148,15 +164,8 @@ fn french(n: u64) -> String {
     if n == 0 {
         return ONES[0].into();
     }
-    let [b, m, t, r] = groups(n);
-    let mut parts = Vec::new();
-    for (g, one, many) in [(b, "un milliard", "milliards"), (m, "un million", "millions")] {
-        match g {
-            0 => {}
-            1 => parts.push(one.to_string()),
-            _ => parts.push(format!("{} {many}", below_thousand(g))),
-        }
-    }
+    let [_, _, t, r] = groups(n);
+    let mut parts = large_scales(n, [("un milliard", "milliards"), ("un million", "millions")], below_thousand);
     match t {
         0 => {}
         1 => parts.push("mille".into()),
@@ -260,15 +269,8 @@ fn german(n: u64) -> String {
     if n == 0 {
         return ONES[0].into();
     }
-    let [b, m, t, r] = groups(n);
-    let mut parts = Vec::new();
-    for (g, one, many) in [(b, "eine milliarde", "milliarden"), (m, "eine million", "millionen")] {
-        match g {
-            0 => {}
-            1 => parts.push(one.to_string()),
-            _ => parts.push(format!("{} {many}", below_thousand(g, false))),
-        }
-    }
+    let [_, _, t, r] = groups(n);
+    let mut parts = large_scales(n, [("eine milliarde", "milliarden"), ("eine million", "millionen")], |g| below_thousand(g, false));
     if t > 0 {
         parts.push(format!("{} tausend", below_thousand(t, false)));
     }
@@ -311,15 +313,8 @@ fn italian(n: u64) -> String {
     if n == 0 {
         return ONES[0].into();
     }
-    let [b, m, t, r] = groups(n);
-    let mut parts = Vec::new();
-    for (g, one, many) in [(b, "un miliardo", "miliardi"), (m, "un milione", "milioni")] {
-        match g {
-            0 => {}
-            1 => parts.push(one.to_string()),
-            _ => parts.push(format!("{} {many}", below_thousand(g))),
-        }
-    }
+    let [_, _, t, r] = groups(n);
+    let mut parts = large_scales(n, [("un miliardo", "miliardi"), ("un milione", "milioni")], below_thousand);
     match t {
         0 => {}
         1 => parts.push("mille".into()),
@@ -357,15 +352,8 @@ fn portuguese(n: u64) -> String {
     if n == 0 {
         return ONES[0].into();
     }
-    let [b, m, t, r] = groups(n);
-    let mut parts = Vec::new();
-    for (g, one, many) in [(b, "um bilhão", "bilhões"), (m, "um milhão", "milhões")] {
-        match g {
-            0 => {}
-            1 => parts.push(one.to_string()),
-            _ => parts.push(format!("{} {many}", below_thousand(g))),
-        }
-    }
+    let [_, _, t, r] = groups(n);
+    let mut parts = large_scales(n, [("um bilhão", "bilhões"), ("um milhão", "milhões")], below_thousand);
     match t {
         0 => {}
         1 => parts.push("mil".into()),
@@ -428,6 +416,17 @@ mod tests {
             assert_eq!(say(language, n), expected, "{language:?} {n}");
         }
         assert_eq!(say(French, 1_000_000_000_000), "un zéro zéro zéro zéro zéro zéro zéro zéro zéro zéro zéro zéro");
+    }
+
+    /// Every IPA of the tables reads, to at least one phone (the transcript's words take their
+    /// phones from them).
+    #[test]
+    fn every_table_ipa_reads() {
+        let ipa = FILLERS.iter().map(|(_, _, i)| *i).chain(ELISIONS.iter().chain(ENCLITICS).map(|(_, _, i)| *i));
+        for text in ipa {
+            let phones = crate::lipsync::ipa::parse(text).unwrap_or_else(|e| panic!("{text:?}: {e:?} is not in the inventory"));
+            assert!(phones.iter().any(|p| !p.mouth.is_empty()), "{text:?}");
+        }
     }
 
     #[test]

@@ -475,11 +475,11 @@ fn spanish_approximants(words: &mut [ScriptWord]) {
             continue;
         }
         for phone in word.phones.iter_mut() {
-            let after = previous.map(|p| p.name());
-            let stop_stays = |extra: &str| after.is_none_or(|a| matches!(a, "M" | "N" | "NG") || a == extra);
-            if *phone == b && !stop_stays("M") {
+            // after a pause or a nasal the stop stays (and /d/ after /l/)
+            let after = previous.map(|p| p.name()).filter(|a| !matches!(*a, "M" | "N" | "NG"));
+            if *phone == b && after.is_some() {
                 *phone = v;
-            } else if *phone == d && !stop_stays("L") {
+            } else if *phone == d && after.is_some_and(|a| a != "L") {
                 *phone = dh;
             }
             previous = Some(*phone);

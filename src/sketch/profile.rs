@@ -121,6 +121,9 @@ pub struct AddedTemplate {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ProfileError {
+    /// The profile could not be written as RON (not expected: it is plain data).
+    #[error("the sketch profile could not be written as RON: {0}")]
+    Serialize(String),
     /// Reading or writing failed.
     #[error("cannot access sketch profile {path}: {source}")]
     Io {
@@ -262,7 +265,7 @@ impl RonDocument for SketchProfile {
             profile: self.clone(),
         };
         ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::new().depth_limit(3))
-            .map_err(|e| ProfileError::Corrupt { path: PathBuf::new(), message: format!("could not write the profile: {e}") })
+            .map_err(|e| ProfileError::Serialize(e.to_string()))
     }
 
     fn io_error(path: &Path, source: std::io::Error) -> ProfileError {
