@@ -30,7 +30,7 @@ use bevy::ecs::system::ScheduleSystem;
 use bevy::mesh::morph::MorphWeights;
 use bevy::prelude::*;
 use bevy::tasks::{ComputeTaskPool, TaskPoolBuilder};
-use bevy_sketch_face::cutscene::player::{advance_cutscene_players, sample_cutscenes};
+use bevy_sketch_face::cutscene::{advance_cutscene_players, sample_cutscenes};
 use bevy_sketch_face::cutscene::{CutsceneAsset, CutscenePlayer, PreparedCutscene};
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::rig::{CompiledRig, FaceRig, RigReport};

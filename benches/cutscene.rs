@@ -16,7 +16,7 @@ use std::time::Duration;
 use bevy::ecs::schedule::Schedule;
 use bevy::mesh::morph::MorphWeights;
 use bevy::prelude::*;
-use bevy_sketch_face::cutscene::player::{advance_cutscene_players, sample_cutscenes};
+use bevy_sketch_face::cutscene::{advance_cutscene_players, sample_cutscenes};
 use bevy_sketch_face::cutscene::{CutsceneAsset, CutscenePlayer, PreparedCutscene};
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::rig::{CompiledRig, FaceRig};

@@ -10,9 +10,9 @@
 use std::time::Duration;
 
 use bevy_sketch_face::gaze::GazeSource;
-use bevy_sketch_face::gaze::arkit::ArkitLookMap;
-use bevy_sketch_face::gaze::look_at::{LookAtGaze, LookAtParams};
-use bevy_sketch_face::gaze::model::GazeGenerator;
+use bevy_sketch_face::gaze::ArkitLookMap;
+use bevy_sketch_face::gaze::{LookAtGaze, LookAtParams};
+use bevy_sketch_face::gaze::GazeGenerator;
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};

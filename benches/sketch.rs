@@ -6,7 +6,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use bevy_sketch_face::face::{Expression, FaceRegion};
-use bevy_sketch_face::sketch::profile::canonical_stroke;
+use bevy_sketch_face::sketch::canonical_stroke;
 use bevy_sketch_face::sketch::{RecognitionMode, SketchProfile, SketchRecognizer, Stroke};
 
 /// A canonical stroke redrawn by a "hand": scaled, rotated a little, with a smooth wobble and

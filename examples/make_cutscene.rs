@@ -13,9 +13,9 @@ use std::path::PathBuf;
 use bevy_sketch_face::cutscene::{Blinks, Cutscene, CutsceneKey, GazeKey, LipSyncSource, Look};
 use bevy_sketch_face::face::{Expression, FaceRegion};
 use bevy_sketch_face::io::RonDocument;
-use bevy_sketch_face::sketch::profile::canonical_stroke;
+use bevy_sketch_face::sketch::canonical_stroke;
 use bevy_sketch_face::sketch::{RecognitionMode, SketchProfile, SketchRecognizer, Stroke};
-use bevy_sketch_face::timeline::interpolate::Interpolation;
+use bevy_sketch_face::timeline::Interpolation;
 
 /// The keys: time, the expression drawn for each region (left eye, right eye, mouth), and the
 /// interpolation into the key for each region.

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_sketch_face::prelude::*;
-use bevy_sketch_face::sketch::plugin::SketchInputState;
+use bevy_sketch_face::sketch::SketchInputState;
 use bevy_sketch_face::sketch::{Recognition, SketchInputSettings, StrokeRecognized};
 
 const BUNDLED: &str = bevy_sketch_face::bundled::KIKO;

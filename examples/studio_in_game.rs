@@ -19,7 +19,7 @@ use std::path::PathBuf;
 use bevy::prelude::*;
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::bundled;
-use bevy_sketch_face::studio::plugin::file_asset_path;
+use bevy_sketch_face::studio::file_asset_path;
 
 /// The game's character: its file, its rig file, and its asset path.
 struct GameCharacter {

@@ -19,7 +19,7 @@ use std::sync::Arc;
 use bevy::prelude::*;
 use bevy_egui::{EguiContexts, EguiPlugin, EguiPrimaryContextPass, egui};
 use bevy_sketch_face::lipsync::ModelParams;
-use bevy_sketch_face::lipsync::audio::{INTERNAL_RATE, decode_mono_16k};
+use bevy_sketch_face::lipsync::{INTERNAL_RATE, decode_mono_16k};
 use bevy_sketch_face::prelude::*;
 use bevy_sketch_face::runtime::FrameFace;
 

@@ -27,6 +27,11 @@
 //! The algorithmic core ([`face`], [`rig`], [`sketch`], [`lipsync`], [`timeline`], [`capture`],
 //! the documents of [`cutscene`]) is free of ECS types; the Bevy layer ([`runtime`] and one
 //! plugin file per concern) stays thin.
+//!
+//! Each folder's files are private and its module re-exports what users need, so every public
+//! type has one path: [`lipsync::LipSync`], [`sketch::SketchRecognizer`], [`timeline::IntervalPlan`].
+//! The only public sub-modules are [`prelude`], [`sketch::constants`] and, behind the `training`
+//! feature, the research modules (benchmark metrics, training, the $1 log reader).
 
 #[cfg(feature = "bundled_assets")]
 pub mod bundled;

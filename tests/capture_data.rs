@@ -3,9 +3,10 @@
 
 use std::path::PathBuf;
 
-use bevy_sketch_face::capture::livelinkface::read_live_link_face;
-use bevy_sketch_face::capture::protocol::{self, ErrorSums, ProtocolConfig, RegionTrack, ScoredRegion};
-use bevy_sketch_face::capture::virtual_markers::VirtualMarkerRig;
+use bevy_sketch_face::capture::read_live_link_face;
+use bevy_sketch_face::capture::{self, ErrorSums, ProtocolConfig, RegionTrack};
+use bevy_sketch_face::timeline::ScoredRegion;
+use bevy_sketch_face::capture::VirtualMarkerRig;
 
 const TAKES: [&str; 4] = ["S07-001", "S88-001", "alex_rom_3", "apfel"];
 
@@ -70,15 +71,15 @@ fn readers_handle_the_tracking_loss_rows_of_the_real_takes() {
     assert_eq!(read_live_link_face(&take_path(&data, "apfel")).unwrap().lost_frame_count(), 35);
 }
 
-fn pooled(data: &std::path::Path, fill: &dyn protocol::ProgressMethod) -> [ErrorSums; 2] {
+fn pooled(data: &std::path::Path, fill: &dyn capture::ProgressMethod) -> [ErrorSums; 2] {
     let config = ProtocolConfig::default();
     let mut sums = [ErrorSums::default(); 2];
     for take in TAKES {
         let cap = read_live_link_face(&take_path(data, take)).unwrap();
         for region in ScoredRegion::ALL {
             let track = RegionTrack::from_capture(&cap, region);
-            let keys = protocol::settle_keys(&track, &protocol::movement_episodes(&track, &config));
-            sums[region.index()].add(&protocol::score_track(&track, &keys, &config, fill));
+            let keys = capture::settle_keys(&track, &capture::movement_episodes(&track, &config));
+            sums[region.index()].add(&capture::score_track(&track, &keys, &config, fill));
         }
     }
     sums
@@ -101,12 +102,12 @@ fn assert_row(name: &str, sums: &[ErrorSums; 2], reference: [(f64, f64); 2]) {
 #[test]
 fn the_protocols_linear_and_smoothstep_rows_match_the_reference() {
     let Some(data) = data_dir() else { return };
-    let linear = |q: &protocol::IntervalQuery, u: &mut [f32]| {
+    let linear = |q: &capture::IntervalQuery, u: &mut [f32]| {
         for (k, x) in u.iter_mut().enumerate() {
             *x = k as f32 / q.frames as f32;
         }
     };
-    let smooth = |q: &protocol::IntervalQuery, u: &mut [f32]| {
+    let smooth = |q: &capture::IntervalQuery, u: &mut [f32]| {
         for (k, x) in u.iter_mut().enumerate() {
             let s = k as f32 / q.frames as f32;
             *x = s * s * (3.0 - 2.0 * s);

@@ -9,9 +9,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use bevy_sketch_face::capture::library::TransitionLibrary;
+use bevy_sketch_face::timeline::TransitionLibrary;
 use bevy_sketch_face::io::RonDocument;
-use bevy_sketch_face::lipsync::phones::parse_phones;
+use bevy_sketch_face::lipsync::parse_phones;
 use bevy_sketch_face::lipsync::{CueTrack, LipSync, ModelParams, SpeakerCalibration};
 use serde_json::Value;
 
@@ -276,7 +276,7 @@ fn lipsync_formats_fps_and_calibration() {
     let at24 = std::fs::read_to_string(dir.join("fps24/bobby.tsv")).unwrap();
     assert_eq!(at24, LipSync::new().cues(&wav, 24.0).unwrap().output.to_tsv());
     // A calibration (fitted on the longest shared recording; bobby is too short to fit one).
-    let samples = bevy_sketch_face::lipsync::audio::read_wav_16k(data.join("speech/mfa/acoustic_corpus.wav")).unwrap();
+    let samples = bevy_sketch_face::lipsync::read_wav_16k(data.join("speech/mfa/acoustic_corpus.wav")).unwrap();
     let phones = parse_phones(&std::fs::read_to_string(data.join("speech/mfa/acoustic_corpus.phones.tsv")).unwrap()).unwrap();
     let calibration = SpeakerCalibration::fit(&model, "mfa speaker", &samples, &phones).unwrap();
     let calibration_path = dir.join("bobby.calibration.ron");
@@ -345,7 +345,7 @@ fn bake_writes_the_glb_the_csv_and_the_cues() {
     let baked = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).expect("the baked GLB parses");
     assert_eq!(baked.animations().count(), 1);
     assert_eq!(baked.animations().next().unwrap().name(), Some("hello"));
-    let take = bevy_sketch_face::capture::livelinkface::read_live_link_face(&csv).unwrap();
+    let take = bevy_sketch_face::capture::read_live_link_face(&csv).unwrap();
     assert_eq!(take.frame_count(), 212);
     assert!(CueTrack::load(&cues).unwrap().cues.len() > 10);
     // a bad frame rate is a usage error; a missing cutscene a failed input
@@ -368,7 +368,7 @@ fn bake_writes_the_glb_the_csv_and_the_cues() {
     let baked = gltf::Gltf::from_slice(&std::fs::read(&ict).unwrap()).unwrap();
     let animation = baked.animations().next().unwrap();
     assert_eq!(animation.channels().count(), 1, "the ICT head has one morph node");
-    assert_eq!(bevy_sketch_face::capture::livelinkface::read_live_link_face(&dir.join("ict.csv")).unwrap().frame_count(), 170);
+    assert_eq!(bevy_sketch_face::capture::read_live_link_face(&dir.join("ict.csv")).unwrap().frame_count(), 170);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

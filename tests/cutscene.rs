@@ -14,7 +14,7 @@ use std::time::Duration;
 use bevy::mesh::morph::MorphWeights;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
-use bevy_sketch_face::capture::livelinkface::read_live_link_face;
+use bevy_sketch_face::capture::read_live_link_face;
 use bevy_sketch_face::cutscene::{
     Cutscene, CutsceneAsset, CutsceneFinished, CutsceneInputs, CutsceneKey, CutsceneKeyReached, CutscenePlayer,
     CutsceneStarted, LipSyncSource, Look, PreparedCutscene,
@@ -466,7 +466,7 @@ fn live_link_face_csv_reads_back_through_the_capture_reader() {
     let (prepared, _) = PreparedCutscene::load(&demo_path()).unwrap();
     for character in characters {
         let frames = export::sample_frames(&prepared, &std::fs::read(&character).unwrap(), None, 30.0).unwrap();
-        let csv = export::csv::live_link_face_csv(&frames).unwrap();
+        let csv = export::live_link_face_csv(&frames).unwrap();
         let path = dir.join("take.csv");
         std::fs::write(&path, &csv).unwrap();
         let capture = read_live_link_face(&path).unwrap();
@@ -552,7 +552,7 @@ fn a_runtime_animation_clip_drives_the_weights_like_the_bake() {
         app.world_mut().entity_mut(by_name[name.as_str()]).insert((id, bevy::animation::AnimatedBy(root)));
         targets.push(id);
     }
-    let clip = export::clip::animation_clip(&frames, &targets).unwrap();
+    let clip = export::animation_clip(&frames, &targets).unwrap();
     let clip = app.world_mut().resource_mut::<Assets<AnimationClip>>().add(clip);
     let (graph, node) = AnimationGraph::from_clip(clip);
     let graph = app.world_mut().resource_mut::<Assets<AnimationGraph>>().add(graph);

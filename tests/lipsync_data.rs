@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use bevy_sketch_face::lipsync::phones::parse_phones;
+use bevy_sketch_face::lipsync::parse_phones;
 use bevy_sketch_face::lipsync::score::{ScoreAccumulator, Scores};
 use bevy_sketch_face::lipsync::train::read_manifest;
 use bevy_sketch_face::lipsync::{CueTrack, LipSync, LipSyncTrack};
@@ -254,7 +254,7 @@ fn scripts_in_five_languages_align_in_their_language() {
             let options = LipSync::new().with_language(language).unwrap_or_else(|e| panic!("{id}: {e}"));
             let plain_cues = options.analyze(&wav).unwrap_or_else(|e| panic!("{id}: {e}")).output.to_cues(30.0);
             let transcript = Transcript::parse_in(text, options.language()).unwrap_or_else(|e| panic!("{id}: {e}"));
-            assert!(transcript.words.iter().all(|w| w.kind != bevy_sketch_face::lipsync::transcript::WordKind::Unpronounceable), "{id}");
+            assert!(transcript.words.iter().all(|w| w.kind != bevy_sketch_face::lipsync::WordKind::Unpronounceable), "{id}");
             let result = options.with_transcript(transcript).analyze(&wav).unwrap_or_else(|e| panic!("{id}: {e}"));
             let report = result.alignment.expect("a script gives a report");
             total += report.duration;

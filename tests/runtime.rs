@@ -390,7 +390,7 @@ fn crowd_weights(parallel: bool) -> Vec<Vec<f32>> {
     };
     // more threads than this machine's cores: the parallel path really splits the crowd
     bevy::tasks::ComputeTaskPool::get_or_init(|| bevy::tasks::TaskPoolBuilder::new().num_threads(4).build());
-    let names: Vec<String> = rig::presets::ARKIT_52.iter().map(|n| n.to_string()).chain(["extra".to_string()]).collect();
+    let names: Vec<String> = rig::ARKIT_52.iter().map(|n| n.to_string()).chain(["extra".to_string()]).collect();
     let (built, report) = FaceRig::build(&names, None);
     let compiled = Arc::new(CompiledRig::compile(&built, &names));
     let report = Arc::new(report);
@@ -467,7 +467,7 @@ fn an_unseen_face_is_not_evaluated_and_is_right_on_the_first_frame_it_is_seen() 
     use bevy::ecs::schedule::Schedule;
     use bevy_sketch_face::rig::{CompiledRig, EvalScratch, FaceRig};
     use bevy_sketch_face::runtime::{BoundMorphNode, FaceRuntimeSettings, apply_face_poses, compose_face_layers};
-    let names: Vec<String> = rig::presets::ARKIT_52.iter().map(|n| n.to_string()).collect();
+    let names: Vec<String> = rig::ARKIT_52.iter().map(|n| n.to_string()).collect();
     let (built, report) = FaceRig::build(&names, None);
     let compiled = Arc::new(CompiledRig::compile(&built, &names));
     let mut world = World::new();
@@ -531,7 +531,7 @@ fn lod_run(frames: usize, close_at: usize, interval: u32) -> (Vec<Vec<f32>>, Vec
     use bevy::ecs::schedule::Schedule;
     use bevy_sketch_face::rig::{CompiledRig, FaceRig};
     use bevy_sketch_face::runtime::{BoundMorphNode, DistanceLod, FaceLod, FaceRuntimeSettings, apply_face_poses, compose_face_layers};
-    let names: Vec<String> = rig::presets::ARKIT_52.iter().map(|n| n.to_string()).collect();
+    let names: Vec<String> = rig::ARKIT_52.iter().map(|n| n.to_string()).collect();
     let (built, report) = FaceRig::build(&names, None);
     let compiled = Arc::new(CompiledRig::compile(&built, &names));
     let report = Arc::new(report);
@@ -672,7 +672,7 @@ fn kiko_and_the_ict_head_turn_their_eyes_through_their_look_targets() {
             .map(|n| weights.iter().find(|(k, _)| k.replace("_L", "Left").replace("_R", "Right") == n).map(|(_, w)| *w).unwrap());
         // the learned gains (gaze::arkit::LEARNED_COEF): in 1.731375 per radian, out 1.437509,
         // down 1.635346; the other terms of each are zero here
-        let gains = bevy_sketch_face::gaze::arkit::LEARNED_COEF;
+        let gains = bevy_sketch_face::gaze::LEARNED_COEF;
         assert_eq!(in_left.to_bits(), (gains[1][1] * 0.2 + gains[1][2] * 0.0 + gains[1][3] * 0.1 + gains[1][4] * 0.0).to_bits(), "{path}");
         assert_eq!(out_right.to_bits(), (gains[6][1] * 0.2 + gains[6][2] * 0.0 + gains[6][3] * 0.1 + gains[6][4] * 0.0).to_bits(), "{path}");
         assert_eq!(down_left.to_bits(), (gains[0][1] * 0.2 + gains[0][2] * 0.0 + gains[0][3] * 0.1 + gains[0][4] * 0.0).clamp(0.0, 1.0).to_bits(), "{path}");

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use rand::{RngExt, SeedableRng, seq::SliceRandom};
 use rand_chacha::ChaCha8Rng;
 use bevy_sketch_face::sketch::dollar_log;
-use bevy_sketch_face::sketch::matcher::{MatchSettings, RecognitionMode, StrokeDescriptor, TemplateMatcher};
+use bevy_sketch_face::sketch::{MatchSettings, RecognitionMode, StrokeDescriptor, TemplateMatcher};
 
 fn data_folder() -> Option<PathBuf> {
     subject_folder("s02")

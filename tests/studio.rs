@@ -12,11 +12,11 @@ use bevy_sketch_face::cutscene::{Cutscene, CutsceneKey, LipSyncSource};
 use bevy_sketch_face::face::{Expression, FacePose, FaceRegion};
 use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::sketch::{RecognitionMode, SketchProfile, SketchRecognizer, Stroke};
-use bevy_sketch_face::studio::files::{ExportKind, Recovery};
-use bevy_sketch_face::studio::panels::studio_ui;
-use bevy_sketch_face::studio::script::stroke_in_slot;
+use bevy_sketch_face::studio::{ExportKind, Recovery};
+use bevy_sketch_face::studio::studio_ui;
+use bevy_sketch_face::studio::stroke_in_slot;
 use bevy_sketch_face::studio::{SketchMode, StudioState};
-use bevy_sketch_face::timeline::interpolate::Interpolation;
+use bevy_sketch_face::timeline::Interpolation;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 
@@ -201,7 +201,7 @@ fn dragging_a_key_moves_it_and_undo_and_redo_restore_the_exact_state() {
     let from = geometry.key_pos(2.0);
     let to = egui::pos2(geometry.x_of(3.5), from.y);
     drag(&mut h, from, to);
-    let moved_to = bevy_sketch_face::studio::state::snap_time(geometry.time_at(to.x));
+    let moved_to = bevy_sketch_face::studio::snap_time(geometry.time_at(to.x));
     let state = h.state();
     assert!(state.cutscene().key_at(2.0).is_none(), "the key left 2.0 s: {:?}", state.cutscene().keys.iter().map(|k| k.time).collect::<Vec<_>>());
     let index = state.cutscene().key_at(moved_to).expect("the key is where it was dropped");
@@ -252,7 +252,7 @@ fn opening_a_corrupt_file_shows_an_error_and_keeps_the_current_cutscene() {
     let doc = kiko_document(&dir, vec![CutsceneKey::from_pose(1.0, &FacePose::uniform(Expression::Happy))]);
     let mut state = studio_with(&dir.join("data"), &doc);
     state.seek(2.0);
-    state.sketch_stroke(FaceRegion::Mouth, bevy_sketch_face::sketch::profile::canonical_stroke(FaceRegion::Mouth, Expression::Sad), (0.0, 0.0));
+    state.sketch_stroke(FaceRegion::Mouth, bevy_sketch_face::sketch::canonical_stroke(FaceRegion::Mouth, Expression::Sad), (0.0, 0.0));
     let before = state.cutscene().clone();
     let mut h = harness(state);
     for (name, text) in [
@@ -300,7 +300,7 @@ fn autosave_then_a_crash_restores_the_edit() {
         let mut state = studio_with(&data, &doc);
         state.set_autosave_seconds(2.0);
         state.seek(1.5);
-        state.sketch_stroke(FaceRegion::LeftEye, bevy_sketch_face::sketch::profile::canonical_stroke(FaceRegion::LeftEye, Expression::Surprised), (0.0, 0.0));
+        state.sketch_stroke(FaceRegion::LeftEye, bevy_sketch_face::sketch::canonical_stroke(FaceRegion::LeftEye, Expression::Surprised), (0.0, 0.0));
         assert!(state.is_dirty());
         assert!(!Recovery::path(&data).exists(), "nothing autosaved before the interval");
         // the clock runs: after the interval the edit is autosaved
@@ -484,7 +484,7 @@ fn the_ict_head_opens_with_a_voice_line_and_exports_live_link_face_csv() {
     assert!(state.prepared().is_some(), "{:?}", state.errors().collect::<Vec<_>>());
     state.seek(2.0);
     for (region, expression) in [(FaceRegion::LeftEye, Expression::Happy), (FaceRegion::RightEye, Expression::Happy), (FaceRegion::Mouth, Expression::Happy)] {
-        state.sketch_stroke(region, bevy_sketch_face::sketch::profile::canonical_stroke(region, expression), (0.0, 0.0));
+        state.sketch_stroke(region, bevy_sketch_face::sketch::canonical_stroke(region, expression), (0.0, 0.0));
     }
     let out = dir.join("ict.csv");
     state.export(ExportKind::LiveLinkCsv, &out);
@@ -679,7 +679,7 @@ fn the_line_language_is_chosen_beside_the_script_and_saved() {
 #[test]
 fn a_typed_script_reruns_the_analysis_is_saved_and_the_lane_marks_its_fallback() {
     use bevy_sketch_face::lipsync::{FallbackReason, StretchSource};
-    use bevy_sketch_face::studio::timeline::{describe_stretch, script_strip};
+    use bevy_sketch_face::studio::{describe_stretch, script_strip};
     let dir = temp_dir("script");
     // the voice line copied beside the document, so a script can sit beside it
     let audio = dir.join("line.wav");

@@ -1,7 +1,7 @@
 //! What the benchmarks share.
 
 use bevy_sketch_face::face::{Expression, FacePose, FaceRegion, MouthShape};
-use bevy_sketch_face::rig::{ArkitSpelling, presets::ARKIT_52};
+use bevy_sketch_face::rig::{ARKIT_52, ArkitSpelling};
 
 /// ICT-FaceKit's 53 names: ARKit with `_L/_R`, `browInnerUp` and `cheekPuff` split, no tongue.
 pub fn ict_names() -> Vec<String> {

@@ -294,7 +294,7 @@ pub fn render_subject(subject: &Subject, cells: &[Cell], layout: Layout) -> Resu
         let head = world.get::<GazeJoints>(character).and_then(|j| j.head).and_then(|h| world.get::<GlobalTransform>(h)).map(|g| g.translation());
         let eyes = world.get::<AutoGaze>(character).map_or(Vec3::ZERO, |g| g.eyes_center);
         let from = head.unwrap_or_else(|| place.transform_point(eyes));
-        let d = bevy_sketch_face::gaze::look_at::dir_from_yaw_pitch([yaw.to_radians(), pitch.to_radians()]);
+        let d = bevy_sketch_face::gaze::dir_from_yaw_pitch([yaw.to_radians(), pitch.to_radians()]);
         let target = from + place.rotation() * Vec3::from_array(d) * 2.0;
         world.entity_mut(character).insert(LookAt::Point(target));
         looking = true;

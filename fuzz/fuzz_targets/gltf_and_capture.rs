@@ -7,9 +7,9 @@
 use std::path::Path;
 use std::sync::Once;
 
-use bevy_sketch_face::capture::gltf_anim::parse_gltf_morph_animations;
-use bevy_sketch_face::capture::livelinkface::{LiveLinkFaceOptions, parse_live_link_face};
-use bevy_sketch_face::capture::markers::{parse_marker_csv, parse_trc};
+use bevy_sketch_face::capture::parse_gltf_morph_animations;
+use bevy_sketch_face::capture::{LiveLinkFaceOptions, parse_live_link_face};
+use bevy_sketch_face::capture::{parse_marker_csv, parse_trc};
 use bevy_sketch_face::gltf_tools::decompress_gltf;
 use bevy_sketch_face::rig::inspect_gltf_bytes;
 use libfuzzer_sys::fuzz_target;

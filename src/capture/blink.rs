@@ -11,7 +11,7 @@ use super::WeightCapture;
 /// Longest closure counted as a blink, seconds.
 pub const MAX_BLINK_SECONDS: f64 = 0.6;
 
-pub use crate::timeline::blink::{BlinkTiming, QUANTILE_LEVELS, Quantiles};
+use crate::timeline::blink::{BlinkTiming, Quantiles};
 
 /// One measured blink (frame indices into the capture it was found in).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -5,9 +5,10 @@
 //! that take alone; the library a take is scored with is the union of the *other* takes'
 //! contributions, so nothing learned ever saw the scored take.
 
-use super::library::{BuildOptions, MarkerSource, TakeContribution, TransitionLibrary, build_take, protocol_intervals};
+use super::library::{BuildOptions, MarkerSource, TakeContribution, build_take, protocol_intervals};
+use crate::timeline::{ScoredRegion, TransitionLibrary};
 use super::protocol::{
-    self, ErrorSums, IntervalQuery, ObservedInterval, ProgressMethod, ProtocolConfig, RegionTrack, ScoredRegion,
+    self, ErrorSums, IntervalQuery, ObservedInterval, ProgressMethod, ProtocolConfig, RegionTrack,
 };
 use super::virtual_markers::VirtualMarkerRig;
 use super::{CaptureError, WeightCapture};

@@ -10,18 +10,18 @@
 use std::path::{Path, PathBuf};
 
 
-use super::blink::BlinkTiming;
-use super::protocol::{self, ProtocolConfig, RegionTrack, ScoredRegion};
+use crate::timeline::{BlinkTiming, ScoredRegion, TransitionDirection, TransitionRegion};
+use super::protocol::{self, ProtocolConfig, RegionTrack};
 use super::resample::resample;
 use super::progress_fit::fit_progress_model;
 use super::transition::{
-    self, MarkerTrajectories, SegmentConfig, TransitionDirection, TransitionInfo, TransitionRegion,
+    self, MarkerTrajectories, SegmentConfig, TransitionInfo,
 };
 use super::virtual_markers::VirtualMarkerRig;
 use super::{CaptureError, WeightCapture};
 use crate::timeline::progress::ProgressModel;
 use crate::timeline::library::round3;
-pub use crate::timeline::library::{CurveStatistics, FORMAT_VERSION, LibraryError, TransitionCurve, TransitionLibrary};
+use crate::timeline::library::{FORMAT_VERSION, TransitionCurve, TransitionLibrary};
 
 /// Options of the library builder.
 #[derive(Clone, Copy, Debug)]

@@ -2,39 +2,48 @@
 //!
 //! This module owns everything between a capture file and the data the interpolators learn from:
 //!
-//! - readers for Live Link Face CSV ([`livelinkface`]), optical marker CSV/TRC ([`markers`]) and the
-//!   morph-weight animations of any glTF file ([`gltf_anim`]), all returning [`WeightCapture`] or
+//! - readers for Live Link Face CSV (`livelinkface`), optical marker CSV/TRC (`markers`) and the
+//!   morph-weight animations of any glTF file (`gltf_anim`), all returning [`WeightCapture`] or
 //!   [`markers::MarkerCapture`] with tracking losses marked and repaired (see [`WeightCapture::repair_gaps`]);
 //! - resampling any capture rate to the animation rate ([`resample`]);
 //! - virtual markers: landmark vertices of a character mesh moved by captured weights
-//!   ([`virtual_markers`]), so that the paper's marker computation runs on blendshape capture;
+//!   (`virtual_markers`), so that the paper's marker computation runs on blendshape capture;
 //! - transition information (per-marker distance from neutral, region means, w(t)), neutral frame
-//!   detection, segmentation and normalisation ([`transition`]);
-//! - building the [`TransitionLibrary`](crate::timeline::library::TransitionLibrary) (the run-time
-//!   asset, which lives with the timeline that reads it) from takes ([`library`]), and fitting its
-//!   progress models ([`progress_fit`]);
-//! - the keyframe-interpolation scoring protocol of the shared benchmark protocol (README, Benchmarks), section 3 ([`protocol`]) and the
+//!   detection, segmentation and normalisation (`transition`);
+//! - building the [`TransitionLibrary`](crate::timeline::TransitionLibrary) (the run-time
+//!   asset, which lives with the timeline that reads it) from takes (`library`), and fitting its
+//!   progress models (`progress_fit`);
+//! - the keyframe-interpolation scoring protocol of the shared benchmark protocol (README, Benchmarks), section 3 (`protocol`) and the
 //!   whole leave-one-take-out benchmark built on it (`evaluation`, feature `training`: research code);
-//! - blink timing learned from capture ([`blink`]).
+//! - blink timing learned from capture (`blink`).
 //!
 //! Nothing here uses ECS types: it is plain data in, plain data out. Dependencies point one way:
 //! this module builds the timeline's data model ([`crate::timeline`]) and never the reverse.
 
-pub mod blink;
-pub mod error;
+pub(crate) mod blink;
+pub(crate) mod error;
 #[cfg(feature = "training")]
 pub mod evaluation;
-pub mod gltf_anim;
-pub mod library;
-pub mod livelinkface;
-pub mod markers;
-pub mod progress_fit;
-pub mod protocol;
-pub mod resample;
-pub mod transition;
-pub mod virtual_markers;
+pub(crate) mod gltf_anim;
+pub(crate) mod library;
+pub(crate) mod livelinkface;
+pub(crate) mod markers;
+pub(crate) mod progress_fit;
+pub(crate) mod protocol;
+pub(crate) mod resample;
+pub(crate) mod transition;
+pub(crate) mod virtual_markers;
 
 pub use error::CaptureError;
+pub use blink::MeasuredBlink;
+pub use gltf_anim::{MorphAnimation, MorphInterpolation, parse_gltf_morph_animations, read_gltf_morph_animations};
+pub use library::{BuildOptions, MarkerSource, TakeContribution, attribution_licence, build_from_live_link_face, build_take, take_transition_info};
+pub use livelinkface::{LiveLinkFaceOptions, parse_live_link_face, read_live_link_face};
+pub use markers::{MarkerCapture, parse_marker_csv, parse_trc, read_markers};
+pub use protocol::{Episode, ErrorSums, IntervalQuery, ObservedInterval, PoseMethod, ProgressMethod, ProtocolConfig, RegionTrack, StraightLine, movement_episodes, score_track, settle_keys};
+pub use resample::resample;
+pub use transition::{MarkerTrajectories, Segment, SegmentConfig, TransitionInfo, segment_transitions};
+pub use virtual_markers::VirtualMarkerRig;
 
 /// A multichannel weight capture (blendshape weights, head angles …), one row per frame.
 ///

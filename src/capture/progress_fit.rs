@@ -1,8 +1,9 @@
 //! Fitting the learned expected-progress model ([`ProgressModel`], used by
-//! [`Interpolation::Learned`](crate::timeline::interpolate::Interpolation::Learned)) to the
+//! [`Interpolation::Learned`](crate::timeline::Interpolation::Learned)) to the
 //! intervals the capture protocol observes in one performer's takes.
 
-use super::protocol::{ObservedInterval, ScoredRegion};
+use super::protocol::ObservedInterval;
+use crate::timeline::ScoredRegion;
 use crate::timeline::progress::{IntervalShape, ProgressModel};
 
 /// Fits a model to observed intervals (one performer's takes): coordinate descent on the

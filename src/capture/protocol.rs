@@ -9,7 +9,7 @@
 
 use super::WeightCapture;
 
-pub use crate::timeline::regions::{LOWER_FACE_PREFIXES, ScoredRegion, UPPER_FACE_PREFIXES};
+use crate::timeline::regions::ScoredRegion;
 
 /// Every constant of the protocol (the defaults are the shared benchmark protocol's values).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -93,7 +93,7 @@ fn distance(a: &[f32], b: &[f32]) -> f32 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt()
 }
 
-pub use crate::timeline::progress::outwardness;
+use crate::timeline::progress::outwardness;
 
 /// Smoothed speed: v(t) = |w(t+1) - w(t-1)| / 2 (0 at both ends), then a centred moving average
 /// over `smoothing_frames` with zero padding.
@@ -198,7 +198,7 @@ impl IntervalQuery<'_> {
         distance(self.pose_a, self.pose_b)
     }
 
-    /// See [`outwardness`].
+    /// See `outwardness`.
     pub fn outwardness(&self) -> f32 {
         outwardness(self.pose_a, self.pose_b)
     }

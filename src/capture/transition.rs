@@ -9,7 +9,7 @@
 
 use super::{CaptureError, WeightCapture};
 
-pub use crate::timeline::regions::{TransitionDirection, TransitionRegion};
+use crate::timeline::regions::TransitionRegion;
 
 /// Marker trajectories: `dims`-dimensional points (3 for positions, 1 for weight channels), frame-major.
 #[derive(Clone, Debug, PartialEq)]

@@ -209,7 +209,7 @@ impl Default for Blinks {
 
 /// What the eyes look at from a gaze key on. Directions and points are in the character's head
 /// frame (+Z straight ahead, +Y up, +X the character's left, metres from the point between the
-/// eyes), as [`crate::gaze::look_at`] has it.
+/// eyes), as [`LookAtGaze`](crate::gaze::LookAtGaze) has it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Look {
     /// The game's own gaze takes the eyes back (its `AutoGaze` and `LookAt`, or none). In bakes
@@ -376,7 +376,7 @@ pub struct Cutscene {
     #[serde(default)]
     pub transitions: Option<String>,
     /// The line's text, as the script has it: aligned to the audio when the lip-sync is
-    /// analysed, so every P, B and M of the words closes the lips (see [`crate::lipsync::align`]).
+    /// analysed, so every P, B and M of the words closes the lips (see [`AlignmentReport`](crate::lipsync::AlignmentReport)).
     #[serde(default)]
     pub transcript: Option<String>,
     /// The line's language, a BCP-47 tag (`"en"`, `"en-GB"`; version 3 on): the script is read

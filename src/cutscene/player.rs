@@ -22,7 +22,7 @@
 //! The clock advances with [`Time`] times the player's speed. When the entity has an
 //! `AudioSink` (feature `audio`, the player starts the cutscene's audio itself), the clock follows
 //! the sink's position whenever they drift apart by more than
-//! [`SINK_DRIFT_SECONDS`](crate::lipsync::player::SINK_DRIFT_SECONDS), as lip-sync playback does;
+//! [`SINK_DRIFT_SECONDS`](crate::lipsync::SINK_DRIFT_SECONDS), as lip-sync playback does;
 //! a machine without an audio device has no sink, and `Time` alone drives it.
 //!
 //! Events, triggered on the character entity in this order, each exactly once per play-through:

@@ -1,16 +1,16 @@
 //! Exporting a cutscene for any engine or tool: the per-frame morph weights of a character
 //! ([`FaceFrames`], sampled from a [`PreparedCutscene`] through the character's own rig, with
 //! the gaze lane's eye angles), baked into the character's glTF as an animation (morph weights,
-//! and rotations of the eye joints; [`glb`]), written as Live Link Face CSV for ARKit
-//! rigs ([`csv`]), and the mouth cues as Rhubarb TSV / JSON ([`cutscene_cues`]). The Bevy side
-//! (an `AnimationClip` built at run time) is [`clip`] (feature `bevy`).
+//! and rotations of the eye joints; `glb`), written as Live Link Face CSV for ARKit
+//! rigs (`csv`), and the mouth cues as Rhubarb TSV / JSON ([`cutscene_cues`]). The Bevy side
+//! (an `AnimationClip` built at run time) is `clip` (feature `bevy`).
 //!
-//! Free of ECS types except [`clip`].
+//! Free of ECS types except `clip`.
 
 #[cfg(feature = "bevy")]
-pub mod clip;
-pub mod csv;
-pub mod glb;
+pub(crate) mod clip;
+pub(crate) mod csv;
+pub(crate) mod glb;
 
 use std::path::PathBuf;
 
@@ -22,6 +22,9 @@ use crate::lipsync::CueTrack;
 use crate::rig::{CompiledRig, EvalScratch, FaceRig, FaceRigFile, RigReport, inspect_gltf_bytes};
 
 pub use glb::{BakeReport, bake_glb};
+#[cfg(feature = "bevy")]
+pub use clip::animation_clip;
+pub use csv::live_link_face_csv;
 
 /// Why an export failed. Each message says what to do.
 #[derive(Debug, thiserror::Error)]

@@ -3,10 +3,10 @@
 //! per-region mix that the rig turns into morph weights.
 //!
 //! Nothing here knows about a particular character; [`crate::rig`] maps these names onto a
-//! character's own morph targets. [`layers`] composes the poses several sources want for one
+//! character's own morph targets. `layers` composes the poses several sources want for one
 //! face into the one it shows.
 
-pub mod layers;
+pub(crate) mod layers;
 
 pub use layers::{LayerPose, LayerWeights, compose};
 

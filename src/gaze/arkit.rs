@@ -88,7 +88,7 @@ impl ArkitLookMap {
     }
 
     /// Learns the map from the valid frames of the takes that carry look weights
-    /// ([`fit_look_weights`] then [`ArkitLookMap::from_fit`]); errors when none do.
+    /// (`fit_look_weights` then [`ArkitLookMap::from_fit`]); errors when none do.
     pub fn learned_from(tracks: &[EyeTrack]) -> Result<ArkitLookMap, GazeError> {
         let fit = fit_look_weights(tracks)
             .ok_or(GazeError::TooFewEvents { what: "look-weight frame", found: 0, needed: 10 })?;

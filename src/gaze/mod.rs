@@ -4,22 +4,22 @@
 //! What this module owns:
 //! - [`EyeTrack`]: eye-in-head angles of both eyes per frame (plus blink and look weights), built
 //!   from plain slices ([`EyeTrack::from_channels`] takes the columns of a capture by name).
-//! - [`detect`]: velocity-threshold saccade detection ([`detect::DetectorParams`], default onset
+//! - `detect`: velocity-threshold saccade detection ([`detect::DetectorParams`], default onset
 //!   threshold 60 deg/s on the cyclopean eye), fixations and inter-saccade intervals.
-//! - [`model`]: the learned [`model::GazeModel`] (empirical or log-normal distributions of
+//! - `model`: the learned [`model::GazeModel`] (empirical or log-normal distributions of
 //!   fixation duration and amplitude, direction histogram with a pull toward the learned fixation
 //!   positions, main sequence, fixation drift, vergence, blink coincidence, eye-in-head limits,
 //!   angle → ARKit look-weight fit) and its per-frame stepper [`model::GazeGenerator`].
-//! - [`eyes_alive`]: the statistical model of Lee, Badler & Badler, *Eyes Alive* (2002), the
-//!   anchor to beat; [`random`]: a uniform random-interval baseline.
-//! - [`stats`]: two-sample Kolmogorov-Smirnov distance and small fitting helpers.
+//! - `eyes_alive`: the statistical model of Lee, Badler & Badler, *Eyes Alive* (2002), the
+//!   anchor to beat; `random`: a uniform random-interval baseline.
+//! - `stats`: two-sample Kolmogorov-Smirnov distance and small fitting helpers.
 //! - `bench` (feature `training`): leave-one-take-out scoring shared by the `gaze_benchmark`
 //!   example and the data tests.
-//! - [`look_at`]: eye direction maths (head-frame direction ↔ yaw/pitch, per-eye vergence,
+//! - `look_at`: eye direction maths (head-frame direction ↔ yaw/pitch, per-eye vergence,
 //!   smooth clamping to the learned [`model::EyeLimits`]) and the look-at stepper
 //!   [`look_at::LookAtGaze`] (saccade to a point or face, pursuit, fixation drift, face
 //!   scanning, head turn with speed and acceleration limits and the vestibulo-ocular reflex).
-//! - [`arkit`]: [`arkit::ArkitLookMap`], eye angles → the eight ARKit `EyeLook*` weights,
+//! - `arkit`: [`arkit::ArkitLookMap`], eye angles → the eight ARKit `EyeLook*` weights,
 //!   learned from the takes (the default holds the map learned from the four shared takes).
 //!
 //! Units: capture eye angles (Live Link Face `LeftEyeYaw` ...) are **radians** (ranges about
@@ -28,18 +28,26 @@
 //! yaw < 0 goes with `EyeLookOutLeft` / `EyeLookInRight` (re-checked on the shared takes:
 //! `LeftEyeYaw` correlates +0.6..0.8 with `EyeLookInLeft`, `RightEyeYaw` −0.8..−0.99 with
 //! `EyeLookInRight`, pitch +0.8..0.94 with `EyeLookDown*`). In the glTF head frame of
-//! [`look_at`] (+Z forward, +Y up, +X the character's left) yaw > 0 is toward −X. Every
+//! `look_at` (+Z forward, +Y up, +X the character's left) yaw > 0 is toward −X. Every
 //! statistic (amplitude, velocity, threshold) is in degrees and seconds.
 
-pub mod arkit;
+pub(crate) mod arkit;
 #[cfg(feature = "training")]
 pub mod bench;
-pub mod detect;
-pub mod eyes_alive;
-pub mod look_at;
-pub mod model;
-pub mod random;
-pub mod stats;
+pub(crate) mod detect;
+pub(crate) mod eyes_alive;
+pub(crate) mod look_at;
+pub(crate) mod model;
+pub(crate) mod random;
+pub(crate) mod stats;
+
+pub use arkit::{ArkitLookMap, LEARNED_COEF, LEARNED_FITTED_INTERCEPT, LOOK_WEIGHTS};
+pub use detect::{DetectorParams, GazeEvents, Saccade, detect_or_empty, detect_saccades, segments};
+pub use eyes_alive::{EyesAliveGenerator, EyesAliveParams};
+pub use look_at::{HeadParams, LookAtGaze, LookAtParams, LookOutput, LookTarget, dir_from_yaw_pitch, fast_atan2, rotate_by, soft_clamp, soft_clamp_eyes, unrotate_by, vergence_angles, yaw_pitch_from_dir};
+pub use model::{learn, BlinkCoincidence, Drift, EyeLimits, Family, GazeGenerator, GazeModel, LearnOptions, LookWeightFit, MainSequence, ModeStats, PositionMap, Vergence};
+pub use random::{RandomGazeGenerator, RandomGazeParams};
+pub use stats::{Distribution, ks_distance, mean_sd, percentile};
 
 
 

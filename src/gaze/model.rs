@@ -50,7 +50,7 @@ pub struct LearnOptions {
     pub detector: DetectorParams,
     /// Family of the fixation and amplitude distributions.
     pub family: Family,
-    /// Learn talking and listening separately (falls back to pooled below [`MIN_MODE_EVENTS`]).
+    /// Learn talking and listening separately (falls back to pooled below `MIN_MODE_EVENTS`).
     pub per_mode: bool,
     /// Landing-point candidates weighed by the fixation-position density (1 = none, just clamp).
     pub candidates: usize,
@@ -107,7 +107,7 @@ pub struct ModeStats {
     pub fixation_s: Distribution,
     /// Saccade amplitude, degrees.
     pub amplitude_deg: Distribution,
-    /// Cumulative direction histogram over [`DIRECTION_BINS`] bins from −π (ends at 1).
+    /// Cumulative direction histogram over `DIRECTION_BINS` bins from −π (ends at 1).
     pub direction_cdf: Vec<f32>,
     /// Saccades behind these statistics.
     pub saccades: usize,

@@ -159,7 +159,7 @@ pub enum DecompressError {
         /// Why.
         detail: String,
     },
-    /// The decoded data would exceed [`MAX_DECODED_BYTES`].
+    /// The decoded data would exceed `MAX_DECODED_BYTES`.
     #[error("the decoded data would take over {bytes} bytes, more than a GLB holds ({limit} bytes); the file claims more than it can hold, or split it")]
     TooLarge {
         /// Bytes claimed so far.

@@ -135,7 +135,7 @@ pub struct AlignParams {
     /// Fewest frames of the vowel of a placed filled pause (a shorter one is a word's tail).
     pub min_filler_vowel_frames: u16,
     /// Frames either side of each edge of a gap in the speech (a pause, unscripted speech,
-    /// non-speech: at least [`EDGE_GAP_FRAMES`]) whose shape decision mixes in the
+    /// non-speech: at least `EDGE_GAP_FRAMES`) whose shape decision mixes in the
     /// no-transcript analysis's: it hears where speech stops and starts more sharply than the
     /// aligned phones, which run on into the pause by a frame or two; 0 turns this off.
     pub edge_frames: usize,
@@ -198,7 +198,7 @@ pub enum FallbackReason {
     Unpronounceable,
     /// The script needs more time than the audio has (every phone at its shortest).
     ScriptTooLong,
-    /// The alignment would exceed [`MAX_CELLS`] (a line of over ten minutes); split the recording.
+    /// The alignment would exceed `MAX_CELLS` (a line of over ten minutes); split the recording.
     TooLongToAlign,
 }
 

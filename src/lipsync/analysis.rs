@@ -172,7 +172,7 @@ impl LipSync {
         self
     }
 
-    /// Aligns the line's script to the audio (see [`super::align`]): where it fits, shapes and
+    /// Aligns the line's script to the audio (see [`AlignParams`](super::AlignParams)): where it fits, shapes and
     /// jaw follow its phones and every P, B and M closes the lips; where it does not, the
     /// analysis without it stays, and [`LipSyncOutput::alignment`] says where and why.
     pub fn with_transcript(mut self, transcript: Transcript) -> LipSync {

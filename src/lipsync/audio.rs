@@ -429,7 +429,7 @@ impl<R: Read> MonoStream<R> {
         self.non_finite
     }
 
-    /// Decodes up to [`CHUNK_FRAMES`] frames at the file's own rate, mixed to mono, into `out`
+    /// Decodes up to `CHUNK_FRAMES` frames at the file's own rate, mixed to mono, into `out`
     /// (cleared first). Returns the number of frames; 0 at the end.
     pub fn read_native_chunk(&mut self, out: &mut Vec<f32>) -> Result<usize, AudioError> {
         out.clear();

@@ -70,7 +70,7 @@ pub enum CueError {
     /// Reading or writing the file failed.
     #[error("cue file I/O failed: {0}")]
     Io(#[from] std::io::Error),
-    /// The cues last longer than playback takes ([`super::curve::MAX_CUE_SECONDS`]).
+    /// The cues last longer than playback takes (a day).
     #[error("the cues last {0} s; at most 86400 s (24 hours) can be played; split the file")]
     TooLong(f64),
 }

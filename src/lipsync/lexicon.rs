@@ -42,7 +42,7 @@ impl Phone {
         Some(Phone(index as u8 * 4 + stress))
     }
 
-    /// The asset's byte: ARPAbet index (see [`ARPABET`]) times 4 plus stress (3 = none).
+    /// The asset's byte: ARPAbet index (see `ARPABET`) times 4 plus stress (3 = none).
     pub fn code(self) -> u8 {
         self.0
     }

@@ -173,7 +173,7 @@ impl LipSyncAnalysis {
         LipSyncAnalysis { job: AnalysisJob::Pending(AnalysisSource::Cues(path.into())), autoplay: true }
     }
 
-    /// Aligns the line's script to the audio (see [`crate::lipsync::align`]): where it fits, every
+    /// Aligns the line's script to the audio (see [`AlignParams`](crate::lipsync::AlignParams)): where it fits, every
     /// P, B and M of the words closes the lips; where it does not (an ad-lib, another line), the
     /// analysis without it stays. [`LipSyncReady::alignment`] says how it went. The text is
     /// parsed on the task pool (a script that cannot be read fails the analysis with

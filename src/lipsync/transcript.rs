@@ -105,7 +105,7 @@ pub enum TranscriptError {
     TooLong {
         /// Words found (counting stopped a little past the limit).
         words: usize,
-        /// [`MAX_WORDS`].
+        /// `MAX_WORDS`.
         max: usize,
     },
     /// A `{...}` pronunciation with a phone that is neither ARPAbet nor in the IPA inventory.

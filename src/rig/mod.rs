@@ -1,7 +1,7 @@
 //! Face rigs: what each region's expressions and the mouth's speech shapes mean on one
 //! particular character, in that character's own morph target names.
 //!
-//! A [`FaceRig`] is built from the character's target names by detection ([`presets`]),
+//! A [`FaceRig`] is built from the character's target names by detection ([`PresetSource`]),
 //! optionally overridden by a rig file ([`FaceRigFile`], `*.facerig.ron`), and reports what it
 //! could and could not realize ([`RigReport`]). [`CompiledRig`] is its fast form: dense target
 //! indices and sparse pose deltas, evaluated every frame without allocating.
@@ -37,14 +37,14 @@
 mod compiled;
 mod file;
 pub(crate) mod inspect;
-pub mod presets;
+pub(crate) mod presets;
 
 pub use compiled::{CompiledRig, EvalScratch};
 #[cfg(feature = "bevy")]
 pub use file::FaceRigFileLoader;
 pub use file::{FaceRigFile, RigBase, RigFileError, RIG_FILE_VERSION};
 pub use inspect::{GltfInspectError, GltfTargets, MeshTargets, inspect_gltf, inspect_gltf_bytes};
-pub use presets::{ArkitSpelling, PresetSource};
+pub use presets::{ARKIT_52, ArkitSpelling, OCULUS_VISEMES, PresetSource};
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;

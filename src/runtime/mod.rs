@@ -11,13 +11,13 @@
 //! that also plays), the sets of [`FaceSystems`] run in order: sources that sample in `PostUpdate`
 //! write their layer ([`FaceSystems::Layers`]; `Update` works as well), characters are bound
 //! ([`FaceSystems::Bind`]), the base [`FacePose`] and every layer are merged into the
-//! [`ComposedFacePose`] ([`FaceSystems::Compose`], see [`layers`]), and [`apply_face_poses`] turns
+//! [`ComposedFacePose`] ([`FaceSystems::Compose`], see `layers`), and [`apply_face_poses`] turns
 //! it into weights ([`FaceSystems::Apply`]).
 
 mod blinks;
 mod framing;
 mod gaze;
-pub mod layers;
+pub(crate) mod layers;
 
 pub use blinks::{AutoBlink, drive_auto_blinks};
 pub use gaze::{AutoGaze, CutsceneLookAt, GazeJoints, LookAt, drive_gaze, find_gaze_joints, turn_gaze_joints};
@@ -26,6 +26,7 @@ pub use layers::{
     BlinkLayer, ComposedFacePose, CutsceneLayer, FaceLayer, GazeLayer, LAYER_ORDER, LayerSource, LipSyncLayer, SketchLayer,
     compose_face_layers,
 };
+pub use layers::{FaceLayersQuery, RemovedLayers};
 
 use std::path::Path;
 use std::sync::Arc;

@@ -32,7 +32,7 @@ pub type TurnHistogram = [f32; HISTOGRAM_BINS];
 /// Turns (radians) this close to zero count as exactly zero (half in each central bin).
 pub const ZERO_TURN: f64 = 1e-3;
 
-/// Weight of the two neighbouring bins in [`histogram_distance`] (the bin itself weighs 1).
+/// Weight of the two neighbouring bins in `histogram_distance` (the bin itself weighs 1).
 pub const NEIGHBOUR_WEIGHT: f32 = 0.5;
 
 /// The detail class of a stroke, from its histogram.

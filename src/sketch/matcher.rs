@@ -204,7 +204,7 @@ fn cue_samples(raw: &[Vector2<f64>], cyclic: bool) -> Vec<[f32; 4]> {
 }
 
 impl PointCue {
-    /// The cue of a stroke resampled to `count` points (at most [`MAX_CUE_POINTS`]), without a
+    /// The cue of a stroke resampled to `count` points (at most `MAX_CUE_POINTS`), without a
     /// loop (as with [`ClosedMatch::Off`]).
     pub fn new(stroke: &Stroke, count: usize) -> Result<PointCue, StrokeError> {
         PointCue::with_closed(stroke, count, ClosedMatch::Off, CLOSED_GAP)

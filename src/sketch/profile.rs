@@ -90,7 +90,7 @@ pub struct SketchProfile {
     pub name: String,
     /// Every template, in registration order.
     pub templates: Vec<TemplateStroke>,
-    /// Scale each expression's weight by the stroke's intensity ([`super::intensity`]): a
+    /// Scale each expression's weight by the stroke's intensity ([`stroke_intensity`](super::stroke_intensity)): a
     /// shallow smile gives a little happiness. True unless a profile turns it off; files written
     /// before the setting existed load with it on.
     #[serde(default = "stroke_intensity_default")]
@@ -161,7 +161,7 @@ pub enum ProfileError {
         path: PathBuf,
         /// Version in the file.
         found: u32,
-        /// [`PROFILE_VERSION`].
+        /// `PROFILE_VERSION`.
         supported: u32,
     },
     /// A template stroke cannot be analysed.

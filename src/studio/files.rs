@@ -315,7 +315,7 @@ pub fn export(kind: ExportKind, prepared: &PreparedCutscene, out: &Path) -> Resu
                     report.bytes / 1024
                 ))
             } else {
-                let csv = export::csv::live_link_face_csv(&frames).map_err(|e| e.to_string())?;
+                let csv = export::live_link_face_csv(&frames).map_err(|e| e.to_string())?;
                 write(csv.as_bytes())?;
                 Ok(format!("wrote {} frames of Live Link Face CSV to {}", frames.times.len(), out.display()))
             }

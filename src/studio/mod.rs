@@ -8,45 +8,45 @@
 //! [`CutscenePlayer`](crate::cutscene::CutscenePlayer) (which plays the audio in step) plus the
 //! [`SketchLayer`](crate::runtime::SketchLayer) for previews and registration, the waveform comes
 //! from [`MonoStream`](crate::lipsync::MonoStream), the curves from
-//! [`IntervalPlan`](crate::timeline::interpolate::IntervalPlan), exports from [`crate::export`],
+//! [`IntervalPlan`](crate::timeline::IntervalPlan), exports from [`crate::export`],
 //! and every save goes through [`crate::io::write_atomic`].
 //!
 //! # Layout of the module
-//! Everything but [`plugin`] and [`viewport`] is free of ECS queries: [`StudioState`] is plain
+//! Everything but `plugin` and `viewport` is free of ECS queries: [`StudioState`] is plain
 //! data with methods (the same ones the UI, the scripts and the tests call), and each panel is a
 //! function `fn(&mut egui::Ui, &mut StudioState)`, so tests drive the UI headless with
 //! `egui_kittest`. Side effects that need Bevy (spawning the character, seeking the audio,
 //! screenshots) are queued in the state as [`StudioRequest`]s that a system drains.
 //!
-//! - [`state`]: the state, its edits (each one undoable) and transport;
-//! - [`history`]: undo and redo (snapshots of the document);
-//! - [`media`]: the voice line's length, lip-sync curve and waveform peaks, read on a thread;
-//! - [`profiles`]: per-user sketch profiles, switching, recognition mode;
-//! - [`registration`]: the guided per-user registration pass and the classification table;
-//! - [`files`]: open, save, save as, autosave and recovery, recent files, export, paths;
-//! - [`dialog`]: the built-in file browser;
-//! - [`canvas`], [`timeline`], [`curves`], [`panels`]: the UI;
-//! - [`viewport`]: the 3D view (cameras, orbit, the free central rectangle);
-//! - [`plugin`]: [`StudioPlugin`], [`StudioSettings`], [`StudioSystems`];
-//! - [`script`]: scripted runs (the smoke test; with `studio_profiling` a cost measurement).
+//! - `state`: the state, its edits (each one undoable) and transport;
+//! - `history`: undo and redo (snapshots of the document);
+//! - `media`: the voice line's length, lip-sync curve and waveform peaks, read on a thread;
+//! - `profiles`: per-user sketch profiles, switching, recognition mode;
+//! - `registration`: the guided per-user registration pass and the classification table;
+//! - `files`: open, save, save as, autosave and recovery, recent files, export, paths;
+//! - `dialog`: the built-in file browser;
+//! - `canvas`, `timeline`, `curves`, `panels`: the UI;
+//! - `viewport`: the 3D view (cameras, orbit, the free central rectangle);
+//! - `plugin`: [`StudioPlugin`], [`StudioSettings`], [`StudioSystems`];
+//! - `script`: scripted runs (the smoke test; with `studio_profiling` a cost measurement).
 //! - `frame_costs` (feature `studio_profiling`): what the studio costs per frame.
 
-pub mod canvas;
-pub mod curves;
-pub mod dialog;
-pub mod files;
+pub(crate) mod canvas;
+pub(crate) mod curves;
+pub(crate) mod dialog;
+pub(crate) mod files;
 #[cfg(feature = "studio_profiling")]
-pub mod frame_costs;
-pub mod history;
-pub mod media;
-pub mod panels;
-pub mod plugin;
-pub mod profiles;
-pub mod registration;
-pub mod script;
-pub mod state;
-pub mod timeline;
-pub mod viewport;
+pub(crate) mod frame_costs;
+pub(crate) mod history;
+pub(crate) mod media;
+pub(crate) mod panels;
+pub(crate) mod plugin;
+pub(crate) mod profiles;
+pub(crate) mod registration;
+pub(crate) mod script;
+pub(crate) mod state;
+pub(crate) mod timeline;
+pub(crate) mod viewport;
 
 pub use plugin::{StudioCharacter, StudioOpen, StudioPlugin, StudioSettings, StudioSystems, register_studio_file_source};
 #[cfg(feature = "studio_profiling")]
@@ -54,3 +54,17 @@ pub use frame_costs::{FrameCost, StudioFrameCosts};
 pub use script::StudioScript;
 pub use state::{MessageLevel, SketchMode, StudioMessage, StudioRequest, StudioState};
 pub use viewport::StudioCamera;
+pub use canvas::{CanvasTarget, StrokeInProgress};
+pub use curves::{CurvesCache, RegionCurves};
+pub use dialog::{DialogOutcome, DialogPurpose, FileDialog};
+pub use files::{ExportKind, Recovery, StudioConfig, absolute, export, normalize};
+pub use history::{History, ProfileState};
+pub use media::{Media, MediaKey, Peaks};
+pub use panels::studio_ui;
+pub use plugin::{StudioOwned, StudioStage, file_asset_path};
+pub use profiles::Profiles;
+pub use registration::{Registration, StepOutcome, TableCache};
+pub use script::{Step, stroke_in_slot};
+pub use state::{CharacterStatus, PendingAction, SketchSlot, Transport, UiState, snap_time};
+pub use timeline::{Gesture, TimelineGeometry, describe_stretch, script_strip};
+pub use viewport::{OrbitCamera, StudioOwnedCamera, StudioUiCamera, orbit_camera};

@@ -52,7 +52,7 @@ pub fn register_studio_file_source(app: &mut App) {
     app.register_asset_source(FILE_SOURCE, AssetSourceBuilder::platform_default("/", None));
 }
 
-/// The asset path of a file anywhere on disk, through [`FILE_SOURCE`].
+/// The asset path of a file anywhere on disk, through `FILE_SOURCE`.
 pub fn file_asset_path(path: &Path) -> String {
     format!("{FILE_SOURCE}://{}", path.to_string_lossy().trim_start_matches('/'))
 }

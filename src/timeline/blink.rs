@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 /// Probabilities at which the timing distributions are stored (for inverse-CDF sampling).
 pub const QUANTILE_LEVELS: [f32; 9] = [0.02, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9, 0.98];
 
-/// Empirical quantiles of one timing, seconds, at [`QUANTILE_LEVELS`].
+/// Empirical quantiles of one timing, seconds, at `QUANTILE_LEVELS`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Quantiles(pub Vec<f32>);
 

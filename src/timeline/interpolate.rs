@@ -259,7 +259,7 @@ impl FittedCurve<'_> {
 
 /// The face's key poses on this crate's vocabulary ([`FacePose`](crate::face::FacePose)): which timing region a face
 /// region uses, interval shapes and pose blending.
-pub mod face_pose {
+pub(crate) mod face_pose {
     use super::IntervalShape;
     use crate::timeline::regions::ScoredRegion;
     use crate::face::{FacePose, FaceRegion};
@@ -287,43 +287,15 @@ pub mod face_pose {
         IntervalShape::between(timing_region(region), seconds, &weights(a), &weights(b))
     }
 
-    /// Blends two face poses with one progress per face region (`progress[region.index()]`):
-    /// expression weights per region, mouth shapes with the mouth's progress, and overrides by
-    /// name with the largest progress (a name missing on one side counts as 0 there).
-    pub fn blend_face_pose(a: &FacePose, b: &FacePose, progress: [f32; FaceRegion::COUNT]) -> FacePose {
-        let mut out = FacePose::NEUTRAL;
-        for region in FaceRegion::ALL {
-            let r = region.index();
-            super::blend(&a.expressions[r], &b.expressions[r], progress[r], &mut out.expressions[r]);
-        }
-        let mouth = progress[FaceRegion::Mouth.index()];
-        super::blend(&a.mouth_shapes, &b.mouth_shapes, mouth, &mut out.mouth_shapes);
-        let u = progress.iter().fold(0.0f32, |m, p| m.max(*p));
-        let mut names: Vec<&str> = a.overrides.iter().chain(&b.overrides).map(|(n, _)| n.as_str()).collect();
-        names.sort_unstable();
-        names.dedup();
-        let value = |p: &FacePose, n: &str| p.overrides.iter().find(|(m, _)| m == n).map_or(0.0, |(_, w)| *w);
-        out.overrides = names.into_iter().map(|n| (n.to_string(), (1.0 - u) * value(a, n) + u * value(b, n))).collect();
-        out
-    }
-
     #[cfg(test)]
     mod tests {
         use super::*;
         use crate::face::Expression;
 
         #[test]
-        fn face_poses_blend_exactly_to_both_keys() {
+        fn a_mouth_interval_follows_the_lower_face() {
             let a = FacePose::mixed(Expression::Happy, Expression::Sad, Expression::Surprised);
-            let mut b = FacePose::uniform(Expression::Angry);
-            b.overrides.push(("eyeBlink_L".into(), 1.0));
-            let at_a = blend_face_pose(&a, &b, [0.0; 3]);
-            assert_eq!(at_a.expressions, a.expressions);
-            assert_eq!(at_a.overrides, vec![("eyeBlink_L".to_string(), 0.0)]);
-            let at_b = blend_face_pose(&a, &b, [1.0; 3]);
-            assert_eq!(at_b.expressions, b.expressions);
-            assert_eq!(at_b.mouth_shapes, b.mouth_shapes);
-            assert_eq!(at_b.overrides, b.overrides);
+            let b = FacePose::uniform(Expression::Angry);
             let shape = interval_shape(FaceRegion::Mouth, 1.0, &a, &b);
             assert_eq!(shape.region, ScoredRegion::Lower);
             assert!((shape.magnitude - 2f32.sqrt()).abs() < 1e-6);

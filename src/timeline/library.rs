@@ -86,7 +86,7 @@ pub struct CurveStatistics {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "bevy", derive(Asset, TypePath))]
 pub struct TransitionLibrary {
-    /// Layout version ([`FORMAT_VERSION`]).
+    /// Layout version (`FORMAT_VERSION`).
     pub format_version: u32,
     /// Where the capture came from and its licence (kept with the derived data).
     pub source: String,

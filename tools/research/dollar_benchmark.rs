@@ -23,10 +23,11 @@ use clap::Parser;
 use rand::{RngExt, SeedableRng, seq::SliceRandom};
 use rand_chacha::ChaCha8Rng;
 use bevy_sketch_face::sketch::dollar_log::{self, GestureLog};
-use bevy_sketch_face::sketch::matcher::{
+use bevy_sketch_face::sketch::{
     BestSettings, ClosedMatch, MatchSettings, RecognitionMode, StrokeDescriptor, TemplateMatcher,
 };
-use bevy_sketch_face::sketch::{Stroke, analysis, bspline, closed, detail};
+use bevy_sketch_face::sketch::Stroke;
+use bevy_sketch_face::sketch::constants as tuning;
 
 #[derive(Parser, Debug)]
 #[command(about = "The $1 user-dependent protocol (the shared protocol, section 1)")]
@@ -526,31 +527,31 @@ fn main() {
     println!("constants:");
     println!(
         "  sketch: analysis points {}, histogram bins {}, neighbour weight {}, bend min turn {:.1} deg, parameter corrections {}",
-        analysis::ANALYSIS_POINTS,
-        detail::HISTOGRAM_BINS,
-        detail::NEIGHBOUR_WEIGHT,
-        bspline::BEND_MIN_TURN.to_degrees(),
-        bspline::PARAMETER_CORRECTIONS
+        tuning::ANALYSIS_POINTS,
+        tuning::HISTOGRAM_BINS,
+        tuning::NEIGHBOUR_WEIGHT,
+        tuning::BEND_MIN_TURN.to_degrees(),
+        tuning::PARAMETER_CORRECTIONS
     );
     println!(
         "  sketch: corner window {} / closed {} pts, corner angle {:.0} / closed {:.0} deg, close gap {}, closed smoothing {}",
-        closed::CORNER_WINDOW,
-        closed::CLOSED_CORNER_WINDOW,
-        closed::CORNER_ANGLE.to_degrees(),
-        closed::CLOSED_CORNER_ANGLE.to_degrees(),
-        closed::CLOSE_GAP,
-        closed::CLOSED_SMOOTHING
+        tuning::CORNER_WINDOW,
+        tuning::CLOSED_CORNER_WINDOW,
+        tuning::CORNER_ANGLE.to_degrees(),
+        tuning::CLOSED_CORNER_ANGLE.to_degrees(),
+        tuning::CLOSE_GAP,
+        tuning::CLOSED_SMOOTHING
     );
     println!(
         "  sketch: wavy >= {} beyond {:.0} deg, jagged >= {} beyond {:.0} deg; penalties coarse {} detail {} corners {}, histogram weight {}",
-        detail::WAVY_SHARE,
-        detail::WAVY_ANGLE.to_degrees(),
-        detail::JAGGED_SHARE,
-        detail::JAGGED_ANGLE.to_degrees(),
-        bevy_sketch_face::sketch::matcher::COARSE_CLASS_PENALTY,
-        bevy_sketch_face::sketch::matcher::DETAIL_CLASS_PENALTY,
-        bevy_sketch_face::sketch::matcher::CORNER_CLASS_PENALTY,
-        bevy_sketch_face::sketch::matcher::HISTOGRAM_WEIGHT
+        tuning::WAVY_SHARE,
+        tuning::WAVY_ANGLE.to_degrees(),
+        tuning::JAGGED_SHARE,
+        tuning::JAGGED_ANGLE.to_degrees(),
+        tuning::COARSE_CLASS_PENALTY,
+        tuning::DETAIL_CLASS_PENALTY,
+        tuning::CORNER_CLASS_PENALTY,
+        tuning::HISTOGRAM_WEIGHT
     );
     println!(
         "  best: {}; either direction: {}, reverse penalty {}",

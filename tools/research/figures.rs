@@ -16,13 +16,11 @@ use clap::Parser;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use bevy_sketch_face::capture::library::{BuildOptions, MarkerSource, TransitionLibrary, build_take, take_transition_info};
-use bevy_sketch_face::capture::livelinkface::read_live_link_face;
-use bevy_sketch_face::capture::protocol::{self, ProtocolConfig, RegionTrack, ScoredRegion};
-use bevy_sketch_face::capture::transition::{self, SegmentConfig, TransitionRegion};
-use bevy_sketch_face::capture::virtual_markers::VirtualMarkerRig;
-use bevy_sketch_face::timeline::interpolate::{Interpolation, PreparedInterval};
-use bevy_sketch_face::timeline::progress::IntervalShape;
+use bevy_sketch_face::capture::{
+    self, BuildOptions, MarkerSource, ProtocolConfig, RegionTrack, SegmentConfig, VirtualMarkerRig, build_take,
+    read_live_link_face, take_transition_info,
+};
+use bevy_sketch_face::timeline::{Interpolation, IntervalShape, PreparedInterval, ScoredRegion, TransitionLibrary, TransitionRegion};
 
 #[derive(Parser)]
 #[command(about = "Draw Fig. 8 and Fig. 10 from real capture")]
@@ -152,7 +150,7 @@ fn fig8(args: &Args, rig: &VirtualMarkerRig, capture: &bevy_sketch_face::capture
                 .light_line_style(WHITE.mix(0.0))
                 .draw()?;
             if region == TransitionRegion::Whole {
-                for seg in transition::segment_transitions(signal, &segment_config) {
+                for seg in capture::segment_transitions(signal, &segment_config) {
                     if seg.end < range.start || seg.onset > range.end {
                         continue;
                     }
@@ -202,7 +200,7 @@ fn fig10(args: &Args, capture: &bevy_sketch_face::capture::WeightCapture, librar
         ];
         for (panel, region) in panels.iter().zip(ScoredRegion::ALL) {
             let track = RegionTrack::from_capture(capture, region);
-            let keys = protocol::settle_keys(&track, &protocol::movement_episodes(&track, &config));
+            let keys = capture::settle_keys(&track, &capture::movement_episodes(&track, &config));
             let range = window(&capture.times, args.from, args.to);
             // The region channel that moves most in the window.
             let names: Vec<&String> = capture.channel_names.iter().filter(|n| region.includes(n)).collect();

@@ -11,9 +11,8 @@ use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use bevy_sketch_face::capture::evaluation::{BenchmarkMethod, BenchmarkTable, run_benchmark};
-use bevy_sketch_face::capture::livelinkface::read_live_link_face;
-use bevy_sketch_face::capture::protocol::{ErrorSums, ProtocolConfig, ScoredRegion};
-use bevy_sketch_face::capture::virtual_markers::VirtualMarkerRig;
+use bevy_sketch_face::capture::{ErrorSums, ProtocolConfig, VirtualMarkerRig, read_live_link_face};
+use bevy_sketch_face::timeline::ScoredRegion;
 
 #[derive(Parser)]
 #[command(about = "Score keyframe interpolators on real capture (the shared protocol, section 3)")]

@@ -25,10 +25,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use bevy_sketch_face::io::RonDocument;
-use bevy_sketch_face::lipsync::model::ModelParams;
+use bevy_sketch_face::lipsync::ModelParams;
 use bevy_sketch_face::face::MouthShape;
-use bevy_sketch_face::lipsync::phones::{phone_openness, shape_openness};
-use bevy_sketch_face::lipsync::phones::{parse_phones, phone_at};
+use bevy_sketch_face::lipsync::{phone_openness, shape_openness};
+use bevy_sketch_face::lipsync::{parse_phones, phone_at};
 use bevy_sketch_face::lipsync::score::{ScoreAccumulator, boundary_agreement, pearson};
 use bevy_sketch_face::lipsync::{AlignParams, StretchSource, Transcript};
 use bevy_sketch_face::lipsync::train::read_manifest;
@@ -166,8 +166,8 @@ struct ClosureCounts {
 }
 
 impl ClosureCounts {
-    fn add(&mut self, fps: f64, phones: &[bevy_sketch_face::lipsync::phones::PhoneInterval], plain: &[MouthShape], script: &[MouthShape], report: &bevy_sketch_face::lipsync::AlignmentReport) {
-        use bevy_sketch_face::lipsync::phones::{is_closed, is_vowel};
+    fn add(&mut self, fps: f64, phones: &[bevy_sketch_face::lipsync::PhoneInterval], plain: &[MouthShape], script: &[MouthShape], report: &bevy_sketch_face::lipsync::AlignmentReport) {
+        use bevy_sketch_face::lipsync::{is_closed, is_vowel};
         let n = plain.len().min(script.len());
         let closed_near = |shown: &[MouthShape], f: usize| shown[f.saturating_sub(1)..(f + 2).min(n)].iter().any(|&s| is_closed(s));
         for f in 0..n {

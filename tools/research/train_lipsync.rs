@@ -21,7 +21,7 @@
 
 use std::path::PathBuf;
 
-use bevy_sketch_face::lipsync::cues::write_atomic;
+use bevy_sketch_face::lipsync::write_atomic;
 use bevy_sketch_face::lipsync::train::{TrainConfig, fit, load_corpus};
 use clap::Parser;
 

@@ -1,12 +1,12 @@
 //! `sketch-face bake CUTSCENE.cutscene.ron --out OUT.glb [--csv FILE] [--cues FILE]`: a
 //! cutscene baked into its character's glTF (`export::bake_glb`), with Live Link Face CSV
-//! (`export::csv`) and mouth cues (`export::cutscene_cues`) beside it.
+//! (`export::live_link_face_csv`) and mouth cues (`export::cutscene_cues`) beside it.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use bevy_sketch_face::cutscene::{CutsceneInputs, PreparedCutscene};
-use bevy_sketch_face::export::{self, csv::live_link_face_csv};
+use bevy_sketch_face::export::{self, live_link_face_csv};
 use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::rig::FaceRigFile;
 use clap::Args;

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use bevy_sketch_face::io::RonDocument;
-use bevy_sketch_face::lipsync::batch::{LineResult, analyze_lines, default_jobs, find_audio_files, script_beside};
+use bevy_sketch_face::lipsync::{LineResult, analyze_lines, default_jobs, find_audio_files, script_beside};
 use bevy_sketch_face::lipsync::{CueTrack, LipSync, SUPPORTED_FORMATS, SpeakerCalibration};
 use clap::Args;
 use serde_json::{Value, json};

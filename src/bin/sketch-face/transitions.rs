@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use bevy_sketch_face::capture::library::{BuildOptions, MarkerSource, attribution_licence, build_from_live_link_face};
-use bevy_sketch_face::capture::virtual_markers::VirtualMarkerRig;
+use bevy_sketch_face::capture::{BuildOptions, MarkerSource, attribution_licence, build_from_live_link_face};
+use bevy_sketch_face::capture::VirtualMarkerRig;
 use bevy_sketch_face::io::RonDocument;
 use clap::Args;
 use serde_json::json;
