@@ -37,7 +37,7 @@ use crate::face::MouthShape;
 
 use super::features::FRAME_SECONDS;
 use super::language::Language;
-use super::lexicon::Phone;
+use super::phones::Phone;
 use super::model::FrameOutput;
 use super::phones::{PhoneGroup, allowed_shapes, is_closed, phone_openness, primary_shape, shape_openness};
 use super::transcript::{PauseHint, Transcript, WordKind};
@@ -434,7 +434,7 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
         let d = f.jaw - phone_openness(name);
         group_score(f, g) - p.jaw_weight * d * d
     };
-    let mut phone: Vec<Option<Vec<f64>>> = vec![None; super::lexicon::ARPABET.len()];
+    let mut phone: Vec<Option<Vec<f64>>> = vec![None; super::phones::ARPABET.len()];
     let fillers = if p.filler_cost.is_finite() { filler_phones().to_vec() } else { Vec::new() };
     for ph in transcript.words.iter().flat_map(|w| &w.phones).chain(&fillers) {
         {
@@ -475,7 +475,7 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
         let s = group_score(f, sil);
         acc += s as f64;
         silence.push(acc);
-        let speech = super::lexicon::ARPABET.iter().map(|name| phone_score(f, name)).fold(f32::NEG_INFINITY, f32::max);
+        let speech = super::phones::ARPABET.iter().map(|name| phone_score(f, name)).fold(f32::NEG_INFINITY, f32::max);
         best.push(speech.max(s));
         pause_frame.push((s, speech - p.unscripted_cost));
     }

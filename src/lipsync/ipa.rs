@@ -3,11 +3,11 @@
 //! lip-reading class are nearest. It is the one map from a language's phones to the mouth: the
 //! lexicons of languages other than English store IPA, and their phones and letter-to-sound
 //! outputs become the alignment's phones through it (English keeps CMUdict's ARPAbet as is).
-//! Imports only [`super::lexicon`]'s phone type.
+//! Imports only `phones`' phone type.
 
 use std::sync::OnceLock;
 
-use super::lexicon::Phone;
+use super::phones::Phone;
 
 const TABLE: &str = include_str!("../../assets/lipsync/ipa_phones.tsv");
 

@@ -4,8 +4,8 @@
 //! `tools/build_lexicon_gruut.py`) and letter-to-sound rules learned from each for words it
 //! lacks. The IPA dictionaries' phones become ARPAbet mouth phones through [`super::ipa`]; they
 //! store only the words their rules read wrongly (and the held-back test words), since the rules
-//! read every other word of the source lexicon exactly. May import [`super::ipa`] and
-//! [`super::language`].
+//! read every other word of the source lexicon exactly. May import `ipa`, `phones` and
+//! `language`.
 //!
 //! The asset is decoded once into three flat arrays (word bytes, phone bytes, entry offsets;
 //! about 2 MB) and looked up by binary search. The rules predict, for each letter, the output
@@ -15,63 +15,7 @@
 use std::sync::OnceLock;
 
 use super::language::Language;
-
-/// ARPAbet phones in the asset's index order (CMUdict's 39).
-pub const ARPABET: [&str; 39] = [
-    "AA", "AE", "AH", "AO", "AW", "AY", "B", "CH", "D", "DH", "EH", "ER", "EY", "F", "G", "HH", "IH", "IY", "JH", "K", "L", "M",
-    "N", "NG", "OW", "OY", "P", "R", "S", "SH", "T", "TH", "UH", "UW", "V", "W", "Y", "Z", "ZH",
-];
-
-/// One phone of a pronunciation: an ARPAbet phone with an optional stress mark.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Phone(u8);
-
-impl Phone {
-    /// From the asset's byte (`index * 4 + stress`, stress 3 = none); `None` when out of range.
-    pub fn from_code(code: u8) -> Option<Phone> {
-        ((code / 4) < ARPABET.len() as u8).then_some(Phone(code))
-    }
-
-    /// Parses `AH`, `ah0`, `EY1`: a CMUdict phone with an optional stress digit 0-2.
-    pub fn parse(text: &str) -> Option<Phone> {
-        let (name, stress) = match text.as_bytes().last() {
-            Some(d @ b'0'..=b'2') => (&text[..text.len() - 1], d - b'0'),
-            _ => (text, 3),
-        };
-        let index = ARPABET.iter().position(|p| p.eq_ignore_ascii_case(name))?;
-        Some(Phone(index as u8 * 4 + stress))
-    }
-
-    /// The asset's byte: ARPAbet index (see `ARPABET`) times 4 plus stress (3 = none).
-    pub fn code(self) -> u8 {
-        self.0
-    }
-
-    /// The phone without stress, e.g. `"AH"`.
-    pub fn name(self) -> &'static str {
-        ARPABET[(self.0 / 4) as usize]
-    }
-
-    /// CMUdict stress: 0 unstressed, 1 primary, 2 secondary; `None` for consonants and for
-    /// phones from the letter-to-sound rules.
-    pub fn stress(self) -> Option<u8> {
-        (self.0 % 4 != 3).then_some(self.0 % 4)
-    }
-
-    /// The same phone without its stress mark.
-    pub fn unstressed(self) -> Phone {
-        Phone(self.0 / 4 * 4 + 3)
-    }
-}
-
-impl std::fmt::Display for Phone {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.stress() {
-            Some(s) => write!(f, "{}{s}", self.name()),
-            None => f.write_str(self.name()),
-        }
-    }
-}
+use super::phones::Phone;
 
 /// A dictionary asset that cannot be used.
 #[derive(Debug, thiserror::Error)]

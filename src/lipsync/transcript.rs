@@ -33,7 +33,8 @@
 //! whitespace), more than [`MAX_WORDS`] words, a bad inline pronunciation, an unclosed bracket.
 
 use super::language::Language;
-use super::lexicon::{Lexicon, Phone, PhoneSource};
+use super::lexicon::{Lexicon, PhoneSource};
+use super::phones::Phone;
 use super::{ipa, spelling};
 
 /// Longest script accepted, in words (about 6 hours of speech): a line, a scene or a chapter,
