@@ -13,7 +13,6 @@ use crate::face::{Expression, FaceRegion};
 use crate::sketch::{RecognitionMode, Stroke, StrokePoint};
 use crate::sketch::table::table_cell;
 
-use super::registration::region_title;
 use super::state::{SketchMode, SketchSlot, StudioState};
 
 /// Shortest stroke sent, logical pixels (shorter is a tap).
@@ -394,5 +393,27 @@ pub fn expression_color(expression: Expression) -> egui::Color32 {
         Expression::Surprised => egui::Color32::from_rgb(190, 130, 250),
         Expression::Afraid => egui::Color32::from_rgb(120, 210, 190),
         Expression::Disgusted => egui::Color32::from_rgb(150, 200, 90),
+    }
+}
+
+/// A region's name for titles.
+pub fn region_title(region: FaceRegion) -> &'static str {
+    match region {
+        FaceRegion::LeftEye => "Left eye",
+        FaceRegion::RightEye => "Right eye",
+        FaceRegion::Mouth => "Mouth",
+    }
+}
+
+/// One letter per expression, for compact strips.
+pub fn expression_initial(expression: Expression) -> &'static str {
+    match expression {
+        Expression::Neutral => "N",
+        Expression::Happy => "H",
+        Expression::Sad => "S",
+        Expression::Angry => "A",
+        Expression::Surprised => "U",
+        Expression::Afraid => "F",
+        Expression::Disgusted => "D",
     }
 }

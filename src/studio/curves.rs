@@ -12,7 +12,7 @@ use crate::timeline::interpolate::face_pose::interval_shape;
 use crate::timeline::interpolate::{Interpolation, IntervalPlan};
 
 use super::canvas::expression_color;
-use super::registration::region_title;
+use super::canvas::region_title;
 use super::state::StudioState;
 
 /// Samples per curve.

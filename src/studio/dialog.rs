@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use bevy_egui::egui;
 
-use super::files::ExportKind;
+use super::storage::ExportKind;
 
 /// The voice line formats the studio reads (by content; these are the names listed and recognised).
 pub const AUDIO_EXTENSIONS: &[&str] = &[".wav", ".ogg", ".oga", ".flac", ".mp3"];

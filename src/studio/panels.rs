@@ -11,8 +11,9 @@ use crate::timeline::interpolate::Interpolation;
 
 use super::canvas::{expression_color, sketch_panel_ui};
 use super::dialog::{DialogOutcome, DialogPurpose, dialog_ui};
-use super::files::ExportKind;
-use super::registration::{region_title, registration_ui, table_window};
+use super::storage::ExportKind;
+use super::canvas::region_title;
+use super::registration_panel::{registration_ui, table_window};
 use super::state::{CharacterStatus, MessageLevel, PendingAction, StudioRequest, StudioState};
 use super::timeline::timeline_ui;
 

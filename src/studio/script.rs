@@ -24,7 +24,7 @@ use crate::sketch::profile::canonical_stroke;
 
 #[cfg(feature = "studio_profiling")]
 use super::frame_costs::StudioFrameCosts;
-use super::plugin::StudioStage;
+use super::resources::StudioStage;
 use super::state::{CharacterStatus, StudioRequest, StudioState};
 use super::viewport::StudioCamera;
 

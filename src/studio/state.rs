@@ -29,7 +29,7 @@ use crate::face::{Expression, FaceRegion, LayerPose};
 use crate::sketch::{PaperFeatures, Recognition, Stroke};
 use crate::timeline::interpolate::Interpolation;
 
-use super::files::{Recovery, StudioConfig};
+use super::storage::{Recovery, StudioConfig};
 use super::history::History;
 use super::media::{Media, MediaKey, Peaks};
 use super::profiles::Profiles;
@@ -214,7 +214,7 @@ pub struct UiState {
     /// The curves of the interval shown.
     pub curves: super::curves::CurvesCache,
     /// Where the active profile's strokes fall in the classification table.
-    pub table_cache: super::registration::TableCache,
+    pub table_cache: super::registration_panel::TableCache,
     /// Name typed for a new profile.
     pub new_profile_name: String,
     /// Where the gaze lane's context menu was opened, seconds.

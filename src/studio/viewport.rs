@@ -25,7 +25,7 @@ use bevy_egui::PrimaryEguiContext;
 
 use crate::runtime::{FaceBinding, FrameFace, face_bounds, face_focus};
 
-use super::plugin::{StudioOpen, StudioSettings, StudioStage};
+use super::resources::{StudioOpen, StudioSettings, StudioStage};
 use super::state::StudioState;
 
 /// The studio's 3D camera (the studio sets its viewport, frames the face and orbits it).
