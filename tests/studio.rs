@@ -12,10 +12,10 @@ use bevy_sketch_face::cutscene::{Cutscene, CutsceneKey, LipSyncSource};
 use bevy_sketch_face::face::{Expression, FacePose, FaceRegion};
 use bevy_sketch_face::io::RonDocument;
 use bevy_sketch_face::sketch::{RecognitionMode, SketchProfile, SketchRecognizer, Stroke};
-use bevy_sketch_face::studio::{ExportKind, Recovery};
-use bevy_sketch_face::studio::studio_ui;
-use bevy_sketch_face::studio::stroke_in_slot;
-use bevy_sketch_face::studio::{SketchMode, StudioState};
+use bevy_sketch_face::studio::{
+    ExportKind, Recovery, SketchMode, StudioState, script_draft, stroke_in_progress, stroke_in_slot, studio_ui,
+    timeline_geometry, timeline_gesture,
+};
 use bevy_sketch_face::timeline::Interpolation;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -197,7 +197,7 @@ fn dragging_a_key_moves_it_and_undo_and_redo_restore_the_exact_state() {
     let doc = kiko_document(&dir, keys);
     let mut h = harness(studio_with(&dir.join("data"), &doc));
     let original = h.state().cutscene().clone();
-    let geometry = h.state().ui.timeline.expect("the timeline is laid out");
+    let geometry = timeline_geometry(&h.ctx).expect("the timeline is laid out");
     let from = geometry.key_pos(2.0);
     let to = egui::pos2(geometry.x_of(3.5), from.y);
     drag(&mut h, from, to);
@@ -437,7 +437,7 @@ fn a_quick_stroke_in_one_frame_keeps_every_point_and_panels_do_not_draw() {
     let below = egui::pos2(slot.center().x, slot.bottom() + 40.0);
     drag(&mut h, below, below + egui::vec2(120.0, 10.0));
     assert_eq!(h.state().cutscene().keys, keys);
-    assert!(h.state().ui.drawing.is_none());
+    assert!(stroke_in_progress(&h.ctx).is_none());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -516,7 +516,7 @@ fn a_quick_click_on_the_timeline_moves_the_playhead_and_selects_a_key() {
     let keys = vec![CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL), CutsceneKey::from_pose(4.0, &FacePose::uniform(Expression::Happy))];
     let doc = kiko_document(&dir, keys);
     let mut h = harness(studio_with(&dir.join("data"), &doc));
-    let geometry = h.state().ui.timeline.expect("the timeline is laid out");
+    let geometry = timeline_geometry(&h.ctx).expect("the timeline is laid out");
     assert!(h.state().transport.playhead < 0.01);
     // on the waveform, away from any key: the playhead goes there
     quick_click(&mut h, egui::pos2(geometry.x_of(2.5), geometry.wave.center().y));
@@ -528,7 +528,7 @@ fn a_quick_click_on_the_timeline_moves_the_playhead_and_selects_a_key() {
     assert_eq!(h.state().selected_time(), Some(4.0));
     assert_eq!(h.state().cutscene(), &before, "a click is not a drag");
     assert_eq!(h.state().undo_label(), None, "nothing to undo after clicks");
-    assert!(h.state().ui.timeline_gesture.is_none(), "the click ended its gesture");
+    assert!(timeline_gesture(&h.ctx).is_none(), "the click ended its gesture");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -600,7 +600,7 @@ fn the_gaze_lane_takes_looks_from_its_menu_and_a_3d_click_and_undo_takes_them_ba
     let dir = temp_dir("gaze");
     let doc = kiko_document(&dir, vec![CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL)]);
     let mut h = harness(studio_with(&dir.join("data"), &doc));
-    let geometry = h.state().ui.timeline.expect("the timeline is laid out");
+    let geometry = timeline_geometry(&h.ctx).expect("the timeline is laid out");
     assert!(h.state().cutscene().gaze.is_empty());
     // right-click the gaze lane at 2 s, then choose "At the camera"
     let at = egui::pos2(geometry.x_of(2.0), geometry.gaze.center().y);
@@ -697,7 +697,7 @@ fn a_typed_script_reruns_the_analysis_is_saved_and_the_lane_marks_its_fallback()
     h.step();
     h.get_by_label_contains("The words spoken").type_text(script);
     h.step();
-    assert_eq!(h.state().ui.script_draft.as_deref(), Some(script), "typing fills the draft");
+    assert_eq!(script_draft(&h.ctx).as_deref(), Some(script), "typing fills the draft");
     assert_eq!(h.state().cutscene().transcript, None, "not applied until asked");
     h.get_by_label("✔ Apply script").click();
     h.step();
@@ -716,7 +716,7 @@ fn a_typed_script_reruns_the_analysis_is_saved_and_the_lane_marks_its_fallback()
     assert!(media.stretches.iter().any(|s| s.source == StretchSource::Script), "{:?}", media.stretches);
     println!("{summary}; stretches {:?}", media.stretches);
     // hovering the lane's strip over that stretch says why
-    let geometry = h.state().ui.timeline.expect("the timeline is laid out");
+    let geometry = timeline_geometry(&h.ctx).expect("the timeline is laid out");
     let strip = script_strip(&geometry);
     h.hover_at(egui::pos2(geometry.x_of(0.5 * (fallback.start + fallback.end)), strip.center().y));
     for _ in 0..30 {
@@ -739,11 +739,67 @@ fn a_typed_script_reruns_the_analysis_is_saved_and_the_lane_marks_its_fallback()
     h.step();
     assert_eq!(h.state().cutscene().transcript.as_deref(), Some("Hello! I'm Kiko."));
     // a script that cannot be read is refused and stays in the box
-    h.state_mut().ui.script_draft = Some("   ...  ".into());
+    h.get_by_label_contains("The words spoken").focus();
     h.step();
+    h.get_by_label_contains("The words spoken").type_text(" [laughs");
+    h.step();
+    let unreadable = script_draft(&h.ctx).expect("typing fills the draft");
+    assert!(unreadable.contains("[laughs"), "{unreadable}");
     h.get_by_label("✔ Apply script").click();
     h.step();
     assert_eq!(h.state().cutscene().transcript.as_deref(), Some("Hello! I'm Kiko."));
     assert!(h.state().errors().any(|e| e.contains("script")), "{:?}", h.state().errors().collect::<Vec<_>>());
+    assert_eq!(script_draft(&h.ctx).as_deref(), Some(unreadable.as_str()), "the refused script stays in the box");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// One action table (issue 22): the shortcut window lists every row, a row's key runs it, and
+/// its menu item (labelled as the state says) runs the same action; plain keys wait while a
+/// text field has the keyboard.
+#[test]
+fn the_action_table_drives_the_keys_the_menus_and_the_shortcut_window() {
+    use bevy_sketch_face::studio::{ACTIONS, StudioAction};
+    let dir = temp_dir("actions");
+    let doc = kiko_document(&dir, vec![CutsceneKey::from_pose(0.0, &FacePose::NEUTRAL), CutsceneKey::from_pose(1.5, &FacePose::NEUTRAL)]);
+    let mut h = harness(studio_with(&dir.join("data"), &doc));
+    // F1 (the table's Shortcuts row) opens the window, which lists every row once
+    h.key_press(egui::Key::F1);
+    h.step();
+    assert!(h.state().ui.show_shortcuts);
+    for entry in &ACTIONS {
+        let label = entry.label.trim_end_matches("...");
+        assert!(h.query_all_by_label(label).count() >= 1, "the shortcut window lacks {label}");
+    }
+    h.key_press(egui::Key::F1);
+    h.step();
+    assert!(!h.state().ui.show_shortcuts);
+    // a plain key: L loops; its menu item, labelled by the state, turns it off again
+    assert!(!h.state().transport.looping);
+    h.key_press(egui::Key::L);
+    h.step();
+    assert!(h.state().transport.looping);
+    h.get_by_label("Playback").click();
+    h.step();
+    h.step();
+    h.get_by_label_contains("Loop: on").click();
+    h.step();
+    assert!(!h.state().transport.looping);
+    // Shift+Right (Next key) is tried before Right (On 0.1 s): the playhead jumps to the key
+    h.key_press_modifiers(egui::Modifiers::SHIFT, egui::Key::ArrowRight);
+    h.step();
+    assert!((h.state().transport.playhead - 1.5).abs() < 1e-9, "{}", h.state().transport.playhead);
+    assert_eq!(h.state().selected_time(), Some(1.5));
+    // a disabled row (Add key outside pose mode) ignores its key
+    assert!(!StudioAction::AddKey.enabled(h.state()));
+    let keys = h.state().cutscene().keys.len();
+    h.key_press(egui::Key::K);
+    h.step();
+    assert_eq!(h.state().cutscene().keys.len(), keys);
+    // while the script box has the keyboard, L is a letter, not Loop
+    h.get_by_label_contains("The words spoken").focus();
+    h.step();
+    h.key_press(egui::Key::L);
+    h.step();
+    assert!(!h.state().transport.looping, "a plain key typed into a text field runs nothing");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -13,6 +13,7 @@ use crate::face::{Expression, FaceRegion};
 use crate::sketch::{RecognitionMode, Stroke, StrokePoint};
 use crate::sketch::table::table_cell;
 
+use super::memory;
 use super::state::{SketchMode, SketchSlot, StudioState};
 
 /// Shortest stroke sent, logical pixels (shorter is a tap).
@@ -62,6 +63,20 @@ impl StrokeInProgress {
     }
 }
 
+fn stroke_id() -> egui::Id {
+    egui::Id::new("studio_stroke_in_progress")
+}
+
+/// The stroke being drawn on a canvas, if any (kept in egui's memory while the button is down).
+pub fn stroke_in_progress(ctx: &egui::Context) -> Option<StrokeInProgress> {
+    memory::get::<Option<StrokeInProgress>>(ctx, stroke_id()).flatten()
+}
+
+/// Drops the stroke in progress (its canvas went away).
+pub fn drop_stroke_in_progress(ctx: &egui::Context) {
+    memory::put::<Option<StrokeInProgress>>(ctx, stroke_id(), None);
+}
+
 /// A drawing area of `size`: handles the pointer and paints the frame, `label`, the stroke being
 /// drawn and `shown` (the stroke it holds). Returns a finished stroke (canvas coordinates) with
 /// the canvas's top-left corner in the window.
@@ -80,12 +95,13 @@ pub fn stroke_canvas(
     }
     // the slot's clear button sits in its top-right corner: a press there is a click, not a stroke
     let keep_out = (shown.is_some() && matches!(target, CanvasTarget::Slot(_))).then(|| clear_button_rect(rect));
-    let finished = handle_pointer(ui, state, target, rect, keep_out);
+    let finished = handle_pointer(ui, target, rect, keep_out);
 
     // paint
     let visuals = ui.visuals().clone();
     let painter = ui.painter_at(rect);
-    let drawing_here = state.ui.drawing.as_ref().is_some_and(|d| d.target == target);
+    let drawing = stroke_in_progress(ui.ctx());
+    let drawing_here = drawing.as_ref().is_some_and(|d| d.target == target);
     let frame_color = if drawing_here || response.hovered() { visuals.selection.stroke.color } else { visuals.widgets.inactive.bg_stroke.color };
     painter.rect_filled(rect, 6.0, visuals.extreme_bg_color);
     painter.rect_stroke(rect, 6.0, egui::Stroke::new(1.0, frame_color), egui::StrokeKind::Inside);
@@ -100,14 +116,14 @@ pub fn stroke_canvas(
             paint_fitted_stroke(&painter, rect.shrink(14.0), stroke, ink, 2.5);
         }
     }
-    if let Some(drawing) = state.ui.drawing.as_ref().filter(|d| d.target == target) {
+    if let Some(drawing) = drawing.as_ref().filter(|d| d.target == target) {
         paint_stroke(&painter, rect.min, &drawing.stroke, egui::Color32::WHITE, 2.5);
     }
     finished.map(|s| (s, rect.min))
 }
 
 /// Feeds this frame's pointer events to the stroke in progress (see the module docs).
-fn handle_pointer(ui: &egui::Ui, state: &mut StudioState, target: CanvasTarget, rect: egui::Rect, keep_out: Option<egui::Rect>) -> Option<Stroke> {
+fn handle_pointer(ui: &egui::Ui, target: CanvasTarget, rect: egui::Rect, keep_out: Option<egui::Rect>) -> Option<Stroke> {
     let (events, now) = ui.input(|i| (i.events.clone(), i.time));
     let pointer_events = events
         .iter()
@@ -119,21 +135,22 @@ fn handle_pointer(ui: &egui::Ui, state: &mut StudioState, target: CanvasTarget, 
     let layer = ui.layer_id();
     let mut finished = None;
     let mut k = 0;
+    let mut drawing: Option<StrokeInProgress> = memory::take(ui.ctx(), stroke_id());
     for event in &events {
-        let before = state.ui.drawing.as_ref().filter(|d| d.target == target).map_or(now, |d| d.last_time);
+        let before = drawing.as_ref().filter(|d| d.target == target).map_or(now, |d| d.last_time);
         match event {
             egui::Event::PointerButton { pos, button: egui::PointerButton::Primary, pressed, .. } => {
                 k += 1;
                 let t = before + (now - before) * k as f64 / pointer_events as f64;
                 if *pressed {
-                    if state.ui.drawing.is_none()
+                    if drawing.is_none()
                         && rect.contains(*pos)
                         && !keep_out.is_some_and(|k| k.contains(*pos))
                         && topmost_at(ui, *pos, layer)
                     {
-                        state.ui.drawing = Some(StrokeInProgress::new(target, *pos - rect.min, now));
+                        drawing = Some(StrokeInProgress::new(target, *pos - rect.min, now));
                     }
-                } else if let Some(mut drawing) = state.ui.drawing.take_if(|d| d.target == target) {
+                } else if let Some(mut drawing) = drawing.take_if(|d| d.target == target) {
                     drawing.extend(*pos - rect.min, t);
                     if drawing.length >= MIN_STROKE_LENGTH {
                         finished = Some(drawing.stroke);
@@ -143,16 +160,17 @@ fn handle_pointer(ui: &egui::Ui, state: &mut StudioState, target: CanvasTarget, 
             egui::Event::PointerMoved(pos) => {
                 k += 1;
                 let t = before + (now - before) * k as f64 / pointer_events as f64;
-                if let Some(drawing) = state.ui.drawing.as_mut().filter(|d| d.target == target) {
+                if let Some(drawing) = drawing.as_mut().filter(|d| d.target == target) {
                     drawing.extend(*pos - rect.min, t);
                 }
             }
             egui::Event::PointerGone => {
-                state.ui.drawing.take_if(|d| d.target == target);
+                drawing.take_if(|d| d.target == target);
             }
             _ => {}
         }
     }
+    memory::put(ui.ctx(), stroke_id(), drawing);
     finished
 }
 

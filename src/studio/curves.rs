@@ -31,7 +31,7 @@ pub struct RegionCurves {
     pub lines: Vec<(Interpolation, Vec<[f64; 2]>)>,
 }
 
-/// The curves of one interval, kept until the document changes.
+/// The curves of one interval, kept (in egui's memory, by the panel) until the document changes.
 #[derive(Clone, Debug, Default)]
 pub struct CurvesCache {
     key: Option<(u64, usize)>,
@@ -115,17 +115,23 @@ pub fn curves_ui(ui: &mut egui::Ui, state: &mut StudioState) {
         ui.weak("Select a key (or put the playhead between two keys) to see how each region moves into it.");
         return;
     };
-    let fresh = state.ui.curves.key.is_some_and(|k| k == (state.revision(), interval));
-    if !fresh {
-        match interval_curves(state, interval) {
-            Some(c) => state.ui.curves = c,
+    // the panel's cache lives in egui's memory (an `Arc`, so reading it each frame copies nothing)
+    let id = egui::Id::new("studio_curves_cache");
+    let cached: Option<std::sync::Arc<CurvesCache>> = ui.data(|d| d.get_temp(id));
+    let cache = match cached.filter(|c| c.key == Some((state.revision(), interval))) {
+        Some(c) => c,
+        None => match interval_curves(state, interval) {
+            Some(c) => {
+                let c = std::sync::Arc::new(c);
+                ui.data_mut(|d| d.insert_temp(id, c.clone()));
+                c
+            }
             None => {
                 ui.weak("waiting for the document to be prepared...");
                 return;
             }
-        }
-    }
-    let cache = &state.ui.curves;
+        },
+    };
     ui.label(format!("From the key at {:.2} s to the key at {:.2} s", cache.span.0, cache.span.1));
     ui.horizontal(|ui| {
         for method in [Interpolation::Learned, Interpolation::Paper, Interpolation::Linear] {

@@ -18,19 +18,25 @@
 //! `egui_kittest`. Side effects that need Bevy (spawning the character, seeking the audio,
 //! screenshots) are queued in the state as [`StudioRequest`]s that a system drains.
 //!
-//! - `state`: the state, its edits (each one undoable) and transport;
-//! - `history`: undo and redo (snapshots of the document);
-//! - `media`: the voice line's length, lip-sync curve and waveform peaks, read on a thread;
-//! - `profiles`: per-user sketch profiles, switching, recognition mode;
-//! - `registration`: the guided per-user registration pass and the classification table;
-//! - `files`: open, save, save as, autosave and recovery, recent files, export, paths;
-//! - `dialog`: the built-in file browser;
-//! - `canvas`, `timeline`, `curves`, `panels`: the UI;
-//! - `viewport`: the 3D view (cameras, orbit, the free central rectangle);
-//! - `plugin`: [`StudioPlugin`], [`StudioSettings`], [`StudioSystems`];
-//! - `script`: scripted runs (the smoke test; with `studio_profiling` a cost measurement).
-//! - `frame_costs` (feature `studio_profiling`): what the studio costs per frame.
+//! The files, from those that import nothing of the studio up (no two import each other):
+//! - `history` (undo and redo, snapshots of the document), `media` (the voice line's length,
+//!   lip-sync curve and waveform peaks, read on a thread), `registration` (the guided per-user
+//!   pass, plain data), `resources` (the Bevy types the plugin, viewport and scripts share),
+//!   `memory` (widget state in egui's memory), `frame_costs` (feature `studio_profiling`);
+//! - `profiles` (per-user sketch profiles, switching, recognition mode), `storage` (settings,
+//!   the recovery file, document paths, export formats), `dialog` (the built-in file browser);
+//! - `state`: [`StudioState`], the document and its edits (each one undoable), transport, sketch
+//!   slots, background jobs, messages and requests;
+//! - `files` (open, save, autosave and recovery, export: methods of the state),
+//!   `registration_panel` (running the registration pass, its panel and the classification
+//!   table), `actions` (the one action table: label, menu, shortcut, when enabled, what it runs);
+//! - `canvas`, `timeline`, `curves`, `panels`: the UI; each widget keeps its own state (a stroke
+//!   being drawn, a gesture, a draft script, cached curves) in egui's memory;
+//! - `viewport` (the 3D view: cameras, orbit, the free central rectangle), `script` (scripted
+//!   runs: the smoke test; with `studio_profiling` a cost measurement), `plugin`
+//!   ([`StudioPlugin`]).
 
+pub(crate) mod actions;
 pub(crate) mod canvas;
 pub(crate) mod curves;
 pub(crate) mod dialog;
@@ -39,6 +45,7 @@ pub(crate) mod files;
 pub(crate) mod frame_costs;
 pub(crate) mod history;
 pub(crate) mod media;
+pub(crate) mod memory;
 pub(crate) mod panels;
 pub(crate) mod plugin;
 pub(crate) mod profiles;
@@ -51,6 +58,7 @@ pub(crate) mod storage;
 pub(crate) mod timeline;
 pub(crate) mod viewport;
 
+pub use actions::{ACTIONS, ActionEntry, Menu, StudioAction};
 pub use plugin::StudioPlugin;
 pub use resources::{StudioCharacter, StudioOpen, StudioOwned, StudioSettings, StudioStage, StudioSystems, file_asset_path, register_studio_file_source};
 #[cfg(feature = "studio_profiling")]
@@ -58,17 +66,17 @@ pub use frame_costs::{FrameCost, StudioFrameCosts};
 pub use script::StudioScript;
 pub use state::{MessageLevel, SketchMode, StudioMessage, StudioRequest, StudioState};
 pub use viewport::StudioCamera;
-pub use canvas::{CanvasTarget, StrokeInProgress};
+pub use canvas::{CanvasTarget, StrokeInProgress, stroke_in_progress};
 pub use curves::{CurvesCache, RegionCurves};
 pub use dialog::{DialogOutcome, DialogPurpose, FileDialog};
 pub use storage::{ExportKind, Recovery, StudioConfig, absolute, export, normalize};
 pub use history::{History, ProfileState};
 pub use media::{Media, MediaKey, Peaks};
-pub use panels::studio_ui;
+pub use panels::{script_draft, studio_ui};
 pub use profiles::Profiles;
 pub use registration::{Registration, StepOutcome};
 pub use registration_panel::TableCache;
 pub use script::{Step, stroke_in_slot};
 pub use state::{CharacterStatus, PendingAction, SketchSlot, Transport, UiState, snap_time};
-pub use timeline::{Gesture, TimelineGeometry, describe_stretch, script_strip};
+pub use timeline::{Gesture, TimelineGeometry, describe_stretch, script_strip, timeline_geometry, timeline_gesture};
 pub use viewport::{OrbitCamera, StudioOwnedCamera, StudioUiCamera, orbit_camera};

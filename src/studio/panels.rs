@@ -1,77 +1,27 @@
-//! The studio's layout and its smaller panels: the menu bar (with each action's keyboard
-//! shortcut), the sketch panel on the left, the key inspector and curves on the right, the
+//! The studio's layout and its smaller panels: the menu bar and the shortcut handler (both read
+//! from the action table, `actions`), the sketch panel on the left, the key inspector and curves on the right, the
 //! timeline at the bottom, the status line, messages, and the windows (file browser, recovery,
 //! unsaved-changes question, classification table, shortcuts). [`studio_ui`] draws everything
 //! around a free central rectangle, which the 3D viewport fills.
 
-use bevy_egui::egui::{self, Key, KeyboardShortcut, Modifiers};
+use bevy_egui::egui::{self, KeyboardShortcut};
 
 use crate::face::{Expression, FaceRegion};
 use crate::timeline::interpolate::Interpolation;
 
-use super::canvas::{expression_color, sketch_panel_ui};
+use super::actions::{self, ACTIONS, Menu, StudioAction};
+use super::canvas::{self, expression_color, region_title, sketch_panel_ui};
 use super::dialog::{DialogOutcome, DialogPurpose, dialog_ui};
-use super::storage::ExportKind;
-use super::canvas::region_title;
+use super::memory;
 use super::registration_panel::{registration_ui, table_window};
-use super::state::{CharacterStatus, MessageLevel, PendingAction, StudioRequest, StudioState};
+use super::state::{CharacterStatus, MessageLevel, PendingAction, StudioState};
+use super::storage::ExportKind;
 use super::timeline::timeline_ui;
 
 /// Width of the sketch panel.
 pub const LEFT_WIDTH: f32 = 300.0;
 /// Width of the inspector panel.
 pub const RIGHT_WIDTH: f32 = 320.0;
-
-/// The keyboard shortcuts, as the menus show them.
-pub mod shortcuts {
-    use super::*;
-    /// File > New.
-    pub const NEW: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::N);
-    /// File > Open cutscene.
-    pub const OPEN: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::O);
-    /// File > Open character.
-    pub const OPEN_CHARACTER: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::O);
-    /// File > Open audio.
-    pub const OPEN_AUDIO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::A);
-    /// File > Save.
-    pub const SAVE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::S);
-    /// File > Save as.
-    pub const SAVE_AS: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::S);
-    /// File > Export > glb.
-    pub const EXPORT_GLB: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::E);
-    /// File > Quit.
-    pub const QUIT: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Q);
-    /// Edit > Undo.
-    pub const UNDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Z);
-    /// Edit > Redo.
-    pub const REDO: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND.plus(Modifiers::SHIFT), Key::Z);
-    /// Edit > Redo (the other habit).
-    pub const REDO_Y: KeyboardShortcut = KeyboardShortcut::new(Modifiers::COMMAND, Key::Y);
-    /// Edit > Delete key.
-    pub const DELETE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::Delete);
-    /// Playback > Play / pause.
-    pub const PLAY: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::Space);
-    /// Playback > To the start.
-    pub const HOME: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::Home);
-    /// Playback > Loop.
-    pub const LOOP: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::L);
-    /// Playback > Back a tenth of a second.
-    pub const BACK: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::ArrowLeft);
-    /// Playback > On a tenth of a second.
-    pub const FORWARD: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::ArrowRight);
-    /// Playback > Previous key.
-    pub const PREVIOUS_KEY: KeyboardShortcut = KeyboardShortcut::new(Modifiers::SHIFT, Key::ArrowLeft);
-    /// Playback > Next key.
-    pub const NEXT_KEY: KeyboardShortcut = KeyboardShortcut::new(Modifiers::SHIFT, Key::ArrowRight);
-    /// Edit > Add key from the pose slots.
-    pub const ADD_KEY: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::K);
-    /// View > Frame the face.
-    pub const FRAME: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F);
-    /// View > Classification table.
-    pub const TABLE: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::T);
-    /// Help > Keyboard shortcuts.
-    pub const HELP: KeyboardShortcut = KeyboardShortcut::new(Modifiers::NONE, Key::F1);
-}
 
 /// The studio's look: dark, with text a little larger than egui's default for readability.
 pub fn apply_style(ctx: &egui::Context) {
@@ -98,8 +48,8 @@ pub fn apply_style(ctx: &egui::Context) {
 pub fn studio_ui(ui: &mut egui::Ui, state: &mut StudioState) -> egui::Rect {
     let ctx = ui.ctx().clone();
     // A stroke whose canvas went away (a panel switched) must not hang on.
-    if state.ui.drawing.is_some() && !ui.input(|i| i.pointer.primary_down() || i.pointer.primary_released()) {
-        state.ui.drawing = None;
+    if canvas::stroke_in_progress(&ctx).is_some() && !ui.input(|i| i.pointer.primary_down() || i.pointer.primary_released()) {
+        canvas::drop_stroke_in_progress(&ctx);
     }
     handle_shortcuts(&ctx, state);
     egui::Panel::top("studio_menu").show(ui, |ui| menu_bar(ui, state));
@@ -148,112 +98,10 @@ fn shortcut_button(ui: &mut egui::Ui, text: &str, shortcut: &KeyboardShortcut, e
 }
 
 fn menu_bar(ui: &mut egui::Ui, state: &mut StudioState) {
-    use shortcuts::*;
     egui::MenuBar::new().ui(ui, |ui| {
-        ui.menu_button("File", |ui| {
-            if shortcut_button(ui, "New", &NEW, true) {
-                state.ask(PendingAction::New);
-            }
-            if shortcut_button(ui, "Open cutscene...", &OPEN, true) {
-                state.ask(PendingAction::Open(None));
-            }
-            if shortcut_button(ui, "Open character or rig...", &OPEN_CHARACTER, true) {
-                state.open_dialog(DialogPurpose::OpenCharacter);
-            }
-            if shortcut_button(ui, "Open audio...", &OPEN_AUDIO, true) {
-                state.open_dialog(DialogPurpose::OpenAudio);
-            }
-            let recent = state.recent_files().to_vec();
-            ui.add_enabled_ui(!recent.is_empty(), |ui| {
-                ui.menu_button("Open recent", |ui| {
-                    for path in recent {
-                        if ui.button(path.display().to_string()).clicked() {
-                            open_recent(state, &path);
-                        }
-                    }
-                });
-            });
-            ui.separator();
-            if shortcut_button(ui, "Save", &SAVE, true) {
-                state.save();
-            }
-            if shortcut_button(ui, "Save as...", &SAVE_AS, true) {
-                state.open_dialog(DialogPurpose::SaveAs);
-            }
-            ui.menu_button("Export", |ui| {
-                for kind in ExportKind::ALL {
-                    let clicked = if kind == ExportKind::Glb {
-                        shortcut_button(ui, kind.label(), &EXPORT_GLB, true)
-                    } else {
-                        ui.button(kind.label()).clicked()
-                    };
-                    if clicked {
-                        state.open_dialog(DialogPurpose::Export(kind));
-                    }
-                }
-            });
-            ui.separator();
-            if shortcut_button(ui, "Quit", &QUIT, true) {
-                state.ask(PendingAction::Quit);
-            }
-        });
-        ui.menu_button("Edit", |ui| {
-            let undo = state.undo_label().map(|l| format!("Undo {l}")).unwrap_or_else(|| "Undo".into());
-            if shortcut_button(ui, &undo, &UNDO, state.undo_label().is_some()) {
-                state.undo();
-            }
-            let redo = state.redo_label().map(|l| format!("Redo {l}")).unwrap_or_else(|| "Redo".into());
-            if shortcut_button(ui, &redo, &REDO, state.redo_label().is_some()) {
-                state.redo();
-            }
-            ui.separator();
-            if shortcut_button(ui, "Delete key", &DELETE, state.selected_key().is_some()) {
-                state.delete_selected_key();
-            }
-            if shortcut_button(ui, "Add key from pose", &ADD_KEY, state.sketch_mode() == super::state::SketchMode::Pose) {
-                state.add_key_from_slots();
-            }
-        });
-        ui.menu_button("Playback", |ui| {
-            let play = if state.transport.playing { "Pause" } else { "Play" };
-            if shortcut_button(ui, play, &PLAY, true) {
-                state.toggle_play();
-            }
-            if shortcut_button(ui, "To the start", &HOME, true) {
-                state.seek(0.0);
-            }
-            let looping = if state.transport.looping { "Loop: on" } else { "Loop: off" };
-            if shortcut_button(ui, looping, &LOOP, true) {
-                let l = !state.transport.looping;
-                state.set_looping(l);
-            }
-            if shortcut_button(ui, "Back 0.1 s", &BACK, true) {
-                step(state, -0.1);
-            }
-            if shortcut_button(ui, "On 0.1 s", &FORWARD, true) {
-                step(state, 0.1);
-            }
-            if shortcut_button(ui, "Previous key", &PREVIOUS_KEY, true) {
-                jump_key(state, false);
-            }
-            if shortcut_button(ui, "Next key", &NEXT_KEY, true) {
-                jump_key(state, true);
-            }
-        });
-        ui.menu_button("View", |ui| {
-            if shortcut_button(ui, "Frame the face", &FRAME, true) {
-                state.request(StudioRequest::FrameFace);
-            }
-            if shortcut_button(ui, "Classification table", &TABLE, true) {
-                state.ui.show_table = !state.ui.show_table;
-            }
-            ui.checkbox(&mut state.ui.show_curves, "Curves panel");
-        });
-        ui.menu_button("Help", |ui| {
-            if shortcut_button(ui, "Keyboard shortcuts", &HELP, true) {
-                state.ui.show_shortcuts = true;
-            }
-        });
+        for menu in Menu::ALL {
+            ui.menu_button(menu.title(), |ui| menu_items(ui, state, menu));
+        }
         ui.separator();
         let name = match state.document_path() {
             Some(p) => p.file_name().map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned()),
@@ -267,6 +115,50 @@ fn menu_bar(ui: &mut egui::Ui, state: &mut StudioState) {
     });
 }
 
+/// One menu's items: its rows of the action table, plus what only a menu has (recent files, the
+/// other exports, the curves panel's checkbox).
+fn menu_items(ui: &mut egui::Ui, state: &mut StudioState, menu: Menu) {
+    for entry in ACTIONS.iter().filter(|e| e.menu == menu) {
+        if entry.separated {
+            ui.separator();
+        }
+        if entry.action == StudioAction::ExportGlb {
+            ui.menu_button("Export", |ui| {
+                for kind in ExportKind::ALL {
+                    let clicked = if kind == ExportKind::Glb {
+                        shortcut_button(ui, kind.label(), &entry.shortcut, true)
+                    } else {
+                        ui.button(kind.label()).clicked()
+                    };
+                    if clicked {
+                        state.open_dialog(DialogPurpose::Export(kind));
+                    }
+                }
+            });
+            continue;
+        }
+        let enabled = entry.action.enabled(state);
+        if shortcut_button(ui, &entry.action.menu_label(state), &entry.shortcut, enabled) {
+            entry.action.run(state);
+        }
+        if entry.action == StudioAction::OpenAudio {
+            let recent = state.recent_files().to_vec();
+            ui.add_enabled_ui(!recent.is_empty(), |ui| {
+                ui.menu_button("Open recent", |ui| {
+                    for path in recent {
+                        if ui.button(path.display().to_string()).clicked() {
+                            open_recent(state, &path);
+                        }
+                    }
+                });
+            });
+        }
+    }
+    if menu == Menu::View {
+        ui.checkbox(&mut state.ui.show_curves, "Curves panel");
+    }
+}
+
 fn open_recent(state: &mut StudioState, path: &std::path::Path) {
     let name = path.to_string_lossy().to_ascii_lowercase();
     if name.ends_with(".cutscene.ron") {
@@ -278,91 +170,18 @@ fn open_recent(state: &mut StudioState, path: &std::path::Path) {
     }
 }
 
-fn step(state: &mut StudioState, dt: f64) {
-    let t = state.transport.playhead + dt;
-    state.seek(t);
-}
-
-fn jump_key(state: &mut StudioState, forward: bool) {
-    let now = state.transport.playhead;
-    let times = state.cutscene().keys.iter().map(|k| k.time);
-    let target = if forward { times.filter(|t| *t > now + 1e-6).reduce(f64::min) } else { times.filter(|t| *t < now - 1e-6).reduce(f64::max) };
-    if let Some(t) = target {
-        state.seek(t);
-        state.select_key(Some(t));
-    }
-}
-
-/// Shortcuts; the plain keys only while no text field has the keyboard.
+/// The action table's shortcuts: those with Ctrl/Cmd always, the plain keys only while no text
+/// field has the keyboard and the file browser is closed.
 fn handle_shortcuts(ctx: &egui::Context, state: &mut StudioState) {
-    use shortcuts::*;
-    let typing = ctx.egui_wants_keyboard_input();
-    let pressed = |s: &KeyboardShortcut| ctx.input_mut(|i| i.consume_shortcut(s));
-    // the shifted forms first: Ctrl+S would also take Ctrl+Shift+S
-    if pressed(&SAVE_AS) {
-        state.open_dialog(DialogPurpose::SaveAs);
-    } else if pressed(&SAVE) {
-        state.save();
-    }
-    if pressed(&OPEN_CHARACTER) {
-        state.open_dialog(DialogPurpose::OpenCharacter);
-    } else if pressed(&OPEN) {
-        state.ask(PendingAction::Open(None));
-    }
-    if pressed(&OPEN_AUDIO) {
-        state.open_dialog(DialogPurpose::OpenAudio);
-    }
-    if pressed(&NEW) {
-        state.ask(PendingAction::New);
-    }
-    if pressed(&EXPORT_GLB) {
-        state.open_dialog(DialogPurpose::Export(ExportKind::Glb));
-    }
-    if pressed(&QUIT) {
-        state.ask(PendingAction::Quit);
-    }
-    if pressed(&REDO) || pressed(&REDO_Y) {
-        state.redo();
-    } else if pressed(&UNDO) {
-        state.undo();
-    }
-    if typing || state.ui.dialog.is_some() {
-        return;
-    }
-    if pressed(&PLAY) {
-        state.toggle_play();
-    }
-    if pressed(&HOME) {
-        state.seek(0.0);
-    }
-    if pressed(&LOOP) {
-        let l = !state.transport.looping;
-        state.set_looping(l);
-    }
-    if pressed(&PREVIOUS_KEY) {
-        jump_key(state, false);
-    } else if pressed(&BACK) {
-        step(state, -0.1);
-    }
-    if pressed(&NEXT_KEY) {
-        jump_key(state, true);
-    } else if pressed(&FORWARD) {
-        step(state, 0.1);
-    }
-    if pressed(&DELETE) || pressed(&KeyboardShortcut::new(Modifiers::NONE, Key::Backspace)) {
-        state.delete_selected_key();
-    }
-    if pressed(&ADD_KEY) && state.sketch_mode() == super::state::SketchMode::Pose {
-        state.add_key_from_slots();
-    }
-    if pressed(&FRAME) {
-        state.request(StudioRequest::FrameFace);
-    }
-    if pressed(&TABLE) {
-        state.ui.show_table = !state.ui.show_table;
-    }
-    if pressed(&HELP) {
-        state.ui.show_shortcuts = !state.ui.show_shortcuts;
+    let typing = ctx.egui_wants_keyboard_input() || state.ui.dialog.is_some();
+    for entry in actions::shortcut_order() {
+        if typing && entry.action.is_plain_key() {
+            continue;
+        }
+        let pressed = ctx.input_mut(|i| i.consume_shortcut(&entry.shortcut) || entry.alternate.is_some_and(|s| i.consume_shortcut(&s)));
+        if pressed && entry.action.enabled(state) {
+            entry.action.run(state);
+        }
     }
 }
 
@@ -370,11 +189,14 @@ fn registration_start_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     ui.heading("Your strokes");
     ui.label("Register how you draw each expression once, and the studio reads your strokes your way.");
     ui.horizontal(|ui| {
-        ui.add(egui::TextEdit::singleline(&mut state.ui.new_profile_name).hint_text("your name").desired_width(130.0));
-        let name = state.ui.new_profile_name.trim().to_string();
+        let id = egui::Id::new("studio_new_profile_name");
+        let mut typed: String = memory::take(ui.ctx(), id);
+        ui.add(egui::TextEdit::singleline(&mut typed).hint_text("your name").desired_width(130.0));
+        let name = typed.trim();
         if ui.add_enabled(!name.is_empty(), egui::Button::new("Register...")).clicked() {
-            state.start_registration(&name);
+            state.start_registration(name);
         }
+        memory::put(ui.ctx(), id, typed);
     });
     if ui.button("Classification table (T)").on_hover_text("where the paper's analysis puts each stroke of the profile").clicked() {
         state.ui.show_table = true;
@@ -444,6 +266,23 @@ fn inspector_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     });
 }
 
+/// The Script box's text while it is edited, and the document's script it started from.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct ScriptDraft {
+    base: String,
+    text: String,
+}
+
+fn script_draft_id() -> egui::Id {
+    egui::Id::new("studio_script_draft")
+}
+
+/// The Script box's text while it is edited and not yet applied (`None`: it shows the
+/// document's script).
+pub fn script_draft(ctx: &egui::Context) -> Option<String> {
+    memory::get::<ScriptDraft>(ctx, script_draft_id()).map(|d| d.text)
+}
+
 /// The line's script: typed or pasted (applied with the button or Ctrl+Enter), or loaded from
 /// the `.txt` beside the voice line; the lip-sync analysis follows it where it fits.
 fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
@@ -452,7 +291,10 @@ fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
         language_ui(ui, state);
     });
     let document = state.cutscene().transcript.clone().unwrap_or_default();
-    let mut text = state.ui.script_draft.clone().unwrap_or_else(|| document.clone());
+    // the draft is the box's own (in egui's memory), dropped when the document's script changes
+    // under it (applied, loaded from a .txt, undone)
+    let mut draft: Option<ScriptDraft> = memory::get(ui.ctx(), script_draft_id()).filter(|d: &ScriptDraft| d.base == document);
+    let mut text = draft.as_ref().map_or_else(|| document.clone(), |d| d.text.clone());
     let label = ui.weak("The words spoken: the mouth follows them where they fit, and every P, B and M closes the lips.");
     let response = ui
         .add(
@@ -464,23 +306,23 @@ fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
         )
         .labelled_by(label.id);
     if response.changed() {
-        state.ui.script_draft = Some(text.clone());
+        draft = Some(ScriptDraft { base: document.clone(), text });
     }
-    let edited = state.ui.script_draft.as_ref().is_some_and(|d| *d != document);
+    let edited = draft.as_ref().is_some_and(|d| d.text != document);
     let ctrl_enter = response.has_focus() && ui.input_mut(|i| i.consume_key(egui::Modifiers::COMMAND, egui::Key::Enter));
     ui.horizontal(|ui| {
         let apply = ui.add_enabled(edited, egui::Button::new("✔ Apply script")).on_hover_text("analyse the line again with this script (Ctrl+Enter)");
         if (apply.clicked() || (ctrl_enter && edited))
-            && let Some(draft) = state.ui.script_draft.clone()
+            && let Some(d) = draft.clone()
         {
-            let wanted = Some(draft.trim().to_string()).filter(|t| !t.is_empty());
+            let wanted = Some(d.text.trim().to_string()).filter(|t| !t.is_empty());
             // a script that cannot be read stays in the box, with the error shown
             if state.set_transcript(wanted.clone()) || state.cutscene().transcript == wanted {
-                state.ui.script_draft = None;
+                draft = None;
             }
         }
         if ui.add_enabled(edited, egui::Button::new("Revert")).on_hover_text("show the document's script again").clicked() {
-            state.ui.script_draft = None;
+            draft = None;
         }
         let has_audio = state.cutscene().audio.is_some();
         if ui
@@ -489,6 +331,14 @@ fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
             .clicked()
         {
             state.load_script_beside_audio();
+        }
+    });
+    ui.data_mut(|d| match draft {
+        Some(draft) => {
+            d.insert_temp(script_draft_id(), draft);
+        }
+        None => {
+            d.remove::<ScriptDraft>(script_draft_id());
         }
     });
     if state.cutscene().transcript.is_some() {
@@ -704,42 +554,22 @@ fn windows(ctx: &egui::Context, state: &mut StudioState) {
         }
     }
     if state.ui.show_table {
-        let mut cache = std::mem::take(&mut state.ui.table_cache);
-        table_window(ctx, state, &mut cache);
-        state.ui.table_cache = cache;
+        table_window(ctx, state);
     }
     if state.ui.show_shortcuts {
         let mut open = true;
         egui::Window::new("Keyboard shortcuts").id(egui::Id::new("studio_shortcuts")).open(&mut open).show(ctx, |ui| {
-            use shortcuts::*;
             egui::Grid::new("shortcut_grid").striped(true).show(ui, |ui| {
-                for (what, s) in [
-                    ("New", NEW),
-                    ("Open cutscene", OPEN),
-                    ("Open character or rig", OPEN_CHARACTER),
-                    ("Open audio", OPEN_AUDIO),
-                    ("Save", SAVE),
-                    ("Save as", SAVE_AS),
-                    ("Export .glb", EXPORT_GLB),
-                    ("Undo", UNDO),
-                    ("Redo", REDO),
-                    ("Delete key", DELETE),
-                    ("Add key (pose mode)", ADD_KEY),
-                    ("Play / pause", PLAY),
-                    ("To the start", HOME),
-                    ("Loop", LOOP),
-                    ("Back / on 0.1 s", BACK),
-                    ("Previous / next key", PREVIOUS_KEY),
-                    ("Frame the face", FRAME),
-                    ("Classification table", TABLE),
-                    ("Quit", QUIT),
-                ] {
-                    ui.label(what);
-                    ui.monospace(ctx.format_shortcut(&s));
+                for entry in &ACTIONS {
+                    ui.label(entry.label.trim_end_matches("..."));
+                    let keys = match entry.alternate {
+                        Some(other) => format!("{}  or  {}", ctx.format_shortcut(&entry.shortcut), ctx.format_shortcut(&other)),
+                        None => ctx.format_shortcut(&entry.shortcut),
+                    };
+                    ui.monospace(keys);
                     ui.end_row();
                 }
-                // pointer gestures, which have no keyboard shortcut
-                for (what, how) in [("Look there (gaze key at the playhead)", "Alt+click the 3D view"), ("Add, change or remove a look", "right-click the Gaze lane")] {
+                for (what, how) in actions::POINTER_GESTURES {
                     ui.label(what);
                     ui.monospace(how);
                     ui.end_row();

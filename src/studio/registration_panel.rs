@@ -25,7 +25,6 @@ impl StudioState {
             return false;
         }
         self.registration = Some(Registration::new(name));
-        self.ui.drawing = None;
         true
     }
 
@@ -242,7 +241,15 @@ pub struct TableCache {
 }
 
 /// The classification table window (the paper's Fig. 5) for the active profile.
-pub fn table_window(ctx: &egui::Context, state: &mut StudioState, cache: &mut TableCache) {
+pub fn table_window(ctx: &egui::Context, state: &mut StudioState) {
+    // the window's cache lives in egui's memory, kept until the profile changes
+    let id = egui::Id::new("studio_table_cache");
+    let mut cache: TableCache = ctx.data_mut(|d| std::mem::take(d.get_temp_mut_or_default::<TableCache>(id)));
+    table_window_with(ctx, state, &mut cache);
+    ctx.data_mut(|d| d.insert_temp(id, cache));
+}
+
+fn table_window_with(ctx: &egui::Context, state: &mut StudioState, cache: &mut TableCache) {
     let mut open = state.ui.show_table;
     let profile = state.profiles().active().clone();
     let key = (state.profiles().active_name().to_string(), profile.templates.len());

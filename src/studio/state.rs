@@ -185,8 +185,11 @@ pub enum CharacterStatus {
     Failed(String),
 }
 
-/// UI-only state: open windows, and where the widgets were laid out last frame (for input
-/// mapping and for tests that point at them).
+/// The studio's windows and its layout as far as the Bevy side and scripted runs need it: which
+/// windows are open, the file browser and the unsaved-changes question (parts of the studio's
+/// flow), and where the viewport and the canvases were laid out last frame. The widgets' own
+/// state (a stroke being drawn, a gesture, a draft script, cached curves) is theirs, in egui's
+/// memory (`memory.rs`).
 #[derive(Clone, Debug, Default)]
 pub struct UiState {
     /// The file browser, when open.
@@ -205,22 +208,6 @@ pub struct UiState {
     pub slot_rects: [Option<bevy_egui::egui::Rect>; FaceRegion::COUNT],
     /// The registration canvas's rectangle.
     pub registration_rect: Option<bevy_egui::egui::Rect>,
-    /// The timeline's layout.
-    pub timeline: Option<super::timeline::TimelineGeometry>,
-    /// Strokes being drawn on the canvas (one per slot, plus the registration canvas).
-    pub drawing: Option<super::canvas::StrokeInProgress>,
-    /// What a press on the timeline started, while the button is down.
-    pub timeline_gesture: Option<super::timeline::Gesture>,
-    /// The curves of the interval shown.
-    pub curves: super::curves::CurvesCache,
-    /// Where the active profile's strokes fall in the classification table.
-    pub table_cache: super::registration_panel::TableCache,
-    /// Name typed for a new profile.
-    pub new_profile_name: String,
-    /// Where the gaze lane's context menu was opened, seconds.
-    pub gaze_menu_at: Option<f64>,
-    /// The script being typed, before it is applied (`None`: the document's is shown).
-    pub script_draft: Option<String>,
 }
 
 /// An action waiting for "discard unsaved changes?".
@@ -1064,10 +1051,7 @@ impl StudioState {
             return false;
         };
         match std::fs::read_to_string(&path) {
-            Ok(text) => {
-                self.ui.script_draft = None;
-                self.set_transcript(Some(text.trim().to_string()))
-            }
+            Ok(text) => self.set_transcript(Some(text.trim().to_string())),
             Err(e) => {
                 self.error(format!("{}: {e}", path.display()));
                 false

@@ -11,6 +11,7 @@ use crate::face::MouthShape;
 use crate::lipsync::{Stretch, StretchSource};
 
 use super::canvas::{expression_color, topmost_at};
+use super::memory;
 use super::state::StudioState;
 
 /// Pixels around a key's centre that grab it.
@@ -27,7 +28,29 @@ const GAP: f32 = 3.0;
 /// Width of the lane names on the left.
 const LABELS: f32 = 56.0;
 
-/// Where the timeline was laid out (kept in the state for input mapping and tests).
+fn geometry_id() -> egui::Id {
+    egui::Id::new("studio_timeline_geometry")
+}
+
+fn gesture_id() -> egui::Id {
+    egui::Id::new("studio_timeline_gesture")
+}
+
+fn gaze_menu_id() -> egui::Id {
+    egui::Id::new("studio_gaze_menu_at")
+}
+
+/// Where the timeline was laid out last frame (for pointing at it: tests, scripted runs).
+pub fn timeline_geometry(ctx: &egui::Context) -> Option<TimelineGeometry> {
+    memory::get::<Option<TimelineGeometry>>(ctx, geometry_id()).flatten()
+}
+
+/// What a press on the timeline started, while the button is down.
+pub fn timeline_gesture(ctx: &egui::Context) -> Option<Gesture> {
+    memory::get::<Option<Gesture>>(ctx, gesture_id()).flatten()
+}
+
+/// Where the timeline was laid out (kept in egui's memory for input mapping and tests).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimelineGeometry {
     /// The time ruler.
@@ -132,7 +155,7 @@ pub fn timeline_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     y += MOUTH + GAP;
     let blinks = lane(y, BLINKS);
     let geometry = TimelineGeometry { ruler, wave, keys, gaze, mouth, blinks, duration: state.duration() };
-    state.ui.timeline = Some(geometry);
+    memory::put(ui.ctx(), geometry_id(), Some(geometry));
 
     handle_input(ui, state, &geometry);
     gaze_menu(ui, state, &geometry);
@@ -170,6 +193,7 @@ pub fn timeline_ui(ui: &mut egui::Ui, state: &mut StudioState) {
 /// where it was released.
 fn handle_input(ui: &egui::Ui, state: &mut StudioState, geometry: &TimelineGeometry) {
     let layer = ui.layer_id();
+    let mut gesture: Option<Gesture> = memory::take(ui.ctx(), gesture_id());
     let events: Vec<egui::Event> = ui.input(|i| {
         i.events
             .iter()
@@ -180,45 +204,46 @@ fn handle_input(ui: &egui::Ui, state: &mut StudioState, geometry: &TimelineGeome
     for event in events {
         match event {
             egui::Event::PointerButton { pos, pressed: true, .. } => {
-                if state.ui.timeline_gesture.is_none()
+                if gesture.is_none()
                     && geometry.lanes().expand2(egui::vec2(0.0, 2.0)).contains(pos)
                     && topmost_at(ui, pos, layer)
                 {
-                    press(state, geometry, pos);
+                    press(state, &mut gesture, geometry, pos);
                 }
             }
-            egui::Event::PointerMoved(pos) => follow(state, geometry, pos),
+            egui::Event::PointerMoved(pos) => follow(state, gesture, geometry, pos),
             egui::Event::PointerButton { pos, pressed: false, .. } => {
-                follow(state, geometry, pos);
-                release(state);
+                follow(state, gesture, geometry, pos);
+                release(state, &mut gesture);
             }
             _ => {}
         }
     }
     // A release egui never reported (the pointer left the window): end the gesture.
-    if state.ui.timeline_gesture.is_some() && !ui.input(|i| i.pointer.primary_down()) {
-        release(state);
+    if gesture.is_some() && !ui.input(|i| i.pointer.primary_down()) {
+        release(state, &mut gesture);
     }
+    memory::put(ui.ctx(), gesture_id(), gesture);
 }
 
 /// A press at `at`: on a key it grabs (and selects) the key, elsewhere it scrubs there.
-fn press(state: &mut StudioState, geometry: &TimelineGeometry, at: egui::Pos2) {
+fn press(state: &mut StudioState, gesture: &mut Option<Gesture>, geometry: &TimelineGeometry, at: egui::Pos2) {
     let near = nearest_key(state, geometry, at);
     if let Some(t) = near.filter(|_| geometry.keys.contains(at)) {
         state.begin_key_drag(t);
-        state.ui.timeline_gesture = Some(Gesture::DragKey);
+        *gesture = Some(Gesture::DragKey);
     } else {
         if geometry.keys.contains(at) {
             state.select_key(None);
         }
         state.seek(geometry.time_at(at.x));
-        state.ui.timeline_gesture = Some(Gesture::Scrub);
+        *gesture = Some(Gesture::Scrub);
     }
 }
 
 /// The pointer at `at` during a gesture.
-fn follow(state: &mut StudioState, geometry: &TimelineGeometry, at: egui::Pos2) {
-    match state.ui.timeline_gesture {
+fn follow(state: &mut StudioState, gesture: Option<Gesture>, geometry: &TimelineGeometry, at: egui::Pos2) {
+    match gesture {
         Some(Gesture::Scrub) => {
             let t = geometry.time_at(at.x);
             if (t - state.transport.playhead).abs() > 1e-9 {
@@ -231,11 +256,11 @@ fn follow(state: &mut StudioState, geometry: &TimelineGeometry, at: egui::Pos2) 
 }
 
 /// The end of a gesture.
-fn release(state: &mut StudioState) {
-    if state.ui.timeline_gesture == Some(Gesture::DragKey) {
+fn release(state: &mut StudioState, gesture: &mut Option<Gesture>) {
+    if *gesture == Some(Gesture::DragKey) {
         state.end_key_drag();
     }
-    state.ui.timeline_gesture = None;
+    *gesture = None;
 }
 
 /// The time among `times` whose x is nearest to `at`, within the grab radius.
@@ -407,11 +432,12 @@ fn gaze_menu(ui: &mut egui::Ui, state: &mut StudioState, g: &TimelineGeometry) {
     if response.secondary_clicked()
         && let Some(pos) = response.interact_pointer_pos()
     {
-        state.ui.gaze_menu_at = Some(nearest_gaze_key(state, g, pos).unwrap_or_else(|| g.time_at(pos.x)));
+        let at = nearest_gaze_key(state, g, pos).unwrap_or_else(|| g.time_at(pos.x));
+        memory::put(ui.ctx(), gaze_menu_id(), Some(at));
     }
     let response = response.on_hover_text("where the eyes look: right-click to add a look, Alt+click the 3D view to look there");
     response.context_menu(|ui| {
-        let Some(t) = state.ui.gaze_menu_at else { return };
+        let Some(t) = memory::get::<Option<f64>>(ui.ctx(), gaze_menu_id()).flatten() else { return };
         let existing = state.cutscene().gaze.keys.iter().find(|k| k.time == t).map(|k| k.look.clone());
         ui.label(match &existing {
             Some(look) => format!("look at {t:.2} s: {}", look.label()),
