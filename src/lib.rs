@@ -78,6 +78,8 @@ impl PluginGroup for SketchFacePlugin {
         let group = group.add(bundled::BundledAssetsPlugin);
         group
             .add(runtime::FaceRuntimePlugin { settings: self.runtime })
+            .add(timeline::AutoBlinkPlugin)
+            .add(gaze::AutoGazePlugin)
             .add(sketch::SketchInputPlugin { settings: self.sketch_input })
             .add(lipsync::LipSyncPlugin)
             .add(cutscene::CutscenePlugin)
@@ -94,6 +96,8 @@ pub mod prelude {
         Cutscene, CutsceneAsset, CutsceneFinished, CutsceneKey, CutsceneKeyReached, CutscenePlayer, CutsceneStarted,
         PreparedCutscene,
     };
+    pub use crate::gaze::{AutoGaze, AutoGazePlugin, CutsceneLookAt, GazeJoints, LookAt};
+    pub use crate::timeline::{AutoBlink, AutoBlinkPlugin};
     pub use crate::face::{EyeGaze, Expression, FacePose, FaceRegion, LayerPose, LayerWeights, MouthShape};
     pub use crate::io::RonDocument;
     pub use crate::lipsync::{
@@ -102,8 +106,8 @@ pub mod prelude {
     };
     pub use crate::rig::{FaceRig, FaceRigFile, RigReport};
     pub use crate::runtime::{
-        AutoBlink, AutoGaze, BlinkLayer, ComposedFacePose, CutsceneLayer, FaceBinding, FaceCharacter, FaceRigBound,
-        CutsceneLookAt, FaceSystems, FrameFace, GazeJoints, GazeLayer, LipSyncLayer, LookAt, SketchLayer,
+        BlinkLayer, ComposedFacePose, CutsceneLayer, FaceBinding, FaceCharacter, FaceRigBound, FaceSystems, FrameFace,
+        GazeLayer, LipSyncLayer, SketchLayer,
     };
     pub use crate::sketch::{
         ActiveSketchProfile, RecognitionMode, SketchInputPlugin, SketchProfile, SketchRecognizer, SketchTarget,

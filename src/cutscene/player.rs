@@ -43,7 +43,8 @@ use super::sources::{CutsceneInputs, InputKind};
 use super::document::Look;
 use super::gaze_lane::GazeClaim;
 use crate::io::RonDocument;
-use crate::runtime::{AutoGaze, CutsceneLayer, CutsceneLookAt, FaceSystems, LookAt};
+use crate::gaze::{AutoGaze, CutsceneLookAt, LookAt};
+use crate::runtime::{CutsceneLayer, FaceSystems};
 
 /// A loaded cutscene: prepared (lip-sync analysed, intervals planned) and with its audio's
 /// bytes, so a player can start the sound without another file read.

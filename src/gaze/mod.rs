@@ -32,6 +32,8 @@
 //! statistic (amplitude, velocity, threshold) is in degrees and seconds.
 
 pub(crate) mod arkit;
+#[cfg(feature = "bevy")]
+pub(crate) mod auto_gaze;
 #[cfg(feature = "training")]
 pub mod bench;
 pub(crate) mod detect;
@@ -41,6 +43,8 @@ pub(crate) mod model;
 pub(crate) mod random;
 pub(crate) mod stats;
 
+#[cfg(feature = "bevy")]
+pub use auto_gaze::{AutoGaze, AutoGazePlugin, CutsceneLookAt, GazeJoints, LookAt, drive_gaze, find_gaze_joints, turn_gaze_joints};
 pub use arkit::{ArkitLookMap, LEARNED_COEF, LEARNED_FITTED_INTERCEPT, LOOK_WEIGHTS};
 pub use detect::{DetectorParams, GazeEvents, Saccade, detect_or_empty, detect_saccades, segments};
 pub use eyes_alive::{EyesAliveGenerator, EyesAliveParams};

@@ -5,11 +5,11 @@
 //! | component | written by | claims |
 //! |---|---|---|
 //! | [`FacePose`] | user code (the base) | everything, under all layers |
-//! | [`GazeLayer`] | [`AutoGaze`](crate::runtime::AutoGaze) (look-at, idle eyes) | gaze |
+//! | [`GazeLayer`] | [`AutoGaze`](crate::gaze::AutoGaze) (look-at, idle eyes) | gaze |
 //! | [`CutsceneLayer`] | the cutscene player | expressions, speech, blinks |
 //! | [`LipSyncLayer`] | lip-sync playback and live voice | speech |
 //! | [`SketchLayer`] | sketch input (per sketched region) | expressions |
-//! | [`BlinkLayer`] | [`AutoBlink`](crate::runtime::AutoBlink) | blinks |
+//! | [`BlinkLayer`] | [`AutoBlink`](crate::timeline::AutoBlink) | blinks |
 //!
 //! Sources write their layer in `Update`, or in `PostUpdate` in [`FaceSystems::Layers`]
 //! (`FaceSystems` is in the runtime module); [`compose_face_layers`] then merges the base and every

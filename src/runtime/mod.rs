@@ -14,13 +14,9 @@
 //! [`ComposedFacePose`] ([`FaceSystems::Compose`], see `layers`), and [`apply_face_poses`] turns
 //! it into weights ([`FaceSystems::Apply`]).
 
-mod blinks;
 mod framing;
-mod gaze;
 pub(crate) mod layers;
 
-pub use blinks::{AutoBlink, drive_auto_blinks};
-pub use gaze::{AutoGaze, CutsceneLookAt, GazeJoints, LookAt, drive_gaze, find_gaze_joints, turn_gaze_joints};
 pub use framing::{FaceMeshes, FrameFace, estimated_eyes_center, face_bounds, face_focus, face_front, frame_faces, framing_transform, framing_transform_from};
 pub use layers::{
     BlinkLayer, ComposedFacePose, CutsceneLayer, FaceLayer, GazeLayer, LAYER_ORDER, LayerSource, LipSyncLayer, SketchLayer,
@@ -296,12 +292,7 @@ impl Plugin for FaceRuntimePlugin {
             .register_type::<LipSyncLayer>()
             .register_type::<SketchLayer>()
             .register_type::<BlinkLayer>()
-            .register_type::<AutoBlink>()
             .register_type::<GazeLayer>()
-            .register_type::<AutoGaze>()
-            .register_type::<CutsceneLookAt>()
-            .register_type::<LookAt>()
-            .register_type::<GazeJoints>()
             .register_type::<FaceLod>()
             .insert_resource(self.settings.clone())
             .configure_sets(
@@ -313,8 +304,6 @@ impl Plugin for FaceRuntimePlugin {
             // Applying after this frame's visibility is known lets a face that becomes visible
             // be evaluated before it is drawn (see `FaceRuntimeSettings::skip_invisible`).
             .configure_sets(PostUpdate, FaceSystems::Apply.after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible))
-            .add_systems(PostUpdate, (drive_auto_blinks, (find_gaze_joints, drive_gaze).chain()).in_set(FaceSystems::Layers))
-            .add_systems(PostUpdate, turn_gaze_joints.in_set(FaceSystems::Apply))
             .add_systems(PostUpdate, bind_faces.in_set(FaceSystems::Bind))
             .add_systems(PostUpdate, compose_face_layers.in_set(FaceSystems::Compose))
             .add_systems(PostUpdate, apply_face_poses.in_set(FaceSystems::Apply))

@@ -10,11 +10,15 @@
 //! (with `blink`) <- `interpolate`. [`crate::capture`] builds the library from capture and
 //! depends on this module, never the reverse; [`crate::cutscene`] builds keyed animations on it.
 
+#[cfg(feature = "bevy")]
+pub(crate) mod auto_blink;
 pub(crate) mod blink;
 pub(crate) mod interpolate;
 pub(crate) mod library;
 pub(crate) mod progress;
 pub(crate) mod regions;
+#[cfg(feature = "bevy")]
+pub use auto_blink::{AutoBlink, AutoBlinkPlugin, drive_auto_blinks};
 pub use blink::{BlinkGenerator, BlinkTiming, Quantiles, ScheduledBlink};
 pub use interpolate::{FittedCurve, InterpolateError, Interpolation, IntervalPlan, PreparedInterval, blend};
 pub use library::{CurveStatistics, LibraryError, TransitionCurve, TransitionLibrary};

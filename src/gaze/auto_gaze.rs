@@ -1,4 +1,4 @@
-//! Living eyes for characters: [`AutoGaze`] steps the look-at gaze of [`crate::gaze`] (idle
+//! The Bevy side of gaze (feature `bevy`), living eyes for characters: [`AutoGaze`] steps the look-at gaze (idle
 //! wandering learned from capture, or a [`LookAt`] target held with saccades, fixations and face
 //! scanning) and writes the eyes' angles into a [`GazeLayer`]; the rig turns them into the
 //! character's look targets (ARKit `eyeLook*`).
@@ -13,12 +13,28 @@
 
 use bevy::prelude::*;
 
-use super::layers::{ComposedFacePose, CutsceneLayer, GazeLayer, LipSyncLayer};
-use super::FaceBinding;
+use super::look_at::{LookAtGaze, LookAtParams, LookTarget};
+use super::GazeMode;
 use crate::face::EyeGaze;
-use crate::gaze::look_at::{LookAtGaze, LookAtParams, LookTarget};
-use crate::gaze::GazeMode;
 use crate::rig::{GazeDrive, GazeJointRole, HEAD_SHARE_WITH_NECK};
+use crate::runtime::{ComposedFacePose, CutsceneLayer, FaceBinding, FaceSystems, GazeLayer, LipSyncLayer};
+
+/// Living eyes: registers [`AutoGaze`], [`LookAt`], [`CutsceneLookAt`] and [`GazeJoints`], steps
+/// the gaze in [`FaceSystems::Layers`] and turns eye and head joints in [`FaceSystems::Apply`].
+/// Part of [`SketchFacePlugin`](crate::SketchFacePlugin).
+#[derive(Default)]
+pub struct AutoGazePlugin;
+
+impl Plugin for AutoGazePlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<AutoGaze>()
+            .register_type::<CutsceneLookAt>()
+            .register_type::<LookAt>()
+            .register_type::<GazeJoints>()
+            .add_systems(PostUpdate, (find_gaze_joints, drive_gaze).chain().in_set(FaceSystems::Layers))
+            .add_systems(PostUpdate, turn_gaze_joints.in_set(FaceSystems::Apply));
+    }
+}
 
 /// What a character looks at. Without it (or with [`LookAt::Idle`]) an [`AutoGaze`] wanders.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Reflect)]
@@ -201,7 +217,7 @@ pub fn drive_gaze(
             if eyeless {
                 params.head.share = 1.0;
             }
-            Box::new(LookAtGaze::new(crate::gaze::bundled_model(), params, gaze.seed).expect("the default look-at parameters are valid"))
+            Box::new(LookAtGaze::new(super::bundled_model(), params, gaze.seed).expect("the default look-at parameters are valid"))
         });
         let speaking = |l: &crate::face::LayerPose| l.weights.speech > 0.0 && l.pose.speech > 0.0;
         let talking = lipsync.is_some_and(|l| speaking(&l.0)) || cutscene.is_some_and(|c| speaking(&c.0));

@@ -1,11 +1,25 @@
-//! Procedural blinks for characters outside a cutscene: [`AutoBlink`] writes a [`BlinkLayer`]
-//! from the blink timing learned from capture ([`BlinkGenerator`]), reproducible from a seed.
+//! The Bevy side of blinks (feature `bevy`): [`AutoBlink`] writes a character's [`BlinkLayer`]
+//! from the blink timing learned from capture ([`BlinkGenerator`], beside it in `blink.rs`),
+//! reproducible from a seed, and [`AutoBlinkPlugin`] runs it. Blinks are measured in capture
+//! (`crate::capture`), generated here, and written through the face runtime's layer; the
+//! runtime does not know them.
 
 use bevy::prelude::*;
 
-use super::layers::BlinkLayer;
-use crate::timeline::blink::{BlinkGenerator, ScheduledBlink};
-use crate::timeline::library::TransitionLibrary;
+use super::blink::{BlinkGenerator, ScheduledBlink};
+use super::library::TransitionLibrary;
+use crate::runtime::{BlinkLayer, FaceSystems};
+
+/// Procedural blinks: registers [`AutoBlink`] and drives it in [`FaceSystems::Layers`]. Part of
+/// [`SketchFacePlugin`](crate::SketchFacePlugin).
+#[derive(Default)]
+pub struct AutoBlinkPlugin;
+
+impl Plugin for AutoBlinkPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<AutoBlink>().add_systems(PostUpdate, drive_auto_blinks.in_set(FaceSystems::Layers));
+    }
+}
 
 /// Seconds of blinks scheduled at a time; the next window is drawn from the seed and its index.
 const WINDOW_SECONDS: f32 = 60.0;
