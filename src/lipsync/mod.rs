@@ -21,8 +21,8 @@
 //!   French, Spanish, German, Italian and Portuguese, and letter-to-sound rules learned from each).
 //! - `ipa`: the phone inventory over IPA and each phone's mouth (ARPAbet mouth phones).
 //! - `transcript`: a line's script (numbers, punctuation, disfluencies, non-speech, inline
-//!   pronunciations) as words with phones, in its language (the other languages' number words,
-//!   elisions and filled pauses are in the private `spelling` module).
+//!   pronunciations) as words with phones, in its language; `spelling`: every language's number
+//!   words, elisions and filled pauses.
 //! - `align`: the script's phones placed on the audio, with a per-stretch fallback to the
 //!   no-transcript analysis where they do not fit.
 //! - `curve`: [`MouthCurve`], the compact form playback keeps (shape weights and jaw, 16-bit).

@@ -1,6 +1,7 @@
-//! Spelling rules of the languages other than English, for [`super::transcript`]: numbers as
-//! words, elided articles and pronouns (French `l'`, `qu'`, Italian `dell'`), and each language's
-//! filled pauses. English's rules stay in `transcript.rs`. Imports only [`super::language`].
+//! Spelling rules, for `transcript`: numbers as words in every supported language ([`numeral`]:
+//! English with its years, ordinals, `$` and plurals; the others with their own grouping and
+//! decimal marks), elided articles and pronouns (French `l'`, `qu'`, Italian `dell'`), and each
+//! language's filled pauses. Imports only `language`.
 
 use super::language::Language;
 
@@ -76,6 +77,215 @@ pub(super) fn enclitic(language: Language, suffix: &str) -> Option<&'static str>
     ENCLITICS.iter().find(|(l, w, _)| *l == language && *w == suffix).map(|(_, _, ipa)| *ipa)
 }
 
+/// The words a numeric token (`42`, `3.5`, `1.500`, `-7%`, `$20`, `1990s`, `21st`) is read as in
+/// `language`.
+pub(super) fn numeral(language: Language, token: &str) -> Vec<String> {
+    match language {
+        Language::English => english_numeral(token),
+        _ => other_numeral(language, token),
+    }
+}
+
+/// Words of a numeric token in a language other than English: sign, digits with `.` between
+/// groups of three, a decimal part after `,` (or after a `.` that does not group three digits),
+/// `%`. A letter suffix (`1er`, `2º`) is not read.
+fn other_numeral(language: Language, token: &str) -> Vec<String> {
+    let (decimal_mark, percent_words, minus) = number_words(language);
+    let mut out: Vec<String> = Vec::new();
+    let mut rest = token;
+    if let Some(r) = rest.strip_prefix('-') {
+        out.push(minus.into());
+        rest = r;
+    }
+    let percent = rest.ends_with('%');
+    rest = rest.trim_end_matches('%');
+    let end = rest.find(|c: char| !(c.is_ascii_digit() || c == '.' || c == ',')).unwrap_or(rest.len());
+    let number = rest[..end].trim_end_matches(['.', ',']);
+    let (integer, decimals) = match number.split_once(',') {
+        Some((i, d)) => (i.replace('.', ""), d.replace(['.', ','], "")),
+        None => {
+            let groups: Vec<&str> = number.split('.').collect();
+            if groups.len() > 1 && groups[1..].iter().all(|g| g.len() == 3) {
+                (groups.concat(), String::new())
+            } else {
+                (groups[0].to_string(), groups[1..].concat())
+            }
+        }
+    };
+    let digits = |text: &str, out: &mut Vec<String>| {
+        for d in text.bytes() {
+            cardinal(language, (d - b'0') as u64, out);
+        }
+    };
+    match integer.parse::<u64>() {
+        Ok(v) => cardinal(language, v, &mut out),
+        Err(_) => digits(&integer, &mut out),
+    }
+    if !decimals.is_empty() {
+        out.push(decimal_mark.into());
+        match decimals.parse::<u64>() {
+            Ok(v) if decimals.len() <= 2 && !decimals.starts_with('0') => cardinal(language, v, &mut out),
+            _ => digits(&decimals, &mut out),
+        }
+    }
+    if percent {
+        out.extend(percent_words.split(' ').map(String::from));
+    }
+    out
+}
+
+
+const ONES: [&str; 20] = [
+    "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen",
+    "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen",
+];
+const TENS: [&str; 10] = ["", "", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety"];
+const SCALES: [&str; 5] = ["", "thousand", "million", "billion", "trillion"];
+
+/// Words of a whole number below 10^15 (digits read one by one beyond).
+fn english_cardinal(n: u64, out: &mut Vec<String>) {
+    if n >= 1_000_000_000_000_000 {
+        for d in n.to_string().bytes() {
+            out.push(ONES[(d - b'0') as usize].into());
+        }
+        return;
+    }
+    if n == 0 {
+        out.push("zero".into());
+        return;
+    }
+    let mut groups = Vec::new();
+    let mut m = n;
+    while m > 0 {
+        groups.push((m % 1000) as usize);
+        m /= 1000;
+    }
+    for (scale, &g) in groups.iter().enumerate().rev() {
+        if g == 0 {
+            continue;
+        }
+        below_thousand(g, out);
+        if scale > 0 {
+            out.push(SCALES[scale].into());
+        }
+    }
+}
+
+fn below_thousand(g: usize, out: &mut Vec<String>) {
+    if g >= 100 {
+        out.push(ONES[g / 100].into());
+        out.push("hundred".into());
+    }
+    let r = g % 100;
+    if r >= 20 {
+        out.push(TENS[r / 10].into());
+        if !r.is_multiple_of(10) {
+            out.push(ONES[r % 10].into());
+        }
+    } else if r > 0 || g == 0 {
+        out.push(ONES[r].into());
+    }
+}
+
+fn ordinal_of(word: &str) -> String {
+    match word {
+        "one" => "first".into(),
+        "two" => "second".into(),
+        "three" => "third".into(),
+        "five" => "fifth".into(),
+        "eight" => "eighth".into(),
+        "nine" => "ninth".into(),
+        "twelve" => "twelfth".into(),
+        w if w.ends_with('y') => format!("{}ieth", &w[..w.len() - 1]),
+        w => format!("{w}th"),
+    }
+}
+
+/// Words of a numeric token: `$`, sign, digits with `,` groups, a decimal part, `%`, and
+/// ordinal (`st nd rd th`) or other letter suffixes (read as letters would be: `90s` as
+/// "ninety s" is avoided by reading a trailing `s` as a plural).
+fn english_numeral(token: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = token;
+    let dollars = rest.starts_with('$');
+    rest = rest.trim_start_matches('$');
+    if let Some(r) = rest.strip_prefix('-') {
+        out.push("minus".into());
+        rest = r;
+    }
+    let percent = rest.ends_with('%');
+    rest = rest.trim_end_matches('%');
+    let digits_end = rest.find(|c: char| !(c.is_ascii_digit() || c == ',')).unwrap_or(rest.len());
+    let (integer, mut tail) = rest.split_at(digits_end);
+    let integer: String = integer.chars().filter(char::is_ascii_digit).collect();
+    let mut decimals = "";
+    if let Some(t) = tail.strip_prefix('.')
+        && t.starts_with(|c: char| c.is_ascii_digit())
+    {
+        let end = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
+        decimals = &t[..end];
+        tail = &t[end..];
+    }
+    let value = integer.parse::<u64>().ok();
+    let suffix = tail.to_ascii_lowercase();
+    let start = out.len();
+    // years: 1100-1999 and 2010-2099 as two pairs, when written without commas
+    let year = value.filter(|&v| {
+        integer.len() == 4
+            && !rest.contains(',')
+            && decimals.is_empty()
+            && !dollars
+            && !percent
+            && (suffix.is_empty() || suffix == "s")
+            && ((1100..2000).contains(&v) || (2010..2100).contains(&v))
+    });
+    match value {
+        Some(v) if year.is_some() => {
+            below_thousand((v / 100) as usize, &mut out);
+            let r = (v % 100) as usize;
+            if r == 0 {
+                out.push("hundred".into());
+            } else if r < 10 {
+                out.push("oh".into());
+                below_thousand(r, &mut out);
+            } else {
+                below_thousand(r, &mut out);
+            }
+        }
+        Some(v) => english_cardinal(v, &mut out),
+        None => {
+            for d in integer.bytes() {
+                out.push(ONES[(d - b'0') as usize].into());
+            }
+        }
+    }
+    if !decimals.is_empty() {
+        out.push("point".into());
+        for d in decimals.bytes() {
+            out.push(ONES[(d - b'0') as usize].into());
+        }
+    }
+    match suffix.as_str() {
+        "st" | "nd" | "rd" | "th" if out.len() > start => {
+            let last = out.pop().unwrap_or_default();
+            out.push(ordinal_of(&last));
+        }
+        "s" if out.len() > start => {
+            let last = out.pop().unwrap_or_default();
+            out.push(if last.ends_with('y') { format!("{}ies", &last[..last.len() - 1]) } else { format!("{last}s") });
+        }
+        "" => {}
+        other => out.extend(other.split(|c: char| !c.is_ascii_alphanumeric()).filter(|s| !s.is_empty()).map(String::from)),
+    }
+    if percent {
+        out.push("percent".into());
+    }
+    if dollars {
+        out.push(if value == Some(1) && decimals.is_empty() { "dollar".into() } else { "dollars".into() });
+    }
+    out
+}
+
 /// The words of a whole number below 10^12 in `language` (digits one by one beyond).
 pub(super) fn cardinal(language: Language, n: u64, out: &mut Vec<String>) {
     if n >= 1_000_000_000_000 {
@@ -90,8 +300,10 @@ pub(super) fn cardinal(language: Language, n: u64, out: &mut Vec<String>) {
         Language::German => german(n),
         Language::Italian => italian(n),
         Language::Portuguese => portuguese(n),
-        // English numbers are read in `transcript.rs`, which never asks here; digits keep this total
-        Language::English => n.to_string(),
+        Language::English => {
+            english_cardinal(n, out);
+            return;
+        }
     };
     out.extend(words.split([' ', '-']).filter(|w| !w.is_empty()).map(String::from));
 }

@@ -310,7 +310,7 @@ fn push_token(lexicon: &Lexicon, token: &str, source: std::ops::Range<usize>, wo
     };
     // numbers first: they carry their own punctuation
     if token.starts_with(|c: char| c.is_ascii_digit() || c == '$' || c == '-') && token.chars().any(|c| c.is_ascii_digit()) {
-        for word in number_words(token) {
+        for word in spelling::numeral(Language::English, token) {
             let (phones, how) = pronounce_word(lexicon, &word);
             words.push(spoken(word, phones, how));
         }
@@ -413,7 +413,7 @@ fn ipa_phones(text: &str) -> Vec<Phone> {
 fn push_token_in(lexicon: &Lexicon, language: Language, token: &str, source: std::ops::Range<usize>, words: &mut Vec<ScriptWord>) {
     let word_of = |text: String, phones: Vec<Phone>, kind: WordKind| ScriptWord { text, phones, kind, pause_after: PauseHint::None, source: source.clone() };
     if token.starts_with(|c: char| c.is_ascii_digit() || c == '-') && token.chars().any(|c| c.is_ascii_digit()) {
-        for word in number_words_in(language, token) {
+        for word in spelling::numeral(language, token) {
             let (phones, how) = pronounce_in(lexicon, &word);
             words.push(word_of(word, phones, WordKind::Spoken(how)));
         }
@@ -499,54 +499,6 @@ fn pronounce_in(lexicon: &Lexicon, word: &str) -> (Vec<Phone>, PhoneSource) {
     }
 }
 
-/// Words of a numeric token in a language other than English: sign, digits with `.` between
-/// groups of three, a decimal part after `,` (or after a `.` that does not group three digits),
-/// `%`. A letter suffix (`1er`, `2º`) is not read.
-fn number_words_in(language: Language, token: &str) -> Vec<String> {
-    let (decimal_mark, percent_words, minus) = spelling::number_words(language);
-    let mut out: Vec<String> = Vec::new();
-    let mut rest = token;
-    if let Some(r) = rest.strip_prefix('-') {
-        out.push(minus.into());
-        rest = r;
-    }
-    let percent = rest.ends_with('%');
-    rest = rest.trim_end_matches('%');
-    let end = rest.find(|c: char| !(c.is_ascii_digit() || c == '.' || c == ',')).unwrap_or(rest.len());
-    let number = rest[..end].trim_end_matches(['.', ',']);
-    let (integer, decimals) = match number.split_once(',') {
-        Some((i, d)) => (i.replace('.', ""), d.replace(['.', ','], "")),
-        None => {
-            let groups: Vec<&str> = number.split('.').collect();
-            if groups.len() > 1 && groups[1..].iter().all(|g| g.len() == 3) {
-                (groups.concat(), String::new())
-            } else {
-                (groups[0].to_string(), groups[1..].concat())
-            }
-        }
-    };
-    let digits = |text: &str, out: &mut Vec<String>| {
-        for d in text.bytes() {
-            spelling::cardinal(language, (d - b'0') as u64, out);
-        }
-    };
-    match integer.parse::<u64>() {
-        Ok(v) => spelling::cardinal(language, v, &mut out),
-        Err(_) => digits(&integer, &mut out),
-    }
-    if !decimals.is_empty() {
-        out.push(decimal_mark.into());
-        match decimals.parse::<u64>() {
-            Ok(v) if decimals.len() <= 2 && !decimals.starts_with('0') => spelling::cardinal(language, v, &mut out),
-            _ => digits(&decimals, &mut out),
-        }
-    }
-    if percent {
-        out.extend(percent_words.split(' ').map(String::from));
-    }
-    out
-}
-
 fn disfluency_phones(word: &str) -> Vec<Phone> {
     let text = match word {
         "umm" | "uhm" => "AH1 M",
@@ -557,157 +509,6 @@ fn disfluency_phones(word: &str) -> Vec<Phone> {
         _ => "AH1",
     };
     text.split(' ').filter_map(Phone::parse).collect()
-}
-
-const ONES: [&str; 20] = [
-    "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "thirteen",
-    "fourteen", "fifteen", "sixteen", "seventeen", "eighteen", "nineteen",
-];
-const TENS: [&str; 10] = ["", "", "twenty", "thirty", "forty", "fifty", "sixty", "seventy", "eighty", "ninety"];
-const SCALES: [&str; 5] = ["", "thousand", "million", "billion", "trillion"];
-
-/// Words of a whole number below 10^15 (digits read one by one beyond).
-fn cardinal(n: u64, out: &mut Vec<String>) {
-    if n >= 1_000_000_000_000_000 {
-        for d in n.to_string().bytes() {
-            out.push(ONES[(d - b'0') as usize].into());
-        }
-        return;
-    }
-    if n == 0 {
-        out.push("zero".into());
-        return;
-    }
-    let mut groups = Vec::new();
-    let mut m = n;
-    while m > 0 {
-        groups.push((m % 1000) as usize);
-        m /= 1000;
-    }
-    for (scale, &g) in groups.iter().enumerate().rev() {
-        if g == 0 {
-            continue;
-        }
-        below_thousand(g, out);
-        if scale > 0 {
-            out.push(SCALES[scale].into());
-        }
-    }
-}
-
-fn below_thousand(g: usize, out: &mut Vec<String>) {
-    if g >= 100 {
-        out.push(ONES[g / 100].into());
-        out.push("hundred".into());
-    }
-    let r = g % 100;
-    if r >= 20 {
-        out.push(TENS[r / 10].into());
-        if !r.is_multiple_of(10) {
-            out.push(ONES[r % 10].into());
-        }
-    } else if r > 0 || g == 0 {
-        out.push(ONES[r].into());
-    }
-}
-
-fn ordinal_of(word: &str) -> String {
-    match word {
-        "one" => "first".into(),
-        "two" => "second".into(),
-        "three" => "third".into(),
-        "five" => "fifth".into(),
-        "eight" => "eighth".into(),
-        "nine" => "ninth".into(),
-        "twelve" => "twelfth".into(),
-        w if w.ends_with('y') => format!("{}ieth", &w[..w.len() - 1]),
-        w => format!("{w}th"),
-    }
-}
-
-/// Words of a numeric token: `$`, sign, digits with `,` groups, a decimal part, `%`, and
-/// ordinal (`st nd rd th`) or other letter suffixes (read as letters would be: `90s` as
-/// "ninety s" is avoided by reading a trailing `s` as a plural).
-fn number_words(token: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut rest = token;
-    let dollars = rest.starts_with('$');
-    rest = rest.trim_start_matches('$');
-    if let Some(r) = rest.strip_prefix('-') {
-        out.push("minus".into());
-        rest = r;
-    }
-    let percent = rest.ends_with('%');
-    rest = rest.trim_end_matches('%');
-    let digits_end = rest.find(|c: char| !(c.is_ascii_digit() || c == ',')).unwrap_or(rest.len());
-    let (integer, mut tail) = rest.split_at(digits_end);
-    let integer: String = integer.chars().filter(char::is_ascii_digit).collect();
-    let mut decimals = "";
-    if let Some(t) = tail.strip_prefix('.')
-        && t.starts_with(|c: char| c.is_ascii_digit())
-    {
-        let end = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
-        decimals = &t[..end];
-        tail = &t[end..];
-    }
-    let value = integer.parse::<u64>().ok();
-    let suffix = tail.to_ascii_lowercase();
-    let start = out.len();
-    // years: 1100-1999 and 2010-2099 as two pairs, when written without commas
-    let year = value.filter(|&v| {
-        integer.len() == 4
-            && !rest.contains(',')
-            && decimals.is_empty()
-            && !dollars
-            && !percent
-            && (suffix.is_empty() || suffix == "s")
-            && ((1100..2000).contains(&v) || (2010..2100).contains(&v))
-    });
-    match value {
-        Some(v) if year.is_some() => {
-            below_thousand((v / 100) as usize, &mut out);
-            let r = (v % 100) as usize;
-            if r == 0 {
-                out.push("hundred".into());
-            } else if r < 10 {
-                out.push("oh".into());
-                below_thousand(r, &mut out);
-            } else {
-                below_thousand(r, &mut out);
-            }
-        }
-        Some(v) => cardinal(v, &mut out),
-        None => {
-            for d in integer.bytes() {
-                out.push(ONES[(d - b'0') as usize].into());
-            }
-        }
-    }
-    if !decimals.is_empty() {
-        out.push("point".into());
-        for d in decimals.bytes() {
-            out.push(ONES[(d - b'0') as usize].into());
-        }
-    }
-    match suffix.as_str() {
-        "st" | "nd" | "rd" | "th" if out.len() > start => {
-            let last = out.pop().unwrap_or_default();
-            out.push(ordinal_of(&last));
-        }
-        "s" if out.len() > start => {
-            let last = out.pop().unwrap_or_default();
-            out.push(if last.ends_with('y') { format!("{}ies", &last[..last.len() - 1]) } else { format!("{last}s") });
-        }
-        "" => {}
-        other => out.extend(other.split(|c: char| !c.is_ascii_alphanumeric()).filter(|s| !s.is_empty()).map(String::from)),
-    }
-    if percent {
-        out.push("percent".into());
-    }
-    if dollars {
-        out.push(if value == Some(1) && decimals.is_empty() { "dollar".into() } else { "dollars".into() });
-    }
-    out
 }
 
 #[cfg(test)]
