@@ -20,13 +20,13 @@
 //!
 //! The files, from those that import nothing of the studio up (no two import each other):
 //! - `history` (undo and redo, snapshots of the document), `media` (the voice line's length,
-//!   lip-sync curve and waveform peaks, read on a thread), `registration` (the guided per-user
-//!   pass, plain data), `resources` (the Bevy types the plugin, viewport and scripts share),
+//!   lip-sync curve and waveform peaks), `jobs` (media reading and exports on threads; imports
+//!   `media`), `registration` (the guided per-user pass, plain data), `resources` (the Bevy types the plugin, viewport and scripts share),
 //!   `memory` (widget state in egui's memory), `frame_costs` (feature `studio_profiling`);
 //! - `profiles` (per-user sketch profiles, switching, recognition mode), `storage` (settings,
 //!   the recovery file, document paths, export formats), `dialog` (the built-in file browser);
 //! - `state`: [`StudioState`], the document and its edits (each one undoable), transport, sketch
-//!   slots, background jobs, messages and requests;
+//!   slots, its jobs, messages and requests;
 //! - `files` (open, save, autosave and recovery, export: methods of the state),
 //!   `registration_panel` (running the registration pass, its panel and the classification
 //!   table), `actions` (the one action table: label, menu, shortcut, when enabled, what it runs);
@@ -44,6 +44,7 @@ pub(crate) mod files;
 #[cfg(feature = "studio_profiling")]
 pub(crate) mod frame_costs;
 pub(crate) mod history;
+pub(crate) mod jobs;
 pub(crate) mod media;
 pub(crate) mod memory;
 pub(crate) mod panels;

@@ -21,8 +21,7 @@
 //! Key times are kept to the millisecond ([`snap_time`]).
 
 use std::path::PathBuf;
-use std::sync::mpsc::{Receiver, TryRecvError};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use crate::cutscene::{Cutscene, CutsceneKey, LipSyncSource, PreparedCutscene, RegionKey};
 use crate::face::{Expression, FaceRegion, LayerPose};
@@ -31,6 +30,7 @@ use crate::timeline::interpolate::Interpolation;
 
 use super::storage::{Recovery, StudioConfig};
 use super::history::History;
+use super::jobs::{JobResult, Jobs};
 use super::media::{Media, MediaKey, Peaks};
 use super::profiles::Profiles;
 use super::registration::Registration;
@@ -142,35 +142,6 @@ struct KeyDrag {
     current: f64,
 }
 
-/// What a background job sent back.
-enum JobResult {
-    Media(Result<Media, String>),
-    Export(Result<String, String>),
-}
-
-/// A background job. (A `Receiver` is `Send` but not `Sync`, and a resource must be both: the
-/// mutex is only ever locked by the state's owner.)
-enum Job {
-    Media { key: MediaKey, rx: Mutex<Receiver<Result<Media, String>>> },
-    Export { rx: Mutex<Receiver<Result<String, String>>> },
-}
-
-/// Takes a job's result if it is there (a hang-up is an error result).
-fn try_take<T>(rx: &Mutex<Receiver<Result<T, String>>>, what: &str) -> Option<Result<T, String>> {
-    let rx = rx.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-    match rx.try_recv() {
-        Ok(result) => Some(result),
-        Err(TryRecvError::Empty) => None,
-        Err(TryRecvError::Disconnected) => Some(Err(format!("the {what} stopped unexpectedly"))),
-    }
-}
-
-/// Waits for a job's result.
-fn take<T>(rx: &Mutex<Receiver<Result<T, String>>>, what: &str) -> Result<T, String> {
-    let rx = rx.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-    rx.recv().unwrap_or_else(|_| Err(format!("the {what} stopped unexpectedly")))
-}
-
 /// What became of the character the studio asked for (set by the Bevy side).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub enum CharacterStatus {
@@ -250,7 +221,7 @@ pub struct StudioState {
     pub(crate) recovery: Option<Recovery>,
     messages: Vec<StudioMessage>,
     requests: Vec<StudioRequest>,
-    jobs: Vec<Job>,
+    jobs: Jobs,
     pub(crate) clock: f64,
     pub(crate) last_autosave: f64,
     pub(crate) autosave_seconds: f64,
@@ -302,7 +273,7 @@ impl StudioState {
             recovery: None,
             messages: Vec::new(),
             requests: Vec::new(),
-            jobs: Vec::new(),
+            jobs: Jobs::default(),
             clock: 0.0,
             last_autosave: 0.0,
             autosave_seconds: 5.0,
@@ -374,12 +345,12 @@ impl StudioState {
 
     /// Whether a background job (reading media, exporting) is running.
     pub fn busy(&self) -> bool {
-        !self.jobs.is_empty()
+        self.jobs.busy()
     }
 
     /// Whether the media are being read.
     pub fn loading_media(&self) -> bool {
-        self.jobs.iter().any(|j| matches!(j, Job::Media { .. }))
+        self.jobs.loading_media()
     }
 
     /// The timeline's length, seconds (the document's own until its audio is read).
@@ -535,37 +506,21 @@ impl StudioState {
 
     /// Takes in finished jobs without waiting.
     pub fn poll_jobs(&mut self) {
-        let mut i = 0;
-        while i < self.jobs.len() {
-            let finished = match &self.jobs[i] {
-                Job::Media { rx, .. } => try_take(rx, "media reader").map(JobResult::Media),
-                Job::Export { rx } => try_take(rx, "export").map(JobResult::Export),
-            };
-            match finished {
-                Some(result) => {
-                    let job = self.jobs.remove(i);
-                    self.finish_job(job, result);
-                }
-                None => i += 1,
-            }
+        while let Some(result) = self.jobs.poll() {
+            self.finish_job(result);
         }
     }
 
     /// Waits for every background job (scripts and tests).
     pub fn wait_for_jobs(&mut self) {
-        while !self.jobs.is_empty() {
-            let job = self.jobs.remove(0);
-            let result = match &job {
-                Job::Media { rx, .. } => JobResult::Media(take(rx, "media reader")),
-                Job::Export { rx } => JobResult::Export(take(rx, "export")),
-            };
-            self.finish_job(job, result);
+        while let Some(result) = self.jobs.wait() {
+            self.finish_job(result);
         }
     }
 
-    fn finish_job(&mut self, job: Job, result: JobResult) {
-        match (job, result) {
-            (Job::Media { key, .. }, JobResult::Media(result)) => {
+    fn finish_job(&mut self, result: JobResult) {
+        match result {
+            JobResult::Media { key, result } => {
                 // the document changed while it ran: its own job is on the way
                 if MediaKey::of(&self.cutscene) != key {
                     return;
@@ -593,21 +548,16 @@ impl StudioState {
                     }
                 }
             }
-            (_, JobResult::Export(result)) => match result {
+            JobResult::Export(result) => match result {
                 Ok(text) => self.info(text),
                 Err(e) => self.error(format!("export failed: {e}")),
             },
-            (Job::Export { .. }, JobResult::Media(_)) => unreachable!("results come from their own job"),
         }
     }
 
     /// Runs `work` on a thread as an export job.
     pub(crate) fn spawn_export(&mut self, work: impl FnOnce() -> Result<String, String> + Send + 'static) {
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            let _ = tx.send(work());
-        });
-        self.jobs.push(Job::Export { rx: Mutex::new(rx) });
+        self.jobs.spawn_export(work);
     }
 
     /// Starts reading the document's media when they are not the ones loaded.
@@ -620,14 +570,9 @@ impl StudioState {
         self.media = None;
         self.media_error = None;
         self.prepared = None;
-        self.jobs.retain(|j| !matches!(j, Job::Media { .. }));
         let cutscene = self.cutscene.clone();
         let path = self.resolve_base();
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            let _ = tx.send(super::media::load_media(&cutscene, &path));
-        });
-        self.jobs.push(Job::Media { key, rx: Mutex::new(rx) });
+        self.jobs.spawn_media(key, move || super::media::load_media(&cutscene, &path));
     }
 
     /// A path inside the document's folder (relative paths of the document resolve against it;
