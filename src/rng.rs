@@ -1,6 +1,6 @@
 //! The crate's one seeded generator: SplitMix64 (Steele, Lea and Flood 2014), small, fast and
 //! reproducible, for everything that must come out the same for a given seed (lip-sync training
-//! and augmentation, bootstrap intervals, scheduling). Not for cryptography.
+//! and augmentation, bootstrap intervals, scheduling). Not for cryptography. Imports nothing.
 
 /// SplitMix64 with the helpers the crate needs.
 #[derive(Clone, Debug)]

@@ -670,9 +670,9 @@ fn kiko_and_the_ict_head_turn_their_eyes_through_their_look_targets() {
         assert_eq!(weights.len(), 8, "{path}: {weights:?}");
         let [in_left, out_right, down_left] = ["eyeLookInLeft", "eyeLookOutRight", "eyeLookDownLeft"]
             .map(|n| weights.iter().find(|(k, _)| k.replace("_L", "Left").replace("_R", "Right") == n).map(|(_, w)| *w).unwrap());
-        // the learned gains (gaze::arkit::LEARNED_COEF): in 1.731375 per radian, out 1.437509,
+        // the learned gains (rig::LEARNED_COEF): in 1.731375 per radian, out 1.437509,
         // down 1.635346; the other terms of each are zero here
-        let gains = bevy_sketch_face::gaze::LEARNED_COEF;
+        let gains = bevy_sketch_face::rig::LEARNED_COEF;
         assert_eq!(in_left.to_bits(), (gains[1][1] * 0.2 + gains[1][2] * 0.0 + gains[1][3] * 0.1 + gains[1][4] * 0.0).to_bits(), "{path}");
         assert_eq!(out_right.to_bits(), (gains[6][1] * 0.2 + gains[6][2] * 0.0 + gains[6][3] * 0.1 + gains[6][4] * 0.0).to_bits(), "{path}");
         assert_eq!(down_left.to_bits(), (gains[0][1] * 0.2 + gains[0][2] * 0.0 + gains[0][3] * 0.1 + gains[0][4] * 0.0).clamp(0.0, 1.0).to_bits(), "{path}");

@@ -19,6 +19,7 @@
 //!
 //! Nothing here uses ECS types: it is plain data in, plain data out. Dependencies point one way:
 //! this module builds the timeline's data model ([`crate::timeline`]) and never the reverse.
+//! May import `rig` and `timeline`.
 
 pub(crate) mod blink;
 pub(crate) mod error;

@@ -14,6 +14,8 @@
 //!   [`CutscenePlayer`] on a character, in sync with its audio.
 //!
 //! Everything but `player` is free of ECS types.
+//!
+//! May import `face`, `gaze`, `io`, `lipsync`, `sketch` and `timeline`; `player` also `runtime`.
 
 pub(crate) mod document;
 pub(crate) mod gaze_lane;

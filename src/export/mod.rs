@@ -5,7 +5,7 @@
 //! rigs (`csv`), and the mouth cues as Rhubarb TSV / JSON ([`cutscene_cues`]). The Bevy side
 //! (an `AnimationClip` built at run time) is `clip` (feature `bevy`).
 //!
-//! Free of ECS types except `clip`.
+//! Free of ECS types except `clip`. May import `capture`, `cutscene`, `face`, `lipsync` and `rig`.
 
 #[cfg(feature = "bevy")]
 pub(crate) mod clip;

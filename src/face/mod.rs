@@ -4,7 +4,7 @@
 //!
 //! Nothing here knows about a particular character; [`crate::rig`] maps these names onto a
 //! character's own morph targets. `layers` composes the poses several sources want for one
-//! face into the one it shows.
+//! face into the one it shows. Imports nothing of the crate: every other folder builds on it.
 
 pub(crate) mod layers;
 

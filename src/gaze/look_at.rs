@@ -1415,7 +1415,7 @@ mod tests {
         assert!(ArkitLookMap::from_fit(&fit).is_err());
     }
 
-    use crate::gaze::LOOK_WEIGHT_NAMES as LOOK_NAMES;
+    use crate::rig::LOOK_WEIGHT_NAMES as LOOK_NAMES;
 
     /// Angle (degrees) between each eye's line of sight and the eye-to-target line, in the
     /// rest frame, for an output.

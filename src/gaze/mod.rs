@@ -30,6 +30,9 @@
 //! `EyeLookInRight`, pitch +0.8..0.94 with `EyeLookDown*`). In the glTF head frame of
 //! `look_at` (+Z forward, +Y up, +X the character's left) yaw > 0 is toward −X. Every
 //! statistic (amplitude, velocity, threshold) is in degrees and seconds.
+//!
+//! May import `face`, `rig` (the ARKit look targets' learned gains) and `rng`; the Bevy side,
+//! `auto_gaze`, also `runtime`, whose layer it writes.
 
 pub(crate) mod arkit;
 #[cfg(feature = "bevy")]
@@ -45,7 +48,7 @@ pub(crate) mod stats;
 
 #[cfg(feature = "bevy")]
 pub use auto_gaze::{AutoGaze, AutoGazePlugin, CutsceneLookAt, GazeJoints, LookAt, drive_gaze, find_gaze_joints, turn_gaze_joints};
-pub use arkit::{ArkitLookMap, LEARNED_COEF, LEARNED_FITTED_INTERCEPT, LOOK_WEIGHTS};
+pub use arkit::{ArkitLookMap, LOOK_WEIGHTS};
 pub use detect::{DetectorParams, GazeEvents, Saccade, detect_or_empty, detect_saccades, segments};
 pub use eyes_alive::{EyesAliveGenerator, EyesAliveParams};
 pub use look_at::{HeadParams, LookAtGaze, LookAtParams, LookOutput, LookTarget, dir_from_yaw_pitch, fast_atan2, rotate_by, soft_clamp, soft_clamp_eyes, unrotate_by, vergence_angles, yaw_pitch_from_dir};
@@ -58,6 +61,8 @@ pub use stats::{Distribution, ks_distance, mean_sd, percentile};
 use std::sync::{Arc, OnceLock};
 
 use serde::{Deserialize, Serialize};
+
+use crate::rig::LOOK_WEIGHT_NAMES;
 
 /// The gaze model shipped with the crate, learned from the shared Live Link Face takes by
 /// `gaze_benchmark --write-model` (statistics only; see `assets/gaze/ATTRIBUTION.md`). One
@@ -189,19 +194,6 @@ impl GazeMode {
     }
 }
 
-/// Order of the eight ARKit look weights in [`EyeTrack::look_weights`] and
-/// [`model::LookWeightFit`]: per eye Down, In, Out, Up; left eye first.
-pub const LOOK_WEIGHT_NAMES: [&str; 8] = [
-    "EyeLookDownLeft",
-    "EyeLookInLeft",
-    "EyeLookOutLeft",
-    "EyeLookUpLeft",
-    "EyeLookDownRight",
-    "EyeLookInRight",
-    "EyeLookOutRight",
-    "EyeLookUpRight",
-];
-
 /// Eye-in-head motion of both eyes, one entry per frame; the core's only input format.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EyeTrack {
@@ -213,7 +205,7 @@ pub struct EyeTrack {
     pub right: Vec<[f32; 2]>,
     /// `[EyeBlinkLeft, EyeBlinkRight]` weights in 0..1 (zeros when the source has none).
     pub blink: Vec<[f32; 2]>,
-    /// The eight ARKit look weights in [`LOOK_WEIGHT_NAMES`] order, when the source has them.
+    /// The eight ARKit look weights in [`LOOK_WEIGHT_NAMES`](crate::rig::LOOK_WEIGHT_NAMES) order, when the source has them.
     pub look_weights: Option<Vec<[f32; 8]>>,
     /// `false` on tracking losses: such frames are never used, and no saccade spans them.
     pub valid: Vec<bool>,

@@ -212,7 +212,7 @@ impl BlinkCoincidence {
 /// `rmse_plain`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LookWeightFit {
-    /// Coefficients per weight in [`super::LOOK_WEIGHT_NAMES`] order.
+    /// Coefficients per weight in [`LOOK_WEIGHT_NAMES`](crate::rig::LOOK_WEIGHT_NAMES) order.
     pub coef: Vec<[f32; 5]>,
     /// Root-mean-square error per weight (weight units, 0..1) on the training frames.
     pub rmse: Vec<f32>,

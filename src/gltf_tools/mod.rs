@@ -5,6 +5,8 @@
 //!   `KHR_mesh_quantization` attributes into float32, converts `EXT_texture_webp` textures to
 //!   PNG, and writes one self-contained GLB with everything else kept.
 //! - `meshopt_views` / `dequantize` / `webp`: the three decoders behind it, one extension each.
+//!
+//! May import `io` only.
 
 pub(crate) mod decompress;
 mod dequantize;

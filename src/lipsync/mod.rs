@@ -37,6 +37,8 @@
 //!
 //! The shipped model (`assets/lipsync/lipsync_model.bin`) was trained only on synthetic speech
 //! from espeak-ng, Flite and Festival (`tools/gen_espeak_corpus.py`, `tools/gen_festival_corpus.py`).
+//!
+//! May import `face`, `io` and `rng`; `player` also `runtime`, whose `LipSyncLayer` it writes.
 
 pub(crate) mod align;
 pub(crate) mod analysis;

@@ -33,12 +33,17 @@
 //! expression's full pose, and one raised eye raises the shared brow as far as that eye asks.
 //! Direct overrides then replace the value, and every weight is clamped to `[0, 1]`. A target no
 //! region uses is never written and stays exactly `0.0`.
+//!
+//! May import `face` and `io` only (the eyes' learned ARKit gains are kept here, in
+//! `arkit_look`, so the rig needs nothing of `gaze`).
 
+mod arkit_look;
 mod compiled;
 mod file;
 pub(crate) mod inspect;
 pub(crate) mod presets;
 
+pub use arkit_look::{LEARNED_COEF, LEARNED_FITTED_INTERCEPT, LOOK_WEIGHT_NAMES};
 pub use compiled::{CompiledRig, EvalScratch};
 #[cfg(feature = "bevy")]
 pub use file::FaceRigFileLoader;
@@ -328,12 +333,12 @@ impl FaceRig {
             }
         }
         // The eyes' look targets come with ARKit names, at the gains learned from capture
-        // (`gaze::arkit`; the fit's intercepts are left out, so straight ahead is the rest face).
+        // (`arkit_look.rs`, learned by the gaze code; the fit's intercepts are left out, so straight ahead is the rest face).
         if let Some(source @ PresetSource::Arkit(_)) = detection.expressions {
-            for (k, pascal) in crate::gaze::LOOK_WEIGHT_NAMES.iter().enumerate() {
+            for (k, pascal) in LOOK_WEIGHT_NAMES.iter().enumerate() {
                 let canonical = format!("e{}", &pascal[1..]);
                 let (eye, region) = if k < 4 { (0, FaceRegion::LeftEye) } else { (1, FaceRegion::RightEye) };
-                let [_, gains @ ..] = crate::gaze::arkit::LEARNED_COEF[k];
+                let [_, gains @ ..] = LEARNED_COEF[k];
                 for target in source.resolve(&canonical, region, &has) {
                     if has(&target) {
                         rig.gaze.push(GazeTarget { target, eye, gains });

@@ -13,6 +13,10 @@
 //! ([`FaceSystems::Bind`]), the base [`FacePose`] and every layer are merged into the
 //! [`ComposedFacePose`] ([`FaceSystems::Compose`], see `layers`), and [`apply_face_poses`] turns
 //! it into weights ([`FaceSystems::Apply`]).
+//!
+//! May import `face` and `rig` only. The other concerns' Bevy code (lip-sync, sketch input,
+//! cutscenes, gaze, blinks) lives in their own folders and writes the face through a layer of
+//! `layers`; the runtime imports none of them.
 
 mod framing;
 pub(crate) mod layers;

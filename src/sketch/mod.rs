@@ -18,6 +18,8 @@
 //! detail curve is the stroke unrolled along its coarse shape (arc length of the foot point plus
 //! tangential offset, normal offset), and the neighbour-weighted histogram distance smooths the
 //! bin differences with weights (1/2, 1, 1/2) before the L1 norm (`detail`).
+//!
+//! May import `face` and `io`; `plugin` also `runtime`, whose `SketchLayer` it writes.
 
 pub(crate) mod analysis;
 pub(crate) mod bspline;

@@ -9,6 +9,8 @@
 //! whose timing is learned. Inside, imports point one way: `regions` <- `progress` <- `library`
 //! (with `blink`) <- `interpolate`. [`crate::capture`] builds the library from capture and
 //! depends on this module, never the reverse; [`crate::cutscene`] builds keyed animations on it.
+//! May import `face` and `io`; `auto_blink` (blinks' Bevy side) also `runtime`, whose
+//! `BlinkLayer` it writes.
 
 #[cfg(feature = "bevy")]
 pub(crate) mod auto_blink;

@@ -11,7 +11,8 @@ use bevy_sketch_face::capture::read_live_link_face;
 
 use bevy_sketch_face::gaze::bench::{self, BenchConfig, KsTriple, TakeScore};
 use bevy_sketch_face::gaze::detect_saccades;
-use bevy_sketch_face::gaze::{EyeTrack, LOOK_WEIGHT_NAMES};
+use bevy_sketch_face::gaze::EyeTrack;
+use bevy_sketch_face::rig::LOOK_WEIGHT_NAMES;
 
 const TAKES: [&str; 4] = ["S07-001", "S88-001", "alex_rom_3", "apfel"];
 
