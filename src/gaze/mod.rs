@@ -205,7 +205,7 @@ pub struct EyeTrack {
     pub right: Vec<[f32; 2]>,
     /// `[EyeBlinkLeft, EyeBlinkRight]` weights in 0..1 (zeros when the source has none).
     pub blink: Vec<[f32; 2]>,
-    /// The eight ARKit look weights in [`LOOK_WEIGHT_NAMES`](crate::rig::LOOK_WEIGHT_NAMES) order, when the source has them.
+    /// The eight ARKit look weights in [`LOOK_WEIGHT_NAMES`] order, when the source has them.
     pub look_weights: Option<Vec<[f32; 8]>>,
     /// `false` on tracking losses: such frames are never used, and no saccade spans them.
     pub valid: Vec<bool>,
