@@ -99,7 +99,7 @@ impl StudioState {
 
     /// A new, empty document for the current character.
     pub fn new_document(&mut self) {
-        let doc = StudioState::empty_document(self.cutscene.character.clone(), self.cutscene.rig.clone());
+        let doc = StudioState::empty_document(self.document.cutscene().character.clone(), self.document.cutscene().rig.clone());
         self.replace_document(doc, None);
         if self.recovery.is_none() {
             Recovery::remove(&self.data_dir);
@@ -178,7 +178,7 @@ impl StudioState {
             return false;
         }
         let duration = stream.info().duration_seconds();
-        if let Some(late) = self.cutscene.keys.iter().rev().find(|k| k.time > duration) {
+        if let Some(late) = self.document.cutscene().keys.iter().rev().find(|k| k.time > duration) {
             self.error(format!(
                 "{} is {duration:.2} s long, and a key lies at {:.2} s: move or delete the keys after its end first",
                 path.display(),
@@ -203,7 +203,7 @@ impl StudioState {
 
     /// Saves to the document's file; a document never saved opens Save as.
     pub fn save(&mut self) -> bool {
-        match self.path.clone() {
+        match self.document.path().map(Path::to_path_buf) {
             Some(path) => self.save_as(&path),
             None => {
                 self.open_dialog(DialogPurpose::SaveAs);
@@ -216,14 +216,12 @@ impl StudioState {
     /// its folder where possible; the document then belongs to that file.
     pub fn save_as(&mut self, path: &Path) -> bool {
         let path = with_cutscene_extension(&absolute(path));
-        let written = relativize(&self.cutscene, &folder_of(&path));
+        let written = relativize(&self.document.cutscene(), &folder_of(&path));
         if let Err(e) = written.save(&path) {
             self.error(format!("cannot save: {e}"));
             return false;
         }
-        self.path = Some(path.clone());
-        self.dirty = false;
-        self.autosave_pending = false;
+        self.document.saved_as(path.clone());
         if self.recovery.is_none() {
             Recovery::remove(&self.data_dir);
         }
@@ -237,18 +235,18 @@ impl StudioState {
         self.last_autosave = self.clock;
         let recovery = Recovery {
             version: STUDIO_FILE_VERSION,
-            document: self.path.clone(),
+            document: self.document.path().map(Path::to_path_buf),
             saved_unix: unix_now(),
-            cutscene: self.cutscene.clone(),
+            cutscene: self.document.cutscene().clone(),
         };
         match recovery.write(&self.data_dir) {
-            Ok(()) => self.autosave_pending = false,
+            Ok(()) => self.document.autosaved(),
             Err(e) => {
                 // retried at the next interval; said once
-                if self.autosave_pending {
+                if self.document.autosave_pending() {
                     self.error(format!("autosave failed ({}): {e}", Recovery::path(&self.data_dir).display()));
                 }
-                self.autosave_pending = false;
+                self.document.autosaved();
             }
         }
     }
@@ -263,8 +261,7 @@ impl StudioState {
         let Some(recovery) = self.recovery.take() else { return false };
         let when = recovery.saved_unix;
         self.replace_document(recovery.cutscene, recovery.document);
-        self.dirty = true;
-        self.autosave_pending = true;
+        self.document.mark_dirty();
         self.info(format!("recovered the unsaved work autosaved {} s ago; save it to keep it", unix_now().saturating_sub(when)));
         true
     }
@@ -282,7 +279,7 @@ impl StudioState {
         if self.recovery.is_some() {
             return;
         }
-        if self.dirty {
+        if self.document.is_dirty() {
             self.autosave();
         } else {
             Recovery::remove(&self.data_dir);
@@ -302,7 +299,7 @@ impl StudioState {
 
     /// Runs `action`, or asks first when there are unsaved edits.
     pub fn ask(&mut self, action: PendingAction) {
-        if self.dirty {
+        if self.document.is_dirty() {
             self.ui.confirm_discard = Some(action);
         } else {
             self.run_action(action);
@@ -326,22 +323,22 @@ impl StudioState {
 
     /// Opens the file browser for `purpose`, in the folder it most likely wants.
     pub fn open_dialog(&mut self, purpose: DialogPurpose) {
-        let doc_dir = self.path.as_deref().map(folder_of);
+        let doc_dir = self.document.path().map(folder_of);
         let near = |written: Option<&str>| written.filter(|w| !w.is_empty()).map(|w| folder_of(Path::new(w)));
         let dir = match purpose {
-            DialogPurpose::OpenCharacter => near(Some(&self.cutscene.character)),
-            DialogPurpose::OpenAudio => near(self.cutscene.audio.as_deref()),
+            DialogPurpose::OpenCharacter => near(Some(&self.document.cutscene().character)),
+            DialogPurpose::OpenAudio => near(self.document.cutscene().audio.as_deref()),
             _ => None,
         }
         .or(doc_dir)
         .filter(|d| d.is_dir())
         .unwrap_or_else(|| std::env::current_dir().unwrap_or_else(|_| PathBuf::from("/")));
         let stem = self
-            .path
-            .as_deref()
+            .document
+            .path()
             .and_then(|p| p.file_name())
             .map(|n| n.to_string_lossy().trim_end_matches(".cutscene.ron").to_string())
-            .unwrap_or_else(|| if self.cutscene.name.is_empty() { "untitled".into() } else { self.cutscene.name.clone() });
+            .unwrap_or_else(|| if self.document.cutscene().name.is_empty() { "untitled".into() } else { self.document.cutscene().name.clone() });
         let name = match purpose {
             DialogPurpose::SaveAs => format!("{stem}.cutscene.ron"),
             DialogPurpose::Export(kind) => format!("{stem}.{}", kind.extension()),

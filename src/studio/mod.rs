@@ -19,7 +19,8 @@
 //! screenshots) are queued in the state as [`StudioRequest`]s that a system drains.
 //!
 //! The files, from those that import nothing of the studio up (no two import each other):
-//! - `history` (undo and redo, snapshots of the document), `media` (the voice line's length,
+//! - `history` (undo and redo, snapshots of the document), `document` (the cutscene, its file,
+//!   its unsaved state and history; imports `history`), `media` (the voice line's length,
 //!   lip-sync curve and waveform peaks), `jobs` (media reading and exports on threads; imports
 //!   `media`), `registration` (the guided per-user pass, plain data), `resources` (the Bevy types the plugin, viewport and scripts share),
 //!   `memory` (widget state in egui's memory), `frame_costs` (feature `studio_profiling`);
@@ -40,6 +41,7 @@ pub(crate) mod actions;
 pub(crate) mod canvas;
 pub(crate) mod curves;
 pub(crate) mod dialog;
+pub(crate) mod document;
 pub(crate) mod files;
 #[cfg(feature = "studio_profiling")]
 pub(crate) mod frame_costs;
@@ -70,6 +72,7 @@ pub use viewport::StudioCamera;
 pub use canvas::{CanvasTarget, StrokeInProgress, stroke_in_progress};
 pub use curves::{CurvesCache, RegionCurves};
 pub use dialog::{DialogOutcome, DialogPurpose, FileDialog};
+pub use document::Document;
 pub use storage::{ExportKind, Recovery, StudioConfig, absolute, export, normalize};
 pub use history::{History, ProfileState};
 pub use media::{Media, MediaKey, Peaks};

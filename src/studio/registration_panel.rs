@@ -125,22 +125,22 @@ impl StudioState {
             }
         };
         let label = format!("correct {} to {}", region.name().replace('_', " "), expression.name());
-        let before_edit = self.cutscene.clone();
+        let before_edit = self.document.cutscene().clone();
         let slot = &mut self.slots[region.index()];
         slot.weights = weights;
         let t = super::state::snap_time(self.transport.playhead);
         let on_key = slot.from_key || self.sketch_mode == super::state::SketchMode::Keyframe;
         let changed = on_key
-            && self.cutscene.key_at(t).is_some()
+            && self.document.cutscene().key_at(t).is_some()
             && self.edit(&label, |c| {
                 let i = c.key_at(t).ok_or("no key at the playhead")?;
                 c.keys[i].region_mut(region).set_row(&weights);
                 Ok(())
             });
         if changed {
-            self.history.attach_profile(before);
+            self.document.attach_profile(before);
         } else {
-            self.history.record_with_profile(&label, before_edit, before);
+            self.document.record_with_profile(&label, before_edit, before);
         }
         let verb = if creating { "created" } else { "added to" };
         self.info(format!("this stroke now means {} on the {}: {verb} profile \"{file}\"", expression.name(), region.name().replace('_', " ")));

@@ -29,7 +29,7 @@ use crate::sketch::{PaperFeatures, Recognition, Stroke};
 use crate::timeline::interpolate::Interpolation;
 
 use super::storage::{Recovery, StudioConfig};
-use super::history::History;
+use super::document::Document;
 use super::jobs::{JobResult, Jobs};
 use super::media::{Media, MediaKey, Peaks};
 use super::profiles::Profiles;
@@ -196,11 +196,7 @@ pub enum PendingAction {
 #[derive(bevy::prelude::Resource)]
 pub struct StudioState {
     pub(crate) data_dir: PathBuf,
-    pub(crate) cutscene: Cutscene,
-    pub(crate) path: Option<PathBuf>,
-    pub(crate) dirty: bool,
-    pub(crate) autosave_pending: bool,
-    pub(crate) history: History,
+    pub(crate) document: Document,
     pub(crate) media: Option<Media>,
     media_key: Option<MediaKey>,
     pub(crate) media_error: Option<String>,
@@ -249,11 +245,7 @@ impl StudioState {
         let profiles = Profiles::new(data_dir.join("profiles"), config.mode);
         let mut state = StudioState {
             data_dir: data_dir.clone(),
-            cutscene: StudioState::empty_document(String::new(), None),
-            path: None,
-            dirty: false,
-            autosave_pending: false,
-            history: History::default(),
+            document: Document::new(StudioState::empty_document(String::new(), None)),
             media: None,
             media_key: None,
             media_error: None,
@@ -310,17 +302,17 @@ impl StudioState {
 
     /// The document (paths absolute).
     pub fn cutscene(&self) -> &Cutscene {
-        &self.cutscene
+        &self.document.cutscene()
     }
 
     /// The file the document is saved to, if any.
     pub fn document_path(&self) -> Option<&std::path::Path> {
-        self.path.as_deref()
+        self.document.path()
     }
 
     /// Whether there are unsaved edits.
     pub fn is_dirty(&self) -> bool {
-        self.dirty
+        self.document.is_dirty()
     }
 
     /// The per-user data folder.
@@ -357,7 +349,7 @@ impl StudioState {
     pub fn duration(&self) -> f64 {
         match &self.media {
             Some(m) => m.duration,
-            None => self.cutscene.duration.unwrap_or(NEW_DOCUMENT_SECONDS),
+            None => self.document.cutscene().duration.unwrap_or(NEW_DOCUMENT_SECONDS),
         }
     }
 
@@ -379,7 +371,7 @@ impl StudioState {
 
     /// The selected key's index.
     pub fn selected_key(&self) -> Option<usize> {
-        self.selected.and_then(|t| self.cutscene.key_at(t))
+        self.selected.and_then(|t| self.document.cutscene().key_at(t))
     }
 
     /// The sketch mode.
@@ -419,12 +411,12 @@ impl StudioState {
 
     /// The name of the edit Undo would undo.
     pub fn undo_label(&self) -> Option<&str> {
-        self.history.undo_label()
+        self.document.undo_label()
     }
 
     /// The name of the edit Redo would redo.
     pub fn redo_label(&self) -> Option<&str> {
-        self.history.redo_label()
+        self.document.redo_label()
     }
 
     /// Whether the character is the game's own (in-game authoring).
@@ -493,7 +485,7 @@ impl StudioState {
         self.poll_jobs();
         let now = self.clock;
         self.messages.retain(|m| m.level == MessageLevel::Error || now - m.at < MESSAGE_SECONDS);
-        if self.autosave_pending && self.recovery.is_none() && now - self.last_autosave >= self.autosave_seconds {
+        if self.document.autosave_pending() && self.recovery.is_none() && now - self.last_autosave >= self.autosave_seconds {
             self.autosave();
         }
         self.refresh_slots();
@@ -522,7 +514,7 @@ impl StudioState {
         match result {
             JobResult::Media { key, result } => {
                 // the document changed while it ran: its own job is on the way
-                if MediaKey::of(&self.cutscene) != key {
+                if MediaKey::of(&self.document.cutscene()) != key {
                     return;
                 }
                 match result {
@@ -562,7 +554,7 @@ impl StudioState {
 
     /// Starts reading the document's media when they are not the ones loaded.
     fn start_media(&mut self) {
-        let key = MediaKey::of(&self.cutscene);
+        let key = MediaKey::of(&self.document.cutscene());
         if self.media_key.as_ref() == Some(&key) {
             return;
         }
@@ -570,7 +562,7 @@ impl StudioState {
         self.media = None;
         self.media_error = None;
         self.prepared = None;
-        let cutscene = self.cutscene.clone();
+        let cutscene = self.document.cutscene().clone();
         let path = self.resolve_base();
         self.jobs.spawn_media(key, move || super::media::load_media(&cutscene, &path));
     }
@@ -578,8 +570,8 @@ impl StudioState {
     /// A path inside the document's folder (relative paths of the document resolve against it;
     /// in memory they are absolute, so this only matters for paths typed by hand).
     pub(crate) fn resolve_base(&self) -> PathBuf {
-        match &self.path {
-            Some(p) => p.clone(),
+        match self.document.path() {
+            Some(p) => p.to_path_buf(),
             None => std::env::current_dir().unwrap_or_default().join("untitled.cutscene.ron"),
         }
     }
@@ -602,11 +594,11 @@ impl StudioState {
 
     /// Prepares the current document again (after its media arrived).
     fn reprepare(&mut self) {
-        match self.check(&self.cutscene) {
+        match self.check(&self.document.cutscene()) {
             Ok(prepared) => {
                 if let Some(p) = &prepared {
                     // sorting happened in validation; keep the document in the prepared order
-                    self.cutscene.keys = p.cutscene().keys.clone();
+                    self.document.set_prepared_keys(p.cutscene().keys.clone());
                 }
                 self.prepared = prepared;
                 self.prepare_error = None;
@@ -625,11 +617,11 @@ impl StudioState {
         self.prepared = prepared;
         self.prepare_error = None;
         self.revision += 1;
-        if before.character != self.cutscene.character || before.rig != self.cutscene.rig {
+        if before.character != self.document.cutscene().character || before.rig != self.document.cutscene().rig {
             self.request_character();
         }
         self.start_media();
-        if self.selected.is_some_and(|t| self.cutscene.key_at(t).is_none()) {
+        if self.selected.is_some_and(|t| self.document.cutscene().key_at(t).is_none()) {
             self.selected = None;
         }
         self.slots_source = None;
@@ -640,28 +632,23 @@ impl StudioState {
         if self.game_character {
             return;
         }
-        let path = (!self.cutscene.character.is_empty()).then(|| PathBuf::from(&self.cutscene.character));
-        let rig = self.cutscene.rig.as_ref().map(PathBuf::from);
+        let path = (!self.document.cutscene().character.is_empty()).then(|| PathBuf::from(&self.document.cutscene().character));
+        let rig = self.document.cutscene().rig.as_ref().map(PathBuf::from);
         self.character_status = if path.is_some() { CharacterStatus::Loading } else { CharacterStatus::None };
         self.requests.retain(|r| !matches!(r, StudioRequest::LoadCharacter { .. }));
         self.requests.push(StudioRequest::LoadCharacter { path, rig });
-    }
-
-    fn mark_dirty(&mut self) {
-        self.dirty = true;
-        self.autosave_pending = true;
     }
 
     /// Applies an edit named `label` (see the module docs): refused, with a message, when `f`
     /// fails or the result is invalid. Returns whether the document changed.
     pub fn edit(&mut self, label: &str, f: impl FnOnce(&mut Cutscene) -> Result<(), String>) -> bool {
         self.end_key_drag();
-        let mut next = self.cutscene.clone();
+        let mut next = self.document.cutscene().clone();
         if let Err(e) = f(&mut next) {
             self.error(format!("{label}: {e}"));
             return false;
         }
-        if next == self.cutscene {
+        if next == *self.document.cutscene() {
             return false;
         }
         match self.check(&next) {
@@ -675,10 +662,8 @@ impl StudioState {
                 } else {
                     next.keys.sort_by(|a, b| a.time.total_cmp(&b.time));
                 }
-                let before = std::mem::replace(&mut self.cutscene, next);
-                self.history.record(label, before.clone());
+                let before = self.document.commit(label, next);
                 self.document_replaced(&before, prepared);
-                self.mark_dirty();
                 true
             }
         }
@@ -687,20 +672,16 @@ impl StudioState {
     /// Replaces the whole document (open, new, recover): not an edit, so the history starts over.
     pub(crate) fn replace_document(&mut self, cutscene: Cutscene, path: Option<PathBuf>) {
         self.end_key_drag();
-        let before = std::mem::replace(&mut self.cutscene, cutscene);
-        self.path = path;
-        self.history.clear();
+        let before = self.document.replace(cutscene, path);
         self.selected = None;
         self.transport.playing = false;
         self.seek(0.0);
         // a document that validates may still fail against media not yet read: checked on arrival
-        let prepared = self.check(&self.cutscene).ok().flatten();
+        let prepared = self.check(&self.document.cutscene()).ok().flatten();
         // the same file names do not mean the same media: read them again
         self.media_key = None;
         self.document_replaced(&before, prepared);
         self.request_character();
-        self.dirty = false;
-        self.autosave_pending = false;
     }
 
     /// Undoes the last edit.
@@ -717,7 +698,7 @@ impl StudioState {
     /// sketch profile puts that profile back too.
     fn step_history(&mut self, redo: bool) {
         self.end_key_drag();
-        let before = self.cutscene.clone();
+        let before = self.document.cutscene().clone();
         let (profiles, mut restored, mut failed) = (&mut self.profiles, false, None);
         let mut restore = |state: super::history::ProfileState| {
             restored = true;
@@ -726,11 +707,7 @@ impl StudioState {
                 state
             })
         };
-        let done = if redo {
-            self.history.redo(&mut self.cutscene, &mut restore)
-        } else {
-            self.history.undo(&mut self.cutscene, &mut restore)
-        };
+        let done = self.document.step(redo, &mut restore);
         if let Some(e) = failed {
             self.error(format!("the profile could not be restored: {e}"));
         }
@@ -764,7 +741,7 @@ impl StudioState {
     }
 
     fn after_history(&mut self, before: &Cutscene) {
-        let prepared = match self.check(&self.cutscene) {
+        let prepared = match self.check(&self.document.cutscene()) {
             Ok(p) => p,
             Err(e) => {
                 self.error(format!("the restored document cannot be played: {e}"));
@@ -772,7 +749,6 @@ impl StudioState {
             }
         };
         self.document_replaced(before, prepared);
-        self.mark_dirty();
     }
 
     // ----- transport -----
@@ -824,15 +800,15 @@ impl StudioState {
 
     /// Selects the key at `time` (or none).
     pub fn select_key(&mut self, time: Option<f64>) {
-        self.selected = time.filter(|t| self.cutscene.key_at(*t).is_some());
+        self.selected = time.filter(|t| self.document.cutscene().key_at(*t).is_some());
     }
 
     /// Starts dragging the key at `time` (selecting it).
     pub fn begin_key_drag(&mut self, time: f64) {
         self.end_key_drag();
-        if self.cutscene.key_at(time).is_some() {
+        if self.document.cutscene().key_at(time).is_some() {
             self.selected = Some(time);
-            self.drag = Some(KeyDrag { before: self.cutscene.clone(), current: time });
+            self.drag = Some(KeyDrag { before: self.document.cutscene().clone(), current: time });
         }
     }
 
@@ -846,15 +822,15 @@ impl StudioState {
     pub fn drag_key(&mut self, to: f64) {
         let Some(current) = self.drag.as_ref().map(|d| d.current) else { return };
         let to = snap_time(to.clamp(0.0, self.duration()));
-        if to == current || self.cutscene.key_at(to).is_some() {
+        if to == current || self.document.cutscene().key_at(to).is_some() {
             return;
         }
-        let Some(index) = self.cutscene.key_at(current) else { return };
-        let mut next = self.cutscene.clone();
+        let Some(index) = self.document.cutscene().key_at(current) else { return };
+        let mut next = self.document.cutscene().clone();
         next.keys[index].time = to;
         next.keys.sort_by(|a, b| a.time.total_cmp(&b.time));
         if let Ok(prepared) = self.check(&next) {
-            let before = std::mem::replace(&mut self.cutscene, next);
+            let before = self.document.replace_in_progress(next);
             if let Some(drag) = &mut self.drag {
                 drag.current = to;
             }
@@ -866,20 +842,19 @@ impl StudioState {
     /// Ends a drag: the whole move is one undoable edit.
     pub fn end_key_drag(&mut self) {
         if let Some(drag) = self.drag.take()
-            && drag.before != self.cutscene
+            && drag.before != *self.document.cutscene()
         {
-            self.history.record("move key", drag.before);
-            self.mark_dirty();
+            self.document.record("move key", drag.before);
         }
     }
 
     /// Moves the key at `from` to `to` in one edit.
     pub fn move_key(&mut self, from: f64, to: f64) -> bool {
-        let before = self.cutscene.clone();
+        let before = self.document.cutscene().clone();
         self.begin_key_drag(from);
         self.drag_key(to);
         self.end_key_drag();
-        self.cutscene != before
+        *self.document.cutscene() != before
     }
 
     /// Deletes the selected key.
@@ -951,7 +926,7 @@ impl StudioState {
     pub fn set_transcript(&mut self, text: Option<String>) -> bool {
         let text = text.filter(|t| !t.trim().is_empty());
         if let Some(t) = &text
-            && let Err(e) = crate::lipsync::Transcript::parse_in(t, self.cutscene.line_language().unwrap_or_default())
+            && let Err(e) = crate::lipsync::Transcript::parse_in(t, self.document.cutscene().line_language().unwrap_or_default())
         {
             self.error(format!("the script cannot be used: {e}"));
             return false;
@@ -974,7 +949,7 @@ impl StudioState {
             self.error(format!("the line's language cannot be used: {e}"));
             return false;
         }
-        if tag == self.cutscene.language {
+        if tag == self.document.cutscene().language {
             return true;
         }
         self.edit("set the line's language", |c| {
@@ -986,11 +961,11 @@ impl StudioState {
     /// Sets the script from the `.txt` beside the voice line (`line.wav` -> `line.txt`, the
     /// CLI's convention); a message says when there is none.
     pub fn load_script_beside_audio(&mut self) -> bool {
-        let Some(audio) = self.cutscene.audio.clone() else {
+        let Some(audio) = self.document.cutscene().audio.clone() else {
             self.warn("the document has no voice line, so no script beside it");
             return false;
         };
-        let audio = self.cutscene.resolve(&self.resolve_base(), &audio);
+        let audio = self.document.cutscene().resolve(&self.resolve_base(), &audio);
         let Some(path) = crate::lipsync::batch::script_beside(&audio) else {
             self.warn(format!("no script beside the voice line: {} does not exist", audio.with_extension("txt").display()));
             return false;
@@ -1075,7 +1050,7 @@ impl StudioState {
         self.slots[region.index()] = SketchSlot::default();
         if self.sketch_mode == SketchMode::Keyframe {
             let t = snap_time(self.transport.playhead);
-            if self.cutscene.key_at(t).is_some() {
+            if self.document.cutscene().key_at(t).is_some() {
                 self.edit(&format!("clear {}", region.name().replace('_', " ")), |c| {
                     let i = c.key_at(t).ok_or("no key there")?;
                     let interpolation = c.keys[i].region(region).interpolation;
@@ -1122,8 +1097,8 @@ impl StudioState {
             return;
         }
         let t = snap_time(self.transport.playhead);
-        let key = self.cutscene.key_at(t);
-        let source = (self.revision, key.map(|i| self.cutscene.keys[i].time));
+        let key = self.document.cutscene().key_at(t);
+        let source = (self.revision, key.map(|i| self.document.cutscene().keys[i].time));
         if self.slots_source == Some(source) {
             return;
         }
@@ -1132,7 +1107,7 @@ impl StudioState {
             self.slots[region.index()] = match key {
                 None => SketchSlot::default(),
                 Some(i) => {
-                    let k = self.cutscene.keys[i].region(region);
+                    let k = self.document.cutscene().keys[i].region(region);
                     let features = match (&self.slots[region.index()], &k.stroke) {
                         // the slot already analysed this very stroke
                         (slot, Some(s)) if slot.stroke.as_ref() == Some(s) && slot.features.is_some() => slot.features.clone(),
