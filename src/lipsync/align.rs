@@ -132,6 +132,16 @@ pub struct AlignParams {
     /// (median word fit -0.25 to -0.40 against English's -0.09 on generated sets; chosen on
     /// generated sets in five languages, right scripts against another line's).
     pub language_allowance: f32,
+    /// A line the acoustic model hears unclearly (a hoarse or noisy voice, a real recording
+    /// unlike the synthetic training speech) has every word of a right script fit lower too:
+    /// `poor_fit` and `inserted_fit` are lowered by `clarity_slope` times how far the line's
+    /// clarity (the mean largest group probability over its speech frames) is below
+    /// `clarity_pivot`, at most by `clarity_allowance_max`.
+    pub clarity_pivot: f32,
+    /// See [`AlignParams::clarity_pivot`]; 0 turns the clarity allowance off.
+    pub clarity_slope: f32,
+    /// See [`AlignParams::clarity_pivot`].
+    pub clarity_allowance_max: f32,
     /// Fewest frames of the vowel of a placed filled pause (a shorter one is a word's tail).
     pub min_filler_vowel_frames: u16,
     /// Frames either side of each edge of a gap in the speech (a pause, unscripted speech,
@@ -178,6 +188,9 @@ impl Default for AlignParams {
             repeat_cost: 4.0,
             inserted_fit: -0.5,
             language_allowance: 0.25,
+            clarity_pivot: 0.5,
+            clarity_slope: 3.0,
+            clarity_allowance_max: 0.3,
             min_filler_vowel_frames: 8,
             edge_frames: 6,
             edge_mix: 0.6,
@@ -355,7 +368,8 @@ pub fn summary_of(stretches: &[Stretch], duration: f64) -> String {
         duration
     );
     if speech > 0.0 {
-        text.push_str(&format!(" ({:.0} % of the {speech:.1} s of speech)", 100.0 * followed / speech));
+        // an empty float sum is -0.0, which would print as "-0 %"
+        text.push_str(&format!(" ({:.0} % of the {speech:.1} s of speech)", (100.0 * followed / speech).max(0.0)));
     }
     for (r, t, speech) in reasons {
         text.push_str(&format!(", {t:.1} s fallback ({r:?}, {speech:.1} s of it speech)"));
@@ -1022,6 +1036,18 @@ fn search(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams, back
     (labels, gap, em.heard_silence, None)
 }
 
+/// How clearly the acoustic model hears a line: the mean, over the frames it hears as speech, of
+/// the largest phone-group probability (1 when it is sure of every frame; about 0.65 on clean
+/// synthetic speech, 0.4-0.55 on real recordings). 1 when no frame is speech.
+fn clarity(frames: &[FrameOutput]) -> f32 {
+    let sil = PhoneGroup::Silence.index();
+    let (sum, count) = frames
+        .iter()
+        .filter(|f| f.groups[sil] < 0.5)
+        .fold((0.0f64, 0usize), |(s, c), f| (s + f.groups.iter().copied().fold(0.0f32, f32::max) as f64, c + 1));
+    if count == 0 { 1.0 } else { (sum / count as f64) as f32 }
+}
+
 /// Marks the first frame of each phone segment in [`Label::Phone`]'s word field.
 const START: usize = 1 << (usize::BITS - 1);
 
@@ -1030,14 +1056,11 @@ const START: usize = 1 << (usize::BITS - 1);
 /// group, blended over `blend_radius` frames). Frames where the fit is poor keep their
 /// no-transcript values. Returns what was done.
 pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: &AlignParams) -> AlignmentReport {
-    let other_language;
-    let p = if transcript.language == Language::English {
-        p
-    } else {
-        let allowance = p.language_allowance;
-        other_language = AlignParams { poor_fit: p.poor_fit - allowance, inserted_fit: p.inserted_fit - allowance, ..*p };
-        &other_language
-    };
+    let language = if transcript.language == Language::English { 0.0 } else { p.language_allowance };
+    let clarity_allowance = (p.clarity_slope * (p.clarity_pivot - clarity(frames))).clamp(0.0, p.clarity_allowance_max);
+    let allowance = language + clarity_allowance;
+    let adjusted = AlignParams { poor_fit: p.poor_fit - allowance, inserted_fit: p.inserted_fit - allowance, ..*p };
+    let p = &adjusted;
     let duration = frames.len() as f64 * FRAME_SECONDS;
     // speech as the analysis without the script hears it, before the script rewrites the frames
     let heard_speech: Vec<bool> = frames.iter().map(|f| f.groups[PhoneGroup::Silence.index()] < 0.5).collect();
@@ -1466,6 +1489,34 @@ mod tests {
             }
         }
         out
+    }
+
+    #[test]
+    fn an_unclear_line_lowers_the_fit_a_word_needs() {
+        // clear frames: the largest group probability 0.98, no allowance
+        let clear = frames_of(&[(PhoneGroup::Silence, 0.0, 5), (PhoneGroup::Mid, 0.6, 20)]);
+        assert!((clarity(&clear) - 0.98).abs() < 1e-6);
+        // unclear speech: 0.4 on the heard group, the rest spread; silence frames do not count
+        let mut unclear = clear.clone();
+        for f in unclear.iter_mut().skip(5) {
+            f.groups = [0.6 / 12.0; PhoneGroup::COUNT];
+            f.groups[PhoneGroup::Mid.index()] = 0.4;
+        }
+        assert!((clarity(&unclear) - 0.4).abs() < 1e-6);
+        assert_eq!(clarity(&frames_of(&[(PhoneGroup::Silence, 0.0, 5)])), 1.0, "no speech: nothing to allow for");
+        let p = AlignParams::default();
+        let allowance = |c: f32| (p.clarity_slope * (p.clarity_pivot - c)).clamp(0.0, p.clarity_allowance_max);
+        assert_eq!(allowance(0.98), 0.0);
+        assert!((allowance(0.45) - 0.15).abs() < 1e-6);
+        assert_eq!(allowance(0.2), p.clarity_allowance_max);
+    }
+
+    #[test]
+    fn a_line_that_fell_back_whole_says_0_percent() {
+        let stretches = vec![Stretch { start: 0.0, end: 2.0, source: StretchSource::Fallback(FallbackReason::PoorFit), speech: 1.5 }];
+        let report = AlignmentReport { duration: 2.0, stretches, ..AlignmentReport::default() };
+        let summary = report.summary();
+        assert!(summary.contains("(0 % of the 1.5 s of speech)") && !summary.contains("-0"), "{summary}");
     }
 
     #[test]
