@@ -15,8 +15,8 @@ Writes:
   pauses and noise marks, as a game's script would have it) plus `transcripts_as_spoken.tsv`
   (the `.lab` text itself). From PyPI `montreal-forced-aligner==3.4.3` (sdist, `tests/data`;
   MIT, its LICENSE is copied beside).
-- OUT_DIR/mfa_clips/: MFA's 51 short test clips with a reference transcript (falsetto, whisper, creaky voice, fillers,
-  cut-off words, repetitions), each with `NAME.txt`, the clean script made from the test suite's
+- OUT_DIR/mfa_clips/: MFA's 51 short test clips with a reference transcript (falsetto, whisper,
+  creaky voice, fillers, cut-off words, repetitions), each with `NAME.txt`, the clean script made from the test suite's
   reference transcript (`tests/conftest.py`): fillers (uh, um, hm, er), `<cutoff-…>`, `<hes-…>`
   and `<unk>` marks dropped and a word repeated at once kept once. No alignments.
 - OUT_DIR/it/: the Italian Asterisk prompts (one male voice actor, Carlo Flora, 8 kHz), each with
