@@ -21,7 +21,8 @@ Writes:
   and `<unk>` marks dropped and a word repeated at once kept once. No alignments.
 - OUT_DIR/it/: the Italian Asterisk prompts (one male voice actor, Carlo Flora, 8 kHz), each with
   `NAME.txt`, its text from the package's `core-sounds-it.txt`. The upstream text lost some
-  accented letters to `?`; the five words that show it are repaired (`FIXES`). No alignments.
+  accented letters to `?`; the five words that show it are repaired (`FIXES`), and the
+  translator's notes in parentheses (22 prompts) are dropped. No alignments.
   From Debian `asterisk-core-sounds-it-wav` and `asterisk-core-sounds-it` 1.6.1-1; CC-BY-3.0
   (the package's copyright file is copied beside).
 """
@@ -144,7 +145,11 @@ def fetch_italian(out, work):
             text = " " + text.strip() + " "
             for bad, good in FIXES.items():
                 text = text.replace(bad, good)
-            texts[name.strip()] = text.strip()
+            # the translator's notes in parentheses ("(enfatico)", "(in inglese)", "(1 secondo di
+            # silenzio)", an English original) are not spoken: a game's script would not hold them
+            text = re.sub(r"\s*\([^)]*\)", "", text)
+            if text.strip():
+                texts[name.strip()] = text.strip()
     count = 0
     for wav in glob.glob(os.path.join(root, "usr/share/asterisk/sounds/**/*.wav"), recursive=True):
         rel = os.path.relpath(wav, glob.glob(os.path.join(root, "usr/share/asterisk/sounds/*/"))[0])
