@@ -120,7 +120,7 @@ const CMD: Modifiers = Modifiers::COMMAND;
 const CMD_SHIFT: Modifiers = Modifiers::COMMAND.plus(Modifiers::SHIFT);
 const NONE: Modifiers = Modifiers::NONE;
 
-/// Every command, in menu order.
+/// Every command, in menu order (which is the enum's order).
 pub const ACTIONS: [ActionEntry; 22] = {
     use StudioAction::*;
     [
@@ -153,6 +153,16 @@ pub const ACTIONS: [ActionEntry; 22] = {
     ]
 };
 
+// Row `i` of the table is the action with discriminant `i` (checked when compiling), so an action
+// finds its row by index; `StudioAction::run` matching every action keeps the two in step.
+const _: () = {
+    let mut i = 0;
+    while i < ACTIONS.len() {
+        assert!(ACTIONS[i].action as usize == i, "ACTIONS must list the actions in declaration order");
+        i += 1;
+    }
+};
+
 /// Gestures of the pointer, which have no key (listed in the shortcut window after the table).
 pub const POINTER_GESTURES: [(&str, &str); 2] = [
     ("Look there (gaze key at the playhead)", "Alt+click the 3D view"),
@@ -162,8 +172,7 @@ pub const POINTER_GESTURES: [(&str, &str); 2] = [
 impl StudioAction {
     /// This action's row of [`ACTIONS`].
     pub fn entry(self) -> &'static ActionEntry {
-        // every action has a row (a unit test checks it)
-        ACTIONS.iter().find(|e| e.action == self).unwrap_or(&ACTIONS[0])
+        &ACTIONS[self as usize]
     }
 
     /// Whether a key without Ctrl/Cmd runs it: such shortcuts are left to a text field that has

@@ -72,6 +72,11 @@ pub fn stroke_in_progress(ctx: &egui::Context) -> Option<StrokeInProgress> {
     memory::get::<Option<StrokeInProgress>>(ctx, stroke_id()).flatten()
 }
 
+/// Whether a stroke is being drawn (without copying it).
+pub fn drawing_a_stroke(ctx: &egui::Context) -> bool {
+    memory::peek(ctx, stroke_id(), |d: &Option<StrokeInProgress>| d.is_some())
+}
+
 /// Drops the stroke in progress (its canvas went away).
 pub fn drop_stroke_in_progress(ctx: &egui::Context) {
     memory::put::<Option<StrokeInProgress>>(ctx, stroke_id(), None);
@@ -95,12 +100,13 @@ pub fn stroke_canvas(
     }
     // the slot's clear button sits in its top-right corner: a press there is a click, not a stroke
     let keep_out = (shown.is_some() && matches!(target, CanvasTarget::Slot(_))).then(|| clear_button_rect(rect));
-    let finished = handle_pointer(ui, target, rect, keep_out);
+    // the stroke in progress is taken out of egui's memory for this canvas and put back after
+    let mut drawing: Option<StrokeInProgress> = memory::take(ui.ctx(), stroke_id());
+    let finished = handle_pointer(ui, &mut drawing, target, rect, keep_out);
 
     // paint
     let visuals = ui.visuals().clone();
     let painter = ui.painter_at(rect);
-    let drawing = stroke_in_progress(ui.ctx());
     let drawing_here = drawing.as_ref().is_some_and(|d| d.target == target);
     let frame_color = if drawing_here || response.hovered() { visuals.selection.stroke.color } else { visuals.widgets.inactive.bg_stroke.color };
     painter.rect_filled(rect, 6.0, visuals.extreme_bg_color);
@@ -119,11 +125,18 @@ pub fn stroke_canvas(
     if let Some(drawing) = drawing.as_ref().filter(|d| d.target == target) {
         paint_stroke(&painter, rect.min, &drawing.stroke, egui::Color32::WHITE, 2.5);
     }
+    memory::put(ui.ctx(), stroke_id(), drawing);
     finished.map(|s| (s, rect.min))
 }
 
 /// Feeds this frame's pointer events to the stroke in progress (see the module docs).
-fn handle_pointer(ui: &egui::Ui, target: CanvasTarget, rect: egui::Rect, keep_out: Option<egui::Rect>) -> Option<Stroke> {
+fn handle_pointer(
+    ui: &egui::Ui,
+    drawing: &mut Option<StrokeInProgress>,
+    target: CanvasTarget,
+    rect: egui::Rect,
+    keep_out: Option<egui::Rect>,
+) -> Option<Stroke> {
     let (events, now) = ui.input(|i| (i.events.clone(), i.time));
     let pointer_events = events
         .iter()
@@ -135,7 +148,6 @@ fn handle_pointer(ui: &egui::Ui, target: CanvasTarget, rect: egui::Rect, keep_ou
     let layer = ui.layer_id();
     let mut finished = None;
     let mut k = 0;
-    let mut drawing: Option<StrokeInProgress> = memory::take(ui.ctx(), stroke_id());
     for event in &events {
         let before = drawing.as_ref().filter(|d| d.target == target).map_or(now, |d| d.last_time);
         match event {
@@ -148,7 +160,7 @@ fn handle_pointer(ui: &egui::Ui, target: CanvasTarget, rect: egui::Rect, keep_ou
                         && !keep_out.is_some_and(|k| k.contains(*pos))
                         && topmost_at(ui, *pos, layer)
                     {
-                        drawing = Some(StrokeInProgress::new(target, *pos - rect.min, now));
+                        *drawing = Some(StrokeInProgress::new(target, *pos - rect.min, now));
                     }
                 } else if let Some(mut drawing) = drawing.take_if(|d| d.target == target) {
                     drawing.extend(*pos - rect.min, t);
@@ -170,7 +182,6 @@ fn handle_pointer(ui: &egui::Ui, target: CanvasTarget, rect: egui::Rect, keep_ou
             _ => {}
         }
     }
-    memory::put(ui.ctx(), stroke_id(), drawing);
     finished
 }
 

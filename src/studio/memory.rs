@@ -16,6 +16,12 @@ pub fn put<T: Clone + Default + Send + Sync + 'static>(ctx: &egui::Context, id: 
     ctx.data_mut(|d| *d.get_temp_mut_or_default::<T>(id) = value);
 }
 
+/// What `f` makes of the value stored under `id` (the default if there is none), read in place:
+/// nothing is copied. `f` must not call into egui (its memory is locked meanwhile).
+pub fn peek<T: Clone + Default + Send + Sync + 'static, R>(ctx: &egui::Context, id: egui::Id, f: impl FnOnce(&T) -> R) -> R {
+    ctx.data_mut(|d| f(d.get_temp_mut_or_default::<T>(id)))
+}
+
 /// A copy of the value stored under `id`, if any.
 pub fn get<T: Clone + Send + Sync + 'static>(ctx: &egui::Context, id: egui::Id) -> Option<T> {
     ctx.data(|d| d.get_temp(id))

@@ -48,7 +48,7 @@ pub fn apply_style(ctx: &egui::Context) {
 pub fn studio_ui(ui: &mut egui::Ui, state: &mut StudioState) -> egui::Rect {
     let ctx = ui.ctx().clone();
     // A stroke whose canvas went away (a panel switched) must not hang on.
-    if canvas::stroke_in_progress(&ctx).is_some() && !ui.input(|i| i.pointer.primary_down() || i.pointer.primary_released()) {
+    if canvas::drawing_a_stroke(&ctx) && !ui.input(|i| i.pointer.primary_down() || i.pointer.primary_released()) {
         canvas::drop_stroke_in_progress(&ctx);
     }
     handle_shortcuts(&ctx, state);
@@ -280,7 +280,7 @@ fn script_draft_id() -> egui::Id {
 /// The Script box's text while it is edited and not yet applied (`None`: it shows the
 /// document's script).
 pub fn script_draft(ctx: &egui::Context) -> Option<String> {
-    memory::get::<ScriptDraft>(ctx, script_draft_id()).map(|d| d.text)
+    memory::get::<Option<ScriptDraft>>(ctx, script_draft_id()).flatten().map(|d| d.text)
 }
 
 /// The line's script: typed or pasted (applied with the button or Ctrl+Enter), or loaded from
@@ -291,21 +291,27 @@ fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
         language_ui(ui, state);
     });
     let document = state.cutscene().transcript.clone().unwrap_or_default();
-    // the draft is the box's own (in egui's memory), dropped when the document's script changes
-    // under it (applied, loaded from a .txt, undone)
-    let mut draft: Option<ScriptDraft> = memory::get(ui.ctx(), script_draft_id()).filter(|d: &ScriptDraft| d.base == document);
-    let mut text = draft.as_ref().map_or_else(|| document.clone(), |d| d.text.clone());
+    // the draft is the box's own (in egui's memory, taken out and put back: nothing is copied),
+    // dropped when the document's script changes under it (applied, loaded from a .txt, undone)
+    let mut draft = memory::take::<Option<ScriptDraft>>(ui.ctx(), script_draft_id()).filter(|d| d.base == document);
+    let mut shown = None;
+    let text = match &mut draft {
+        Some(d) => &mut d.text,
+        None => shown.insert(document.clone()),
+    };
     let label = ui.weak("The words spoken: the mouth follows them where they fit, and every P, B and M closes the lips.");
     let response = ui
         .add(
-            egui::TextEdit::multiline(&mut text)
+            egui::TextEdit::multiline(text)
                 .id_salt("studio_script")
                 .desired_rows(3)
                 .desired_width(f32::INFINITY)
                 .hint_text("type or paste the line's words"),
         )
         .labelled_by(label.id);
-    if response.changed() {
+    if response.changed()
+        && let Some(text) = shown
+    {
         draft = Some(ScriptDraft { base: document.clone(), text });
     }
     let edited = draft.as_ref().is_some_and(|d| d.text != document);
@@ -313,7 +319,7 @@ fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
     ui.horizontal(|ui| {
         let apply = ui.add_enabled(edited, egui::Button::new("✔ Apply script")).on_hover_text("analyse the line again with this script (Ctrl+Enter)");
         if (apply.clicked() || (ctrl_enter && edited))
-            && let Some(d) = draft.clone()
+            && let Some(d) = &draft
         {
             let wanted = Some(d.text.trim().to_string()).filter(|t| !t.is_empty());
             // a script that cannot be read stays in the box, with the error shown
@@ -333,14 +339,7 @@ fn script_ui(ui: &mut egui::Ui, state: &mut StudioState) {
             state.load_script_beside_audio();
         }
     });
-    ui.data_mut(|d| match draft {
-        Some(draft) => {
-            d.insert_temp(script_draft_id(), draft);
-        }
-        None => {
-            d.remove::<ScriptDraft>(script_draft_id());
-        }
-    });
+    memory::put(ui.ctx(), script_draft_id(), draft);
     if state.cutscene().transcript.is_some() {
         if matches!(state.cutscene().lip_sync, crate::cutscene::LipSyncSource::Analyze { .. }) {
             match state.media().and_then(|m| m.alignment.as_deref()) {

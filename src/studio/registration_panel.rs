@@ -10,6 +10,7 @@ use crate::face::{Expression, FaceRegion};
 use crate::sketch::{CLASSIFICATION_TABLE, CoarseClass, DetailClass, Stroke};
 
 use super::canvas::{self, CanvasTarget, expression_initial, region_title};
+use super::memory;
 use super::profiles::valid_profile_name;
 use super::registration::{CORRECTIONS_PROFILE, Registration};
 use super::state::StudioState;
@@ -244,9 +245,9 @@ pub struct TableCache {
 pub fn table_window(ctx: &egui::Context, state: &mut StudioState) {
     // the window's cache lives in egui's memory, kept until the profile changes
     let id = egui::Id::new("studio_table_cache");
-    let mut cache: TableCache = ctx.data_mut(|d| std::mem::take(d.get_temp_mut_or_default::<TableCache>(id)));
+    let mut cache: TableCache = memory::take(ctx, id);
     table_window_with(ctx, state, &mut cache);
-    ctx.data_mut(|d| d.insert_temp(id, cache));
+    memory::put(ctx, id, cache);
 }
 
 fn table_window_with(ctx: &egui::Context, state: &mut StudioState, cache: &mut TableCache) {
