@@ -332,9 +332,7 @@ impl AlignmentReport {
     /// Seconds of speech (as the analysis without the script hears it) and how many of them
     /// followed the script.
     pub fn speech_seconds(&self) -> (f64, f64) {
-        let speech = self.stretches.iter().map(|s| s.speech).sum();
-        let followed = self.stretches.iter().filter(|s| s.source == StretchSource::Script).map(|s| s.speech).sum();
-        (speech, followed)
+        speech_of(&self.stretches)
     }
 
     /// One line for logs: share of the audio and of the speech from the script, and each
@@ -342,6 +340,13 @@ impl AlignmentReport {
     pub fn summary(&self) -> String {
         summary_of(&self.stretches, self.duration)
     }
+}
+
+/// Seconds of speech in `stretches` and how many of them followed the script.
+fn speech_of(stretches: &[Stretch]) -> (f64, f64) {
+    let speech = stretches.iter().map(|s| s.speech).sum();
+    let followed = stretches.iter().filter(|s| s.source == StretchSource::Script).map(|s| s.speech).sum();
+    (speech, followed)
 }
 
 /// [`AlignmentReport::summary`] from the stretches alone (all a cached analysis keeps).
@@ -359,8 +364,7 @@ pub fn summary_of(stretches: &[Stretch], duration: f64) -> String {
             }
         }
     }
-    let speech: f64 = stretches.iter().map(|s| s.speech).sum();
-    let followed: f64 = stretches.iter().filter(|s| s.source == StretchSource::Script).map(|s| s.speech).sum();
+    let (speech, followed) = speech_of(stretches);
     let mut text = format!(
         "{:.1} of {:.1} s from the script",
         // rounding can leave a tiny negative when all of it fell back: never print "-0.0"
