@@ -14,7 +14,7 @@
 //! - Disfluencies `um uh uhm umm er erm hmm mm ah eh`: aligned when they are heard and skipped
 //!   when they are not.
 //! - Non-speech in brackets, `[laughs]`, `<cough>`, `(sighs)`, `*gasps*`: a stretch of any sound
-//!   whose mouth comes from the no-transcript analysis.
+//!   whose mouth comes from the no-transcript analysis. A lone `*` (a telephone key) is a symbol.
 //! - An invented name's pronunciation, in braces right after the word or alone:
 //!   `Zorblax{Z AO1 R B L AE2 K S}` or `{Z AO R B L AE K S}`: CMUdict (ARPAbet) phones separated
 //!   by spaces, stress digits optional.
@@ -119,7 +119,7 @@ pub enum TranscriptError {
         /// Byte offset of the opening brace.
         at: usize,
     },
-    /// A bracket, brace or `*` opened and never closed.
+    /// A bracket or brace opened and never closed (a lone `*` is read as a symbol).
     #[error("{open:?} at byte {at} is never closed; close it, or remove it")]
     Unclosed {
         /// The opening character.
@@ -178,7 +178,12 @@ impl Transcript {
             if let Some(close) = closing {
                 flush(&mut token, token_start, at, &mut words);
                 let body_start = at + c.len_utf8();
-                let end = text[body_start..].find(close).ok_or(TranscriptError::Unclosed { open: c, at })? + body_start;
+                let end = match text[body_start..].find(close) {
+                    Some(end) => end + body_start,
+                    // a lone `*` is a symbol ("press * to go back"), not a stage direction
+                    None if c == '*' => continue,
+                    None => return Err(TranscriptError::Unclosed { open: c, at }),
+                };
                 let label = text[body_start..end].trim().to_lowercase();
                 while chars.peek().is_some_and(|&(i, _)| i <= end) {
                     chars.next();
@@ -576,6 +581,10 @@ mod tests {
         assert_eq!(phones(&Transcript::parse("{M IY1 P}").unwrap()), "M IY P");
         assert!(matches!(Transcript::parse("Zorb{Z Q}"), Err(TranscriptError::BadPronunciation { ref phone, .. }) if phone == "Q"));
         assert!(matches!(Transcript::parse("[laughs"), Err(TranscriptError::Unclosed { open: '[', .. })));
+        // a telephone prompt's star key is a symbol, not an unclosed stage direction
+        let star = Transcript::parse("press * to go back").unwrap();
+        let texts: Vec<&str> = star.words.iter().map(|w| w.text.as_str()).collect();
+        assert_eq!(texts, ["press", "to", "go", "back"]);
         assert!(matches!(Transcript::parse("Zorb{Z AO"), Err(TranscriptError::Unclosed { open: '{', .. })));
     }
 
