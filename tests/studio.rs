@@ -674,6 +674,8 @@ fn the_line_language_is_chosen_beside_the_script_and_saved() {
     h.state_mut().undo();
     h.step();
     assert_eq!(h.state().cutscene().language, None);
+    drop(h);
+    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
