@@ -25,6 +25,12 @@ Writes:
   translator's notes in parentheses (22 prompts) are dropped. No alignments.
   From Debian `asterisk-core-sounds-it-wav` and `asterisk-core-sounds-it` 1.6.1-1; CC-BY-3.0
   (the package's copyright file is copied beside).
+- OUT_DIR/fr/, OUT_DIR/es/: the same prompts in Canadian French (June Wallack) and Mexican
+  Spanish (Allison Smith), from `asterisk-core-sounds-fr(-wav)` and `asterisk-core-sounds-es(-wav)`
+  1.6.1-1; CC-BY-SA-3.0, which the project can measure on because it never redistributes them.
+  Prompts whose text is empty are skipped.
+
+tools/silver_align.py gives any of these folders a silver phone alignment to score on.
 """
 import glob
 import gzip
@@ -37,10 +43,13 @@ import tarfile
 import tempfile
 
 MFA = "montreal-forced-aligner==3.4.3"
-ASTERISK = ["asterisk-core-sounds-it-wav=1.6.1-1", "asterisk-core-sounds-it=1.6.1-1"]
+# the Asterisk prompts: Italian (a male voice actor, CC-BY-3.0), Canadian French and Mexican
+# Spanish (two female voice actors, CC-BY-SA-3.0); read here for measuring, never redistributed
+ASTERISK = {lang: ["asterisk-core-sounds-%s-wav=1.6.1-1" % lang, "asterisk-core-sounds-%s=1.6.1-1" % lang]
+            for lang in ("it", "fr", "es")}
 FILLERS = {"uh", "um", "hm", "hmm", "er", "erm", "mm"}
 # The Italian text file's `?` for a lost accented letter: the words it hit, as Italian spells them.
-FIXES = {"pu?": "può", "sar?": "sarà", "pi?": "più", "cos?": "così", " ? ": " è "}
+FIXES = {"it": {"pu?": "può", "sar?": "sarà", "pi?": "più", "cos?": "così", " ? ": " è "}}
 
 
 def run(*cmd, cwd=None):
@@ -127,23 +136,23 @@ def fetch_mfa(out, work):
     print(f"mfa: 2 aligned recordings, {count} clips with scripts")
 
 
-def fetch_italian(out, work):
-    run("apt-get", "download", *ASTERISK, cwd=work)
+def fetch_asterisk(out, work, lang):
+    run("apt-get", "download", *ASTERISK[lang], cwd=work)
     for deb in glob.glob(os.path.join(work, "*.deb")):
         run("dpkg", "-x", deb, os.path.join(work, "root"))
     root = os.path.join(work, "root")
-    it = os.path.join(out, "it")
-    os.makedirs(it, exist_ok=True)
-    docs = glob.glob(os.path.join(root, "usr/share/doc/asterisk-core-sounds-it*"))
-    shutil.copy(os.path.join(docs[0], "copyright"), os.path.join(it, "COPYRIGHT"))
-    text_file = glob.glob(os.path.join(root, "usr/share/doc/asterisk-core-sounds-it*/core-sounds-it.txt*"))[0]
+    folder = os.path.join(out, lang)
+    os.makedirs(folder, exist_ok=True)
+    docs = glob.glob(os.path.join(root, "usr/share/doc/asterisk-core-sounds-%s*" % lang))
+    shutil.copy(os.path.join(docs[0], "copyright"), os.path.join(folder, "COPYRIGHT"))
+    text_file = glob.glob(os.path.join(root, "usr/share/doc/asterisk-core-sounds-%s*/core-sounds-%s.txt*" % (lang, lang)))[0]
     raw = gzip.open(text_file).read() if text_file.endswith(".gz") else open(text_file, "rb").read()
     texts = {}
     for line in raw.decode("utf-8-sig").splitlines():
         name, sep, text = line.partition(":")
-        if sep and text.strip():
+        if sep and text.strip() and not line.startswith(";"):
             text = " " + text.strip() + " "
-            for bad, good in FIXES.items():
+            for bad, good in FIXES.get(lang, {}).items():
                 text = text.replace(bad, good)
             # the translator's notes in parentheses ("(enfatico)", "(in inglese)", "(1 secondo di
             # silenzio)", an English original) are not spoken: a game's script would not hold them
@@ -157,10 +166,10 @@ def fetch_italian(out, work):
         if name not in texts:
             continue
         flat = name.replace("/", "_")
-        shutil.copy(wav, os.path.join(it, flat + ".wav"))
-        open(os.path.join(it, flat + ".txt"), "w", encoding="utf-8").write(texts[name] + "\n")
+        shutil.copy(wav, os.path.join(folder, flat + ".wav"))
+        open(os.path.join(folder, flat + ".txt"), "w", encoding="utf-8").write(texts[name] + "\n")
         count += 1
-    print(f"it: {count} prompts with scripts")
+    print(f"{lang}: {count} prompts with scripts")
 
 
 def main():
@@ -170,9 +179,10 @@ def main():
     os.makedirs(out, exist_ok=True)
     with tempfile.TemporaryDirectory() as work:
         os.makedirs(os.path.join(work, "mfa"))
-        os.makedirs(os.path.join(work, "it"))
         fetch_mfa(out, os.path.join(work, "mfa"))
-        fetch_italian(out, os.path.join(work, "it"))
+        for lang in ASTERISK:
+            os.makedirs(os.path.join(work, lang))
+            fetch_asterisk(out, os.path.join(work, lang), lang)
 
 
 if __name__ == "__main__":
