@@ -157,6 +157,21 @@ pub struct AlignParams {
 /// ([`AlignParams::edge_frames`]); a shorter pause is a stop's closure or a breath between words.
 pub const EDGE_GAP_FRAMES: usize = 8;
 
+impl AlignParams {
+    /// The defaults for a line in `language`: English's ([`AlignParams::default`]), and for the
+    /// other languages closed lips heard within a frame of an aligned P/B/M shown too
+    /// ([`AlignParams::heard_closure_reach`] 1): their model
+    /// ([`ModelParams::builtin_for`](super::ModelParams::builtin_for)) hears closures well
+    /// enough to say when they happen (chosen on generated speech; README, "Lip-sync in other
+    /// languages").
+    pub fn for_language(language: Language) -> AlignParams {
+        match language {
+            Language::English => AlignParams::default(),
+            _ => AlignParams { heard_closure_reach: 1, ..AlignParams::default() },
+        }
+    }
+}
+
 impl Default for AlignParams {
     fn default() -> Self {
         AlignParams {

@@ -128,11 +128,13 @@ impl<T> LipSyncOutput<T> {
 /// ```
 #[derive(Clone, Debug)]
 pub struct LipSync {
-    model: Arc<ModelParams>,
+    /// A model given instead of the shipped one for the line's language.
+    model: Option<Arc<ModelParams>>,
     calibration: Option<SpeakerCalibration>,
     /// Set per line by the batch.
     pub(super) transcript: Option<Transcript>,
-    align: AlignParams,
+    /// Constants given instead of the line's language's defaults.
+    align: Option<AlignParams>,
     language: Language,
 }
 
@@ -142,27 +144,24 @@ impl Default for LipSync {
     }
 }
 
-/// The shipped model, decoded once per process.
-fn builtin_model() -> Arc<ModelParams> {
-    static MODEL: OnceLock<Arc<ModelParams>> = OnceLock::new();
-    MODEL.get_or_init(|| Arc::new(ModelParams::builtin())).clone()
+/// The shipped model for `language` ([`ModelParams::builtin_for`]), decoded once per process.
+fn builtin_model(language: Language) -> Arc<ModelParams> {
+    static ENGLISH: OnceLock<Arc<ModelParams>> = OnceLock::new();
+    static OTHERS: OnceLock<Arc<ModelParams>> = OnceLock::new();
+    let cell = if language == Language::English { &ENGLISH } else { &OTHERS };
+    cell.get_or_init(|| Arc::new(ModelParams::builtin_for(language))).clone()
 }
 
 impl LipSync {
     /// The shipped model, no calibration, no script, English.
     pub fn new() -> LipSync {
-        LipSync {
-            model: builtin_model(),
-            calibration: None,
-            transcript: None,
-            align: AlignParams::default(),
-            language: Language::default(),
-        }
+        LipSync { model: None, calibration: None, transcript: None, align: None, language: Language::default() }
     }
 
-    /// Analyses with `model` instead of the shipped one (a retrained model, see `train`).
+    /// Analyses with `model` instead of the shipped one for the line's language (a retrained
+    /// model, see `train`).
     pub fn with_model(mut self, model: impl Into<Arc<ModelParams>>) -> LipSync {
-        self.model = model.into();
+        self.model = Some(model.into());
         self
     }
 
@@ -180,10 +179,16 @@ impl LipSync {
         self
     }
 
-    /// The alignment's constants (the defaults are tuned; see [`AlignParams`]).
+    /// The alignment's constants instead of the line's language's defaults
+    /// ([`AlignParams::for_language`]; they are tuned, see [`AlignParams`]).
     pub fn with_align_params(mut self, params: AlignParams) -> LipSync {
-        self.align = params;
+        self.align = Some(params);
         self
+    }
+
+    /// The alignment's constants: the given ones, or the line's language's defaults.
+    pub fn align_params(&self) -> AlignParams {
+        self.align.unwrap_or_else(|| AlignParams::for_language(self.language))
     }
 
     /// Aligns the script `text`, read in the line's language (so set [`LipSync::with_language`]
@@ -195,8 +200,9 @@ impl LipSync {
 
     /// The language of the line, as a BCP-47 tag (`"en"`, `"fr-CA"`): its script is read with
     /// that language's lexicon and spelling ([`LipSync::with_script`],
-    /// [`Transcript::parse_in`]). An unsupported tag is an error naming the supported ones
-    /// ([`Language::SUPPORTED`]).
+    /// [`Transcript::parse_in`]), and it picks the shipped model ([`ModelParams::builtin_for`])
+    /// and the alignment's defaults ([`AlignParams::for_language`]) unless others are given.
+    /// An unsupported tag is an error naming the supported ones ([`Language::SUPPORTED`]).
     pub fn with_language(mut self, tag: &str) -> Result<LipSync, LanguageError> {
         self.language = Language::from_tag(tag)?;
         Ok(self)
@@ -212,11 +218,14 @@ impl LipSync {
         self.transcript.as_ref()
     }
 
-    /// The model the analysis runs: the given one with the calibration applied.
+    /// The model the analysis runs: the given one, or the shipped one for the line's language
+    /// ([`ModelParams::builtin_for`]), with the calibration applied. A calibration is fitted
+    /// against one model, so fit it against this one ([`SpeakerCalibration::fit`]).
     pub fn model(&self) -> Arc<ModelParams> {
+        let model = self.model.clone().unwrap_or_else(|| builtin_model(self.language));
         match &self.calibration {
-            Some(calibration) => Arc::new(calibration.apply(&self.model)),
-            None => self.model.clone(),
+            Some(calibration) => Arc::new(calibration.apply(&model)),
+            None => model,
         }
     }
 
@@ -270,7 +279,7 @@ impl LipSync {
 
     /// The track with the script aligned to it, when there is one.
     fn aligned(&self, mut track: LipSyncTrack) -> LipSyncOutput {
-        let alignment = self.transcript.as_ref().map(|t| track.apply_transcript(t, &self.align));
+        let alignment = self.transcript.as_ref().map(|t| track.apply_transcript(t, &self.align_params()));
         LipSyncOutput { output: track, alignment }
     }
 }
@@ -475,5 +484,21 @@ mod tests {
         let line = LipSync::new().with_language("fr").unwrap().with_script("Bonjour, l'Arnaudière.").unwrap();
         let words: Vec<&str> = line.transcript().unwrap().words.iter().map(|w| w.text.as_str()).collect();
         assert_eq!(words, ["bonjour", "l'", "arnaudière"]);
+    }
+
+    #[test]
+    fn the_language_picks_the_model_and_the_constants_unless_given() {
+        let english = LipSync::new();
+        let french = LipSync::new().with_language("fr").unwrap();
+        assert_eq!(*english.model(), ModelParams::builtin());
+        assert_eq!(*french.model(), ModelParams::builtin_for(Language::French));
+        assert_eq!(english.align_params(), AlignParams::default());
+        assert_eq!(french.align_params(), AlignParams::for_language(Language::French));
+        assert_eq!(french.align_params().heard_closure_reach, 1);
+        // given ones win, whatever the language
+        let given = AlignParams { poor_fit: -1.0, ..AlignParams::default() };
+        let custom = LipSync::new().with_model(ModelParams::builtin()).with_align_params(given).with_language("fr").unwrap();
+        assert_eq!(*custom.model(), ModelParams::builtin());
+        assert_eq!(custom.align_params(), given);
     }
 }

@@ -35,8 +35,11 @@
 //!   compute pool, events when it ends, and a component driving `FacePose::mouth_shapes` in step
 //!   with the audio clock.
 //!
-//! The shipped model (`assets/lipsync/lipsync_model.bin`) was trained only on synthetic speech
-//! from espeak-ng, Flite and Festival (`tools/gen_espeak_corpus.py`, `tools/gen_festival_corpus.py`).
+//! The shipped models were trained only on synthetic speech: `assets/lipsync/lipsync_model.bin`,
+//! for English lines, on espeak-ng, Flite and Festival English (`tools/gen_espeak_corpus.py`,
+//! `tools/gen_festival_corpus.py`); `assets/lipsync/lipsync_model_multilingual.bin`, for the
+//! other languages' lines, on the same plus espeak-ng in five languages
+//! (`tools/gen_espeak_multilingual.py`). The line's language picks one (`ModelParams::builtin_for`).
 //!
 //! May import `face`, `io` and `rng`; `player` also `runtime`, whose `LipSyncLayer` it writes.
 

@@ -24,6 +24,7 @@ use std::collections::VecDeque;
 use crate::face::MouthShape;
 
 use super::features::{FrameFeatures, FrontEnd, MFCC_COUNT};
+use super::language::Language;
 use super::phones::{PhoneGroup, allowed_shapes, shape_openness};
 
 /// Values per frame after normalisation: 12 MFCCs, 3 energy values, zero-crossing, voicing.
@@ -212,6 +213,7 @@ pub enum ModelError {
 
 const MAGIC: &[u8; 8] = b"LSYNMDL1";
 const BUILTIN_MODEL: &[u8] = include_bytes!("../../assets/lipsync/lipsync_model.bin");
+const BUILTIN_MULTILINGUAL_MODEL: &[u8] = include_bytes!("../../assets/lipsync/lipsync_model_multilingual.bin");
 
 impl ModelParams {
     /// The shipped model (trained on espeak-ng, Flite and Festival speech by
@@ -219,6 +221,17 @@ impl ModelParams {
     pub fn builtin() -> ModelParams {
         // The shipped bytes are checked by a unit test; failing here would be a build defect.
         ModelParams::from_bytes(BUILTIN_MODEL).expect("the built-in lip-sync model is valid")
+    }
+
+    /// The shipped model for lines in `language`: English lines get [`ModelParams::builtin`];
+    /// the other languages' lines get the model trained on the same speech plus espeak-ng
+    /// speech in French, Spanish, German, Italian and Portuguese, which hears their sounds
+    /// better but English dev a little worse (README, "The no-script model across languages").
+    pub fn builtin_for(language: Language) -> ModelParams {
+        match language {
+            Language::English => ModelParams::builtin(),
+            _ => ModelParams::from_bytes(BUILTIN_MULTILINGUAL_MODEL).expect("the built-in multilingual lip-sync model is valid"),
+        }
     }
 
     /// Hidden units.
@@ -699,6 +712,14 @@ mod tests {
         let model = ModelParams::builtin();
         assert_eq!(ModelParams::from_bytes(&model.to_bytes()).unwrap(), model);
         assert!(model.hidden() > 0);
+        // English lines keep the English model; the other languages share the multilingual one
+        assert_eq!(ModelParams::builtin_for(Language::English), model);
+        let multilingual = ModelParams::builtin_for(Language::French);
+        assert_ne!(multilingual, model);
+        assert_eq!(ModelParams::from_bytes(&multilingual.to_bytes()).unwrap(), multilingual);
+        for language in [Language::Spanish, Language::German, Language::Italian, Language::Portuguese] {
+            assert_eq!(ModelParams::builtin_for(language), multilingual, "{language:?}");
+        }
     }
 
     #[test]

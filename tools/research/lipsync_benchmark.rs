@@ -236,14 +236,15 @@ fn fail(message: String) -> ! {
 
 fn main() {
     let args = Args::parse();
-    let model = match &args.model {
-        Some(path) => {
-            let bytes = std::fs::read(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
-            ModelParams::from_bytes(&bytes).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())))
-        }
-        None => ModelParams::builtin(),
-    };
-    let mut options = LipSync::new().with_model(model);
+    // without --model each line gets the shipped model for its language
+    let model: Option<std::sync::Arc<ModelParams>> = args.model.as_ref().map(|path| {
+        let bytes = std::fs::read(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
+        std::sync::Arc::new(ModelParams::from_bytes(&bytes).unwrap_or_else(|e| fail(format!("{}: {e}", path.display()))))
+    });
+    let mut options = LipSync::new();
+    if let Some(model) = &model {
+        options = options.with_model(model.clone());
+    }
     if let Some(path) = &args.calibration {
         let calibration = SpeakerCalibration::load(path).unwrap_or_else(|e| fail(format!("{}: {e}", path.display())));
         options = options.with_calibration(calibration);
@@ -284,11 +285,15 @@ fn main() {
             })
             .collect()
     });
-    let mut params = AlignParams::default();
-    for spec in &args.align {
-        set_param(&mut params, spec);
-    }
-    println!("alignment constants: {params:?}");
+    // each line's language's defaults, with the --align changes on top
+    let params_for = |language: Language| {
+        let mut params = AlignParams::for_language(language);
+        for spec in &args.align {
+            set_param(&mut params, spec);
+        }
+        params
+    };
+    println!("alignment constants (English; other languages: AlignParams::for_language): {:?}", params_for(Language::English));
     let mut pooled = ScoreAccumulator::new(args.fps, 1);
     let mut plain = ScoreAccumulator::new(args.fps, 1);
     let (mut audio_seconds, mut busy, mut plain_busy) = (0.0, 0.0, 0.0);
@@ -317,10 +322,12 @@ fn main() {
     for (index, entry) in entries.iter().enumerate() {
         let text = std::fs::read_to_string(&entry.phones).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
         let phones = parse_phones(&text).unwrap_or_else(|e| fail(format!("{}: {e}", entry.phones.display())));
+        let language = languages.get(&entry.id).and_then(|tag| Language::from_tag(tag).ok()).unwrap_or_default();
         let transcript = scripts.as_ref().map(|s| {
-            let language = languages.get(&entry.id).and_then(|tag| Language::from_tag(tag).ok()).unwrap_or_default();
             Transcript::parse_in(&s[index], language).unwrap_or_else(|e| fail(format!("{}: script {:?}: {e}", entry.id, s[index])))
         });
+        let params = params_for(language);
+        let options = options.clone().with_language(language.tag()).unwrap_or_else(|e| fail(format!("{}: {e}", entry.id)));
         let mut result = None;
         for _ in 0..args.repeat.max(1) {
             let started = Instant::now();

@@ -1,4 +1,4 @@
-//! Trains the lip-sync model shipped in `assets/lipsync/lipsync_model.bin`.
+//! Trains the lip-sync models shipped in `assets/lipsync/` (`lipsync_model.bin`, `lipsync_model_multilingual.bin`).
 //!
 //! 1. Make labelled corpora with espeak-ng (Debian package `espeak-ng`) and with Flite and
 //!    Festival (Debian packages `flite festival festvox-kallpc16k festvox-kdlpc16k festlex-cmu`):
@@ -9,6 +9,13 @@
 //!    --manifest /tmp/espeak_corpus/train.manifest
 //!    --manifest /tmp/festival_corpus/train.manifest --hidden 128 --epochs 8 --input-dropout 0.2
 //!    --hold-out flite:rms --hold-out festival:ked_diphone --out assets/lipsync/lipsync_model.bin`
+//!
+//! 3. The multilingual model, `assets/lipsync/lipsync_model_multilingual.bin` (the other
+//!    languages' lines), adds espeak-ng speech in French, Spanish, German, Italian and
+//!    Portuguese (about 10 minutes):
+//!    `python3 tools/gen_espeak_multilingual.py /tmp/ml_train --count 750 --seed 801`, then step 2
+//!    with `--manifest /tmp/ml_train/all.manifest` added and
+//!    `--out assets/lipsync/lipsync_model_multilingual.bin`.
 //!
 //! The two held-out voices (besides five automatically held-out espeak-ng voices) never train the
 //! classifier; the decision constants are chosen on them, so they are chosen where the classifier
