@@ -4,14 +4,15 @@ espeak-ng (Debian package `espeak-ng`), to choose designs for issue 19 on data t
 shared `speech/multilingual` set.
 
 usage: gen_espeak_multilingual.py OUT_DIR [--count N] [--seed S] [--spontaneous] [--languages fr,es,de,it,pt]
-                                  [--voice pt=pt-br]
+                                  [--voice pt=pt-br] [--sentences tools/data/multilingual_sentences.tsv]
 
 Writes OUT_DIR/mNNNNN.wav (22.05 kHz mono 16-bit), OUT_DIR/mNNNNN.phones.tsv (`start<TAB>end<TAB>
 PHONE`, the ARPAbet mouth phones of `assets/lipsync/ipa_phones.tsv`, `sil` for pauses; times from
 espeak-ng's phoneme events in IPA), OUT_DIR/all.manifest (`id<TAB>phones.tsv<TAB>audio.wav`) and
 OUT_DIR/transcripts.tsv (`id<TAB>language<TAB>text`, what `lipsync_benchmark --transcripts`
 reads). Languages take turns; each line is a random sequence of common words of its language
-(the lists below, the project's own), spoken by a voice variant of that language at a random rate,
+(the lists below, the project's own; or, with --sentences, one or two of the file's sentences,
+`language<TAB>sentence` lines such as the project's tools/data/multilingual_sentences.tsv), spoken by a voice variant of that language at a random rate,
 pitch and range (--languages picks some, --voice pt=pt-br another espeak-ng voice for one).
 --spontaneous adds what the script omits: each language's filled pauses and a
 repeated word, a long pause, leading and trailing silence, a random level (0 to -30 dB).
@@ -112,6 +113,13 @@ def main():
         if a == "--voice":
             lang, _, voice = args[i + 1].partition("=")
             voices[lang] = voice
+    # --sentences FILE: whole sentences (`language<TAB>sentence` lines) instead of word strings
+    sentences = {}
+    if "--sentences" in args:
+        for line in open(args[args.index("--sentences") + 1], encoding="utf-8"):
+            if line.strip() and not line.startswith("#"):
+                lang, _, sentence = line.rstrip("\n").partition("\t")
+                sentences.setdefault(lang, []).append(sentence)
     os.makedirs(out, exist_ok=True)
     inventory = read_inventory()
     lib = ctypes.CDLL("libespeak-ng.so.1")
@@ -145,9 +153,12 @@ def main():
         lib.espeak_SetParameter(PITCH, rng.randint(15, 85), 0)
         lib.espeak_SetParameter(RANGE, rng.randint(10, 90), 0)
         script = []
-        for _ in range(rng.randint(1, 3)):
-            sentence = [rng.choice(words[lang]) for _ in range(rng.randint(4, 10))]
-            script.append(" ".join(sentence).capitalize() + rng.choice([".", ".", "!", "?"]))
+        if sentences:
+            script = rng.sample(sentences[lang], rng.randint(1, 2))
+        else:
+            for _ in range(rng.randint(1, 3)):
+                sentence = [rng.choice(words[lang]) for _ in range(rng.randint(4, 10))]
+                script.append(" ".join(sentence).capitalize() + rng.choice([".", ".", "!", "?"]))
         text = " ".join(script)
         parts = [text]
         if spont:
