@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use crate::io::RonDocument;
 use crate::lipsync::align::summary_of;
-use crate::lipsync::{CueTrack, LipSync, MonoStream, MouthCurve, SpeakerCalibration, Stretch, Transcript};
+use crate::lipsync::{CueTrack, Language, LipSync, ModelParams, MonoStream, MouthCurve, SpeakerCalibration, Stretch, Transcript};
 use crate::timeline::library::TransitionLibrary;
 
 use super::document::{Cutscene, CutsceneError, LipSyncSource};
@@ -206,6 +206,12 @@ impl PreparedCutscene {
                 if let Some(tag) = &cutscene.language {
                     hasher.update(&[0xfe]);
                     hasher.update(tag.as_bytes());
+                    // the other languages' lines were analysed with the English model before
+                    // they had their own: the model joins their hash, so those caches go stale
+                    if let Some(language) = Language::from_tag(tag).ok().filter(|&l| l != Language::English) {
+                        hasher.update(&[0xfd]);
+                        hasher.update(ModelParams::builtin_bytes_for(language));
+                    }
                 }
                 let hash = *hasher.finalize().as_bytes();
                 // A scripted line's cache must also say where the script was followed (version 1
@@ -317,6 +323,29 @@ mod tests {
         c.keys.push(CutsceneKey::from_pose(3.0, &FacePose::NEUTRAL));
         c.save(&path).unwrap();
         assert!(matches!(PreparedCutscene::load(&path), Err(CutsceneError::KeyOutside { .. })));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_french_lines_cache_holds_and_knows_its_language() {
+        let dir = dir("cache_fr");
+        std::fs::write(dir.join("line.wav"), wav(1.0)).unwrap();
+        let mut c = Cutscene::new("c.glb");
+        c.audio = Some("line.wav".into());
+        c.language = Some("fr".into());
+        c.lip_sync = LipSyncSource::Analyze { calibration: None, cache: Some("line.mouth".into()) };
+        let path = dir.join("a.cutscene.ron");
+        c.save(&path).unwrap();
+        let (first, report) = PreparedCutscene::load(&path).unwrap();
+        assert!(!report.cache_hit);
+        let (second, report) = PreparedCutscene::load(&path).unwrap();
+        assert!(report.cache_hit, "the model's bytes hash the same each time");
+        assert_eq!(**second.mouth().unwrap(), **first.mouth().unwrap());
+        // the same audio as an English line: another model, so not this cache
+        c.language = Some("en".into());
+        c.save(&path).unwrap();
+        let (_, report) = PreparedCutscene::load(&path).unwrap();
+        assert!(!report.cache_hit);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -228,9 +228,16 @@ impl ModelParams {
     /// speech in French, Spanish, German, Italian and Portuguese, which hears their sounds
     /// better but English dev a little worse (README, "The no-script model across languages").
     pub fn builtin_for(language: Language) -> ModelParams {
+        // both shipped byte strings are checked by a unit test
+        ModelParams::from_bytes(ModelParams::builtin_bytes_for(language)).expect("the built-in lip-sync models are valid")
+    }
+
+    /// The bytes of [`ModelParams::builtin_for`]`(language)`, for caches that must know which
+    /// model made them.
+    pub(crate) fn builtin_bytes_for(language: Language) -> &'static [u8] {
         match language {
-            Language::English => ModelParams::builtin(),
-            _ => ModelParams::from_bytes(BUILTIN_MULTILINGUAL_MODEL).expect("the built-in multilingual lip-sync model is valid"),
+            Language::English => BUILTIN_MODEL,
+            _ => BUILTIN_MULTILINGUAL_MODEL,
         }
     }
 
