@@ -15,23 +15,14 @@ follows the noise of a real recording.
 Needs numpy and sox (Debian `sox`).
 """
 import os
-import subprocess
 import sys
-import tempfile
-import wave
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from silver_align import read_audio, read_manifest  # noqa: E402
+
 RATE = 16000
-
-
-def read_audio(path):
-    with tempfile.TemporaryDirectory() as tmp:
-        out = os.path.join(tmp, "a.wav")
-        subprocess.run(["sox", "-V1", "-G", path, "-r", str(RATE), "-c", "1", "-b", "16", out], check=True)
-        with wave.open(out) as w:
-            data = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2").astype(np.float64)
-    return data / 32768.0
 
 
 def levels(samples, fps):
@@ -67,12 +58,8 @@ def main():
     over_floor = float(args[args.index("--over-floor-db") + 1]) if "--over-floor-db" in args else None
     fps = int(args[args.index("--fps") + 1]) if "--fps" in args else 30
     os.makedirs(out, exist_ok=True)
-    base = os.path.dirname(os.path.abspath(manifest))
-    for line in open(manifest, encoding="utf-8"):
-        if line.startswith("#") or not line.strip():
-            continue
-        ident, _, audio = line.rstrip("\n").split("\t")[:3]
-        samples = read_audio(os.path.join(base, audio))
+    for ident, _, audio in read_manifest(manifest):
+        samples = read_audio(audio, RATE)
         with open(os.path.join(out, ident + ".tsv"), "w") as f:
             db, floor = levels(samples, fps)
             f.write(cues(db, floor, threshold, over_floor, fps, len(samples) / RATE))

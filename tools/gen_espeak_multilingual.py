@@ -98,6 +98,34 @@ def mouth_phones(name, inventory, unknown):
     return out
 
 
+PAUSES = ("_", "", "_:", "_!", "||", "|")
+
+
+def phone_rows(events, end, rate, inventory, unknown):
+    """espeak-ng's phoneme events (`(sample, IPA name)`) as `(start, end, ARPAbet phone)` rows in
+    seconds, `sil` for pauses (merged), a phone-less event (a glottal stop) lengthening the one
+    before it."""
+    rows = []
+    for k, (at, name) in enumerate(events):
+        start = at / rate
+        stop = events[k + 1][0] / rate if k + 1 < len(events) else end
+        if stop <= start:
+            continue
+        phones = ["sil"] if name.strip() in PAUSES else mouth_phones(name, inventory, unknown)
+        if not phones:
+            if rows:
+                rows[-1] = (rows[-1][0], stop, rows[-1][2])  # the glottal stop: the previous phone goes on
+            continue
+        step = (stop - start) / len(phones)
+        for j, p in enumerate(phones):
+            s, e = start + j * step, start + (j + 1) * step
+            if rows and rows[-1][2] == p == "sil":
+                rows[-1] = (rows[-1][0], e, p)
+            else:
+                rows.append((s, e, p))
+    return rows
+
+
 def main():
     args = sys.argv[1:]
     if not args:
@@ -191,24 +219,7 @@ def main():
             gain = 10 ** (-rng.uniform(0.0, 30.0) / 20)
             samples = [int(round(x * gain)) for x in samples]
         end = len(samples) / rate
-        rows = []
-        for k, (at, name) in enumerate(events):
-            start = at / rate
-            stop = events[k + 1][0] / rate if k + 1 < len(events) else end
-            if stop <= start:
-                continue
-            phones = ["sil"] if name.strip() in ("_", "", "_:", "_!", "||", "|") else mouth_phones(name, inventory, unknown)
-            if not phones:
-                if rows:
-                    rows[-1] = (rows[-1][0], stop, rows[-1][2])  # the glottal stop: the previous phone goes on
-                continue
-            step = (stop - start) / len(phones)
-            for j, p in enumerate(phones):
-                s, e = start + j * step, start + (j + 1) * step
-                if rows and rows[-1][2] == p == "sil":
-                    rows[-1] = (rows[-1][0], e, p)
-                else:
-                    rows.append((s, e, p))
+        rows = phone_rows(events, end, rate, inventory, unknown)
         if rows and rows[0][0] > 0:
             rows.insert(0, (0.0, rows[0][0], "sil"))
         ident = "m%05d" % u

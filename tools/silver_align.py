@@ -35,7 +35,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from gen_espeak_corpus import (  # noqa: E402
     AUDIO_OUTPUT_SYNCHRONOUS, CALLBACK, ENDPAUSE, EVENT_PHONEME, POS_CHARACTER)
-from gen_espeak_multilingual import INIT, mouth_phones, read_inventory  # noqa: E402
+from gen_espeak_multilingual import INIT, phone_rows, read_inventory  # noqa: E402
 
 RATE = 8000  # every signal is compared at telephone rate, the narrowest band of the recordings
 HOP = 80  # 10 ms
@@ -46,14 +46,13 @@ CEPS = 13
 FPS = 30
 PAUSE_COST = float(os.environ.get('SILVER_PAUSE_COST', '10'))
 CLOSED = {"P", "B", "M", "sil"}
-PAUSES = ("_", "", "_:", "_!", "||", "|")
 
 
-def read_audio(path):
-    """Mono float samples at RATE (sox resamples and decodes any format it knows)."""
+def read_audio(path, rate=RATE):
+    """Mono float samples at `rate` (sox resamples and decodes any format it knows)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "a.wav")
-        subprocess.run(["sox", "-V1", "-G", path, "-r", str(RATE), "-c", "1", "-b", "16", out], check=True)
+        subprocess.run(["sox", "-V1", "-G", path, "-r", str(rate), "-c", "1", "-b", "16", out], check=True)
         with wave.open(out) as w:
             data = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2").astype(np.float64)
     return data / 32768.0
@@ -182,26 +181,9 @@ EXTRA = {"ᵻ": ["IH"], "\u0329": [], "\u032a": []}
 
 
 def synthetic_rows(events, duration, rate, inventory, unknown):
-    """espeak-ng's events as (start, end, ARPAbet phone) in the synthetic speech's seconds."""
-    rows = []
-    events = [(0, "_")] + events  # the synthetic speech starts with its own silence
-    for k, (at, name) in enumerate(events):
-        start = at / rate
-        stop = events[k + 1][0] / rate if k + 1 < len(events) else duration
-        if stop <= start:
-            continue
-        phones = ["sil"] if name.strip() in PAUSES else mouth_phones(name, inventory, unknown)
-        if not phones:
-            if rows:
-                rows[-1] = (rows[-1][0], stop, rows[-1][2])
-            continue
-        width = (stop - start) / len(phones)
-        for j, p in enumerate(phones):
-            s, e = start + j * width, start + (j + 1) * width
-            if rows and rows[-1][2] == p == "sil":
-                rows[-1] = (rows[-1][0], e, p)
-            else:
-                rows.append((s, e, p))
+    """espeak-ng's events as (start, end, ARPAbet phone) in the synthetic speech's seconds, from
+    its own leading silence to a closing one."""
+    rows = phone_rows([(0, "_")] + events, duration, rate, inventory, unknown)
     if rows and rows[-1][2] != "sil":
         rows.append((rows[-1][1], duration, "sil"))
     return rows
@@ -246,6 +228,18 @@ def silver(speaker, voice, text, audio_path, inventory, unknown, rng):
     if out:
         out[-1] = (out[-1][0], duration, out[-1][2])
     return out, cost, duration
+
+
+def read_manifest(path):
+    """A manifest's `(id, phones, audio)` rows, paths made absolute (relative ones are to its folder)."""
+    base = os.path.dirname(os.path.abspath(path))
+    rows = []
+    for line in open(path, encoding="utf-8"):
+        if line.startswith("#") or not line.strip():
+            continue
+        ident, phones, audio = line.rstrip("\n").split("\t")[:3]
+        rows.append((ident, os.path.join(base, phones), os.path.join(base, audio)))
+    return rows
 
 
 def read_phones(path):
@@ -308,21 +302,16 @@ def main():
                 if text:
                     items.append((stem, os.path.abspath(os.path.join(folder, name)), language, text, None))
     else:
-        manifest = opt("--manifest")
-        base = os.path.dirname(os.path.abspath(manifest))
         scripts = {}
         for line in open(opt("--transcripts"), encoding="utf-8"):
             if line.startswith("#") or not line.strip():
                 continue
             p = line.rstrip("\n").split("\t")
             scripts[p[0]] = (p[1], p[2]) if len(p) >= 3 else (language, p[1])
-        for line in open(manifest, encoding="utf-8"):
-            if line.startswith("#") or not line.strip():
-                continue
-            p = line.rstrip("\n").split("\t")
-            if p[0] in scripts:
-                lang, text = scripts[p[0]]
-                items.append((p[0], os.path.join(base, p[2]), lang, text, read_phones(os.path.join(base, p[1]))))
+        for ident, phones, audio in read_manifest(opt("--manifest")):
+            if ident in scripts:
+                lang, text = scripts[ident]
+                items.append((ident, audio, lang, text, read_phones(phones)))
     inventory = dict(read_inventory(), **EXTRA)
     speaker = Speaker()
     rng = np.random.default_rng(1)
