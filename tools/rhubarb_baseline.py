@@ -40,7 +40,7 @@ def fetch(out):
 def run_one(rhubarb, recognizer, ident, audio, out, text):
     with tempfile.TemporaryDirectory() as tmp:
         wav = os.path.join(tmp, "a.wav")
-        subprocess.run(["sox", "-V1", "-G", audio, "-r", "16000", "-c", "1", "-b", "16", wav], check=True)
+        subprocess.run(["sox", "-R", "-V1", "-G", audio, "-r", "16000", "-c", "1", "-b", "16", wav], check=True)
         dialog = []
         if text is not None:
             with open(os.path.join(tmp, "dialog.txt"), "w", encoding="utf-8") as f:

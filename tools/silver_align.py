@@ -52,7 +52,7 @@ def read_audio(path, rate=RATE):
     """Mono float samples at `rate` (sox resamples and decodes any format it knows)."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "a.wav")
-        subprocess.run(["sox", "-V1", "-G", path, "-r", str(rate), "-c", "1", "-b", "16", out], check=True)
+        subprocess.run(["sox", "-R", "-V1", "-G", path, "-r", str(rate), "-c", "1", "-b", "16", out], check=True)
         with wave.open(out) as w:
             data = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2").astype(np.float64)
     return data / 32768.0
