@@ -3,8 +3,8 @@
 dynamic time warping: espeak-ng speaks the script in its language with exact phoneme times, and
 the synthetic speech is warped onto the recording (MFCCs, DTW); the phone times follow the warp.
 
-usage: silver_align.py OUT_DIR --dir DIR --language LANG [--voice VOICE]
-       silver_align.py OUT_DIR --manifest M --transcripts T [--voice en-us]
+usage: silver_align.py OUT_DIR --dir DIR --language LANG [--voice VOICE] [--stop-onsets]
+       silver_align.py OUT_DIR --manifest M --transcripts T [--voice en-us] [--stop-onsets]
 
 --dir reads DIR/NAME.wav with its script DIR/NAME.txt (the layout of tools/fetch_real_speech.py);
 --manifest reads an aligned set (`id<TAB>phones.tsv<TAB>audio`) and its transcripts
@@ -14,6 +14,10 @@ for pauses), OUT_DIR/silver.manifest and OUT_DIR/transcripts.tsv (`id<TAB>langua
 `lipsync_benchmark --manifest --transcripts` reads, and with --manifest OUT_DIR/agreement.tsv: per
 file, the share of 30 fps frames on which the silver and the real alignment agree on the phone and
 on "lips closed" (P B M and silence) and the median boundary offset of the closed stretches.
+
+--stop-onsets starts each synthetic stop at its closure before the warp (`tools/stop_onsets.py`:
+espeak-ng's events start a stop at its burst, leaving the closure's silence in the phone before),
+so a closure is labelled as the stop, as a forced alignment of real speech labels it.
 
 Why it is independent of the crate's analysis: the phones come from espeak-ng's own
 pronunciation rules (not the crate's lexicons) and the times from a warp of plain MFCCs (not the
@@ -200,13 +204,18 @@ def resample(samples, rate):
         return read_audio(src)
 
 
-def silver(speaker, voice, text, audio_path, inventory, unknown, rng):
+def silver(speaker, voice, text, audio_path, inventory, unknown, rng, stop_onsets=False):
     real = read_audio(audio_path)
     synth, rate, events = speaker.speak(voice, text)
     pad = np.zeros(int(0.1 * rate))  # a stretch of silence at each end for the recording's own
     synth = np.concatenate([pad, synth, pad])
     events = [(at + len(pad), name) for at, name in events]
     rows = synthetic_rows(events, len(synth) / rate, rate, inventory, unknown)
+    if stop_onsets:
+        import stop_onsets as onsets  # imports this module's readers, so not at the top
+
+        rows, _ = onsets.move_onsets(rows, synth, rate, 10 ** (onsets.QUIET_DBFS / 20), onsets.STOPS)
+        rows = [tuple(r) for r in rows]
     synth8 = resample(synth, rate)
     pairs, cost = dtw(features(synth8, rng), features(real, rng), PAUSE_COST)
     duration = len(real) / RATE
@@ -317,7 +326,7 @@ def main():
     rng = np.random.default_rng(1)
     unknown, manifest_rows, script_rows, agree = {}, [], [], []
     for ident, audio, lang, text, gold in items:
-        rows, cost, duration = silver(speaker, voice, text, audio, inventory, unknown, rng)
+        rows, cost, duration = silver(speaker, voice, text, audio, inventory, unknown, rng, "--stop-onsets" in args)
         with open(os.path.join(out, ident + ".phones.tsv"), "w") as f:
             f.write("".join("%.4f\t%.4f\t%s\n" % r for r in rows))
         manifest_rows.append("%s\t%s.phones.tsv\t%s" % (ident, ident, audio))
