@@ -88,10 +88,12 @@ pub struct AlignParams {
     /// When more than this share of the words' time fits poorly, the whole line falls back
     /// (the script is not this line's).
     pub whole_fallback_share: f32,
-    /// Frames that a closed-lips stretch (P/B/M, a pause) gives up on each side to a
-    /// neighbouring vowel (boundaries are uncertain by a frame or two, and lips shown closed on
-    /// a vowel are the worse error), keeping at least two frames.
+    /// Frames that a closed-lips stretch gives up on a side where a P/B/M meets a neighbouring
+    /// vowel (boundaries are uncertain by a frame or two, and lips shown closed on a vowel are
+    /// the worse error), keeping at least two frames.
     pub closure_trim: usize,
+    /// The same where a pause meets a vowel.
+    pub pause_trim: usize,
     /// Unscripted speech inside a pause falls back when it lasts at least this many frames.
     pub unscripted_frames: usize,
     /// Shape choice: score of showing closed lips for closed phones (and open for open ones).
@@ -162,12 +164,13 @@ impl AlignParams {
     /// other languages closed lips heard within a frame of an aligned P/B/M shown too
     /// ([`AlignParams::heard_closure_reach`] 1): their model
     /// ([`ModelParams::builtin_for`](super::ModelParams::builtin_for)) hears closures well
-    /// enough to say when they happen (chosen on generated speech; README, "Lip-sync in other
-    /// languages").
+    /// enough to say when they happen; and two frames of a P/B/M next to a vowel go to the vowel
+    /// ([`AlignParams::closure_trim`] 2), where the script's closures otherwise reach into
+    /// vowels (chosen on generated speech; README, "Lip-sync in other languages").
     pub fn for_language(language: Language) -> AlignParams {
         match language {
             Language::English => AlignParams::default(),
-            _ => AlignParams { heard_closure_reach: 1, ..AlignParams::default() },
+            _ => AlignParams { heard_closure_reach: 1, closure_trim: 2, ..AlignParams::default() },
         }
     }
 }
@@ -190,6 +193,7 @@ impl Default for AlignParams {
             fit_context: 2,
             whole_fallback_share: 0.3,
             closure_trim: 1,
+            pause_trim: 1,
             unscripted_frames: 1,
             closed_bonus: 0.5,
             bilabial_bonus: 1.0,
@@ -1319,11 +1323,12 @@ fn closes(l: &Label) -> bool {
     }
 }
 
-/// Gives up to `trim` frames of each closed run to a neighbouring vowel (see
-/// [`AlignParams::closure_trim`]).
-fn trim_closures(labels: &[Label], trim: usize) -> Vec<Label> {
+/// Gives up to [`AlignParams::closure_trim`] frames of each closed run to a neighbouring vowel
+/// where the run's edge is a P/B/M, [`AlignParams::pause_trim`] where it is a pause.
+fn trim_closures(labels: &[Label], p: &AlignParams) -> Vec<Label> {
     let mut out = labels.to_vec();
     let vowel_at = |i: usize| matches!(labels[i], Label::Phone(ph, _) if is_vowel_phone(ph));
+    let trim_at = |i: usize| if is_bilabial(&labels[i]) { p.closure_trim } else { p.pause_trim };
     let mut t = 0;
     while t < labels.len() {
         if !closes(&labels[t]) {
@@ -1334,11 +1339,13 @@ fn trim_closures(labels: &[Label], trim: usize) -> Vec<Label> {
         while end < labels.len() && closes(&labels[end]) {
             end += 1;
         }
-        let give = trim.min((end - t).saturating_sub(2) / 2);
+        let keep = (end - t).saturating_sub(2) / 2;
         if t > 0 && vowel_at(t - 1) {
+            let give = trim_at(t).min(keep);
             out[t..t + give].iter_mut().for_each(|l| *l = labels[t - 1]);
         }
         if end < labels.len() && vowel_at(end) {
+            let give = trim_at(end - 1).min(keep);
             out[end - give..end].iter_mut().for_each(|l| *l = labels[end]);
         }
         t = end;
@@ -1441,7 +1448,7 @@ type FrameTarget = ([f32; PhoneGroup::COUNT], [f32; MouthShape::COUNT], f32, [f3
 fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource], p: &AlignParams) {
     let t_len = frames.len();
     let heard_closed: Vec<bool> = frames.iter().map(shows_closed).collect();
-    let labels = &place_closures(&trim_closures(labels, p.closure_trim), &heard_closed, source, p);
+    let labels = &place_closures(&trim_closures(labels, p), &heard_closed, source, p);
     let phone_of = |t: usize| match labels[t] {
         Label::Phone(ph, _) => Some(ph.name()),
         _ => None,

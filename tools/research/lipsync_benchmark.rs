@@ -128,6 +128,7 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "reference_min_frames" => p.reference_min_frames = v as usize,
         "whole_fallback_share" => p.whole_fallback_share = v,
         "closure_trim" => p.closure_trim = v as usize,
+        "pause_trim" => p.pause_trim = v as usize,
         "closed_bonus" => p.closed_bonus = v,
         "bilabial_bonus" => p.bilabial_bonus = v,
         "shape_jaw_weight" => p.shape_jaw_weight = v,
