@@ -1,7 +1,8 @@
 //! [`Language`]: the language a voice line is spoken in, from its BCP-47 tag. It chooses the
 //! script's lexicon and letter-to-sound rules (English: CMUdict; French, Spanish, German, Italian,
 //! Portuguese: gruut's Wiktionary lexicons in IPA) and its spelling rules (numbers, elisions,
-//! filled pauses). Any other tag is a typed error naming the supported ones rather than a script
+//! filled pauses). Portuguese comes in two: European (`pt`, `pt-PT`) and Brazilian (`pt-BR`),
+//! which share the lexicon and differ in its vowels. Any other tag is a typed error naming the supported ones rather than a script
 //! silently read with another language's spelling. Imports nothing of the crate.
 
 /// The language of a voice line.
@@ -19,8 +20,11 @@ pub enum Language {
     German,
     /// Italian (`it`).
     Italian,
-    /// Portuguese (`pt`).
+    /// European Portuguese (`pt`, `pt-PT`: unstressed vowels reduced, `t` and `d` never
+    /// palatalised, as espeak-ng's `pt` voice and Steam's "Portuguese" speak it).
     Portuguese,
+    /// Brazilian Portuguese (`pt-BR`).
+    BrazilianPortuguese,
 }
 
 /// A language tag that cannot be used.
@@ -43,19 +47,29 @@ pub enum LanguageError {
 }
 
 impl Language {
-    /// The primary subtags of the supported languages.
-    pub const SUPPORTED: &'static [&'static str] = &["en", "fr", "es", "de", "it", "pt"];
+    /// The tags of the supported languages ([`Language::tag`]).
+    pub const SUPPORTED: &'static [&'static str] = &["en", "fr", "es", "de", "it", "pt", "pt-BR"];
 
     /// Every supported language, in the order of [`Language::SUPPORTED`].
-    pub const ALL: [Language; 6] =
-        [Language::English, Language::French, Language::Spanish, Language::German, Language::Italian, Language::Portuguese];
+    pub const ALL: [Language; 7] = [
+        Language::English,
+        Language::French,
+        Language::Spanish,
+        Language::German,
+        Language::Italian,
+        Language::Portuguese,
+        Language::BrazilianPortuguese,
+    ];
 
-    /// The language of a BCP-47 tag; only the primary subtag decides (`en-GB` and `en-US` are
-    /// English), case-insensitively, and `_` is read as `-`.
+    /// The language of a BCP-47 tag; the primary subtag decides (`en-GB` and `en-US` are
+    /// English), but for Portuguese the region `BR` picks Brazilian; case-insensitively, and `_`
+    /// is read as `-`.
     pub fn from_tag(tag: &str) -> Result<Language, LanguageError> {
         let normal = tag.trim().replace('_', "-").to_ascii_lowercase();
         let mut subtags = normal.split('-');
         let primary = subtags.next().unwrap_or_default();
+        // a region is the first two-letter subtag after the primary (`pt-BR`, `pt-Latn-BR`)
+        let region = normal.split('-').skip(1).find(|s| s.len() == 2);
         let well_formed = (2..=3).contains(&primary.len())
             && primary.bytes().all(|b| b.is_ascii_lowercase())
             && subtags.all(|s| (1..=8).contains(&s.len()) && s.bytes().all(|b| b.is_ascii_alphanumeric()));
@@ -68,6 +82,7 @@ impl Language {
             "es" | "spa" => Ok(Language::Spanish),
             "de" | "deu" | "ger" => Ok(Language::German),
             "it" | "ita" => Ok(Language::Italian),
+            "pt" | "por" if region == Some("br") => Ok(Language::BrazilianPortuguese),
             "pt" | "por" => Ok(Language::Portuguese),
             _ => Err(LanguageError::Unsupported { tag: tag.to_string() }),
         }
@@ -82,6 +97,7 @@ impl Language {
             Language::German => "de",
             Language::Italian => "it",
             Language::Portuguese => "pt",
+            Language::BrazilianPortuguese => "pt-BR",
         }
     }
 
@@ -94,6 +110,16 @@ impl Language {
             Language::German => "German",
             Language::Italian => "Italian",
             Language::Portuguese => "Portuguese",
+            Language::BrazilianPortuguese => "Brazilian Portuguese",
+        }
+    }
+
+    /// The language whose spelling rules (numbers, elisions, fillers) and lexicon this one uses:
+    /// itself, but European Portuguese's for Brazilian.
+    pub(crate) fn spelling(self) -> Language {
+        match self {
+            Language::BrazilianPortuguese => Language::Portuguese,
+            other => other,
         }
     }
 }
@@ -128,12 +154,16 @@ mod tests {
     fn other_and_broken_tags_are_typed_errors() {
         assert!(matches!(Language::from_tag("nl-NL"), Err(LanguageError::Unsupported { .. })));
         let message = Language::from_tag("ru").unwrap_err().to_string();
-        assert!(message.contains("\"ru\"") && message.contains("supported: en, fr, es, de, it, pt"), "{message}");
+        assert!(message.contains("\"ru\"") && message.contains("supported: en, fr, es, de, it, pt, pt-BR"), "{message}");
         for (language, tag) in Language::ALL.iter().zip(Language::SUPPORTED) {
             assert_eq!(Language::from_tag(tag), Ok(*language));
             assert_eq!(language.tag(), *tag);
         }
-        assert_eq!(Language::from_tag("pt-BR"), Ok(Language::Portuguese));
+        assert_eq!(Language::from_tag("pt-BR"), Ok(Language::BrazilianPortuguese));
+        assert_eq!(Language::from_tag("pt_br"), Ok(Language::BrazilianPortuguese));
+        assert_eq!(Language::from_tag("pt-Latn-BR"), Ok(Language::BrazilianPortuguese));
+        assert_eq!(Language::from_tag("pt-PT"), Ok(Language::Portuguese));
+        assert_eq!(Language::from_tag("pt-AO"), Ok(Language::Portuguese));
         assert_eq!(Language::from_tag("fr_CA"), Ok(Language::French));
         for tag in ["", "e", "english", "en--GB", "12", "en-toolongsubtag", "é"] {
             assert!(matches!(Language::from_tag(tag), Err(LanguageError::Malformed { .. })), "{tag}");

@@ -136,7 +136,7 @@ impl Lexicon {
             Language::Spanish => (1, BUILTIN_ES),
             Language::German => (2, BUILTIN_DE),
             Language::Italian => (3, BUILTIN_IT),
-            Language::Portuguese => (4, BUILTIN_PT),
+            Language::Portuguese | Language::BrazilianPortuguese => (4, BUILTIN_PT),
         };
         // The shipped bytes are checked by a unit test; failing here would be a build defect.
         LEXICONS[slot].get_or_init(|| Lexicon::from_bytes(bytes).expect("a built-in pronouncing dictionary is valid"))

@@ -64,16 +64,19 @@ const ENCLITICS: &[(Language, &str, &str)] = &[(German, "s", "s")];
 
 /// A filled pause of `language` and its IPA.
 pub(super) fn filler(language: Language, word: &str) -> Option<&'static str> {
+    let language = language.spelling();
     FILLERS.iter().find(|(l, words, _)| l.is_none_or(|l| l == language) && words.contains(&word)).map(|(_, _, ipa)| *ipa)
 }
 
 /// The IPA of an elided word before an apostrophe (`l'` in `l'homme`, `qu'` in `qu'il`).
 pub(super) fn elision(language: Language, prefix: &str) -> Option<&'static str> {
+    let language = language.spelling();
     ELISIONS.iter().find(|(l, w, _)| *l == language && *w == prefix).map(|(_, _, ipa)| *ipa)
 }
 
 /// The IPA of a clitic after an apostrophe that is not a word of its own (German `geht's`).
 pub(super) fn enclitic(language: Language, suffix: &str) -> Option<&'static str> {
+    let language = language.spelling();
     ENCLITICS.iter().find(|(l, w, _)| *l == language && *w == suffix).map(|(_, _, ipa)| *ipa)
 }
 
@@ -299,7 +302,7 @@ pub(super) fn cardinal(language: Language, n: u64, out: &mut Vec<String>) {
         Language::Spanish => spanish(n),
         Language::German => german(n),
         Language::Italian => italian(n),
-        Language::Portuguese => portuguese(n),
+        Language::Portuguese | Language::BrazilianPortuguese => portuguese(n),
         Language::English => {
             english_cardinal(n, out);
             return;
@@ -315,7 +318,7 @@ pub(super) fn number_words(language: Language) -> (&'static str, &'static str, &
         Language::Spanish => ("coma", "por ciento", "menos"),
         Language::German => ("komma", "prozent", "minus"),
         Language::Italian => ("virgola", "per cento", "meno"),
-        Language::Portuguese => ("vírgula", "por cento", "menos"),
+        Language::Portuguese | Language::BrazilianPortuguese => ("vírgula", "por cento", "menos"),
         Language::English => ("point", "percent", "minus"),
     }
 }

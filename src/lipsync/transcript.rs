@@ -34,7 +34,7 @@
 
 use super::language::Language;
 use super::lexicon::{Lexicon, PhoneSource};
-use super::phones::Phone;
+use super::phones::{Phone, is_vowel};
 use super::{ipa, spelling};
 
 /// Longest script accepted, in words (about 6 hours of speech): a line, a scene or a chapter,
@@ -270,6 +270,9 @@ impl Transcript {
         if language == Language::Spanish {
             spanish_approximants(&mut words);
         }
+        if matches!(language, Language::Portuguese | Language::BrazilianPortuguese) {
+            portuguese_vowels(&mut words, language == Language::Portuguese);
+        }
         Ok(Transcript { words, language })
     }
 
@@ -496,6 +499,84 @@ fn spanish_approximants(words: &mut [ScriptWord]) {
     }
 }
 
+/// Portuguese vowels from the spelling. The lexicon (gruut's) is Brazilian and writes every /a/
+/// as [ɐ], whose mouth (AH) is half open; stressed /a/ is open [a] (`casa` [ˈkazɐ], `está`,
+/// `almoçar`), so the stressed one becomes AA, in both. European Portuguese (`pt`) also closes
+/// unstressed /o/ before the stress to [u] (`bonito` [buˈnitu]) and a final `-e` to [ɨ]
+/// (`tarde` [ˈtaɾdɨ], IH), and never palatalises /t d/ before [i] (`gente` [ˈʒẽtɨ], not
+/// [ˈʒẽtʃi]). Stress follows the spelling: an acute, grave, circumflex or tilde accent marks it
+/// (the last two a nasal or closed vowel, which keeps AH); else words ending in a vowel, `-s`
+/// after one, `-am`, `-em` or `-ens` stress their next-to-last vowel and the others their last.
+/// An /a/ before a nasal consonant stays AH (`cama` [ˈkɐmɐ], `branco`), and an unaccented word of
+/// one vowel ending in one (`a`, `da`, `mas`: clitics) and `para`, `pela`, `pelo` are left
+/// unstressed.
+fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
+    /// Words of two vowels said unstressed before the next word.
+    const UNSTRESSED_PT: [&str; 4] = ["para", "pela", "pelas", "pelo"];
+    let is_vowel_letter = |c: char| "aeiouáàâãéêíóôõúü".contains(c);
+    let [ah, aa, ow, uw, iy, ih] = ["AH", "AA", "OW", "UW", "IY", "IH"].map(|p| Phone::parse(p).expect("ARPAbet"));
+    for word in words.iter_mut() {
+        if !matches!(word.kind, WordKind::Spoken(_)) {
+            continue;
+        }
+        let letters: Vec<char> = word.text.chars().filter(|c| c.is_alphabetic()).collect();
+        if european {
+            // /t d/ stay plain before [i]: the lexicon's t ʃ and d ʒ there are Brazilian
+            let mut i = 0;
+            while i + 2 < word.phones.len() {
+                let pair = (word.phones[i].name(), word.phones[i + 1].name());
+                if word.phones[i + 2] == iy && matches!(pair, ("T", "SH") | ("D", "ZH")) {
+                    word.phones.remove(i + 1);
+                }
+                i += 1;
+            }
+        }
+        let nuclei: Vec<usize> = (0..word.phones.len()).filter(|&i| is_vowel(word.phones[i].name())).collect();
+        // vowel-letter groups as (first, end) letter indices; u after q or g is a glide
+        let mut groups: Vec<(usize, usize)> = Vec::new();
+        for (k, &c) in letters.iter().enumerate() {
+            let vowel = is_vowel_letter(c) && !(c == 'u' && k > 0 && matches!(letters[k - 1], 'q' | 'g'));
+            match groups.last_mut() {
+                Some(g) if vowel && g.1 == k => g.1 = k + 1,
+                _ if vowel => groups.push((k, k + 1)),
+                _ => {}
+            }
+        }
+        // the spelling's syllables must be the phones' (not so in a hiatus, `dia`, or a lexicon
+        // slip, `aqui` ɐ k j): then the stressed group is the stressed phone
+        if groups.len() != nuclei.len() || UNSTRESSED_PT.contains(&word.text.as_str()) {
+            continue;
+        }
+        let group_of = |marks: &str| groups.iter().position(|&(a, b)| letters[a..b].iter().any(|&c| marks.contains(c)));
+        let text: String = letters.iter().collect();
+        let stem = text.strip_suffix('s').unwrap_or(&text);
+        let penultimate = stem.ends_with(['a', 'e', 'o']) || ["am", "em", "ens"].iter().any(|e| text.ends_with(e));
+        let stressed = group_of("áàéíóú")
+            .or_else(|| group_of("âêôãõ"))
+            .or_else(|| groups.len().checked_sub(if penultimate { 2 } else { 1 }));
+        let Some(k) = stressed else { continue };
+        let (first, end) = groups[k];
+        // a circumflex or tilde, or an m or n after it, makes the vowel nasal or closed
+        let nasal = letters[first..end].iter().any(|&c| "âêôãõ".contains(c)) || matches!(letters.get(end), Some('m' | 'n'));
+        let at = nuclei[k];
+        if word.phones[at] == ah && !nasal {
+            word.phones[at] = aa;
+        }
+        if european {
+            // unstressed /o/ is [u], but not as the word's first sound (`obrigado` [ɔbɾiˈɣadu])
+            for (j, &at) in nuclei.iter().enumerate() {
+                if j != k && at != 0 && word.phones[at] == ow {
+                    word.phones[at] = uw;
+                }
+            }
+            let final_e = letters.last() == Some(&'e') || letters.ends_with(&['e', 's']);
+            if final_e && k + 1 < nuclei.len() && word.phones[nuclei[nuclei.len() - 1]] == iy {
+                word.phones[nuclei[nuclei.len() - 1]] = ih;
+            }
+        }
+    }
+}
+
 /// A lower-case word's phones from the dictionary, else from the rules.
 fn pronounce_in(lexicon: &Lexicon, word: &str) -> (Vec<Phone>, PhoneSource) {
     match lexicon.lookup(word) {
@@ -633,6 +714,21 @@ mod tests {
         assert_eq!(words(&it), "dell' arte un po di ventitré pizze");
         let pt = Transcript::parse_in("Não sei, hã, são 2010 coisas.", Language::Portuguese).unwrap();
         assert_eq!(words(&pt), "não sei hã são dois mil e dez coisas");
+        // Portuguese: the stressed /a/ opens (not before a nasal, not in a clitic), and European
+        // Portuguese closes unstressed /o/ and final -e and keeps t d plain before [i]
+        let pt = |text: &str, language: Language| phones(&Transcript::parse_in(text, language).unwrap());
+        assert_eq!(pt("casa", Language::BrazilianPortuguese), "K AA Z AH");
+        assert_eq!(pt("está", Language::BrazilianPortuguese), "EY S T AA");
+        assert_eq!(pt("cama", Language::BrazilianPortuguese), "K AH M AH");
+        assert_eq!(pt("a casa da mãe", Language::BrazilianPortuguese), "AH K AA Z AH D AH M AH Y");
+        assert_eq!(pt("bonito", Language::BrazilianPortuguese), "B OW N IY T UW");
+        assert_eq!(pt("bonito", Language::Portuguese), "B UW N IY T UW");
+        assert_eq!(pt("almoçar", Language::Portuguese), "AH W M UW S AA R");
+        assert_eq!(pt("obrigado", Language::Portuguese), "OW B D IY G AA D UW");
+        assert_eq!(pt("noite", Language::BrazilianPortuguese), "N OW Y T SH IY");
+        assert_eq!(pt("noite", Language::Portuguese), "N OW Y T IH");
+        // a hiatus (dia) or a lexicon slip (aqui ɐ k j) leaves the word as the lexicon has it
+        assert_eq!(pt("aqui", Language::Portuguese), pt("aqui", Language::BrazilianPortuguese));
         // the lips close for the bilabials of each language, and the rounded front vowel rounds
         assert_eq!(phones(&Transcript::parse_in("bonjour", Language::French).unwrap()), "B AO ZH UW R");
         assert_eq!(phones(&Transcript::parse_in("tu", Language::French).unwrap()), "T UW");
