@@ -11,7 +11,7 @@ scored as showing a vowel closed. This tool walks back from each stop's start in
 the audio stays below --quiet-dbfs (RMS) and gives those steps to the stop, keeping at least 10 ms
 of the phone before; stops after a pause are left alone. It prints how many stops moved and by how
 much, and writes OUT_DIR/ID.phones.tsv and OUT_DIR/all.manifest (`id<TAB>phones<TAB>audio`, the
-audio paths absolute). Real recordings with a forced alignment (MFA, the dev set) already count
+audio paths absolute, any further columns kept). Real recordings with a forced alignment (MFA, the dev set) already count
 the closure in the stop; this is for the synthetic sets only. Needs numpy.
 """
 import os
@@ -73,6 +73,12 @@ def main():
     lines = [f"# {manifest} with stop onsets at the closure (tools/stop_onsets.py, {quiet_db:g} dBFS)\n"]
     total = 0
     moved = []
+    # the manifest's further columns (a voice for train_lipsync's --hold-out) are kept
+    extra = {}
+    for line in open(manifest, encoding="utf-8"):
+        if not line.startswith("#") and line.strip():
+            fields = line.rstrip("\n").split("\t")
+            extra[fields[0]] = "".join("\t" + f for f in fields[3:])
     for ident, phones, audio in read_manifest(manifest):
         samples, rate = read_wav(audio)
         rows, moves = move_onsets(read_phones(phones), samples, rate, quiet, stops)
@@ -80,7 +86,7 @@ def main():
         moved += moves
         with open(os.path.join(out, f"{ident}.phones.tsv"), "w") as f:
             f.writelines(f"{s:.4f}\t{e:.4f}\t{p}\n" for s, e, p in rows)
-        lines.append(f"{ident}\t{ident}.phones.tsv\t{os.path.abspath(audio)}\n")
+        lines.append(f"{ident}\t{ident}.phones.tsv\t{os.path.abspath(audio)}{extra.get(ident, '')}\n")
     with open(os.path.join(out, "all.manifest"), "w") as f:
         f.writelines(lines)
     for group in (("P", "B"), ("T", "D", "K", "G")):
