@@ -150,6 +150,12 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
     Ok(options)
 }
 
+/// The revision of how lines in languages other than English are read and aligned (their
+/// pronunciations and alignment constants), which joins their lip-sync cache's hash: when it
+/// changes, such caches go stale and are analysed again. English lines' caches do not hold it.
+/// 2: two-frame closure trim, Portuguese stressed /a/ and European vowels.
+const OTHER_LANGUAGES_REVISION: u8 = 2;
+
 impl PreparedCutscene {
     /// Prepares `cutscene` from the bytes of the files it names (see [`CutsceneInputs`]),
     /// analysing the audio unless a valid cache or a cue file provides the curve.
@@ -211,6 +217,7 @@ impl PreparedCutscene {
                     if let Some(language) = Language::from_tag(tag).ok().filter(|&l| l != Language::English) {
                         hasher.update(&[0xfd]);
                         hasher.update(ModelParams::builtin_bytes_for(language));
+                        hasher.update(&[0xfc, OTHER_LANGUAGES_REVISION]);
                     }
                 }
                 let hash = *hasher.finalize().as_bytes();
@@ -341,6 +348,24 @@ mod tests {
         let (second, report) = PreparedCutscene::load(&path).unwrap();
         assert!(report.cache_hit, "the model's bytes hash the same each time");
         assert_eq!(**second.mouth().unwrap(), **first.mouth().unwrap());
+        // a cache of the previous revision (hashed without it) goes stale
+        let audio = std::fs::read(dir.join("line.wav")).unwrap();
+        let mut old = blake3::Hasher::new();
+        old.update(&audio);
+        old.update(&[0xff]);
+        old.update(&[0xff]);
+        old.update(&[0xfe]);
+        old.update(b"fr");
+        old.update(&[0xfd]);
+        old.update(ModelParams::builtin_bytes_for(Language::French));
+        let mut current = old.clone();
+        std::fs::write(dir.join("line.mouth"), first.mouth().unwrap().to_bytes(old.finalize().as_bytes(), &[])).unwrap();
+        let (_, report) = PreparedCutscene::load(&path).unwrap();
+        assert!(!report.cache_hit, "a cache of the previous revision is analysed again");
+        // (the same bytes with the revision are this revision's hash, so the one above is exact)
+        current.update(&[0xfc, OTHER_LANGUAGES_REVISION]);
+        std::fs::write(dir.join("line.mouth"), first.mouth().unwrap().to_bytes(current.finalize().as_bytes(), &[])).unwrap();
+        assert!(PreparedCutscene::load(&path).unwrap().1.cache_hit);
         // the same audio as an English line: another model, so not this cache
         c.language = Some("en".into());
         c.save(&path).unwrap();

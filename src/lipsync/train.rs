@@ -132,6 +132,13 @@ pub fn augment(utt: &Utterance, rng: &mut Rng) -> Utterance {
 /// voices that choose the decision constants, so they are chosen where the classifier is unsure,
 /// as it is on real recordings).
 pub fn augment_with(utt: &Utterance, rng: &mut Rng, harsh: bool) -> Utterance {
+    augment_full(utt, rng, harsh, 0.0)
+}
+
+/// [`augment_with`], and each pause of at least [`PAUSE_SOUND_MIN_SECONDS`] gets a non-speech
+/// sound with probability `pause_sounds` ([`TrainConfig::pause_sounds`]); with 0 no random draw
+/// is added, so models trained without it are reproduced exactly.
+pub fn augment_full(utt: &Utterance, rng: &mut Rng, harsh: bool, pause_sounds: f32) -> Utterance {
     let rate = INTERNAL_RATE as f32;
     let lead = (rng.range(0.0, 1.2) * rate) as usize;
     let tail = (rng.range(0.05, 0.8) * rate) as usize;
@@ -141,6 +148,9 @@ pub fn augment_with(utt: &Utterance, rng: &mut Rng, harsh: bool) -> Utterance {
         .chain(utt.samples.iter().map(|s| s * gain))
         .chain(std::iter::repeat_n(0.0, tail))
         .collect();
+    if pause_sounds > 0.0 {
+        add_pause_sounds(&mut x, &utt.phones, lead, utt.samples.len(), rng, pause_sounds);
+    }
     // spectral tilt (first-order FIR) and an optional one-pole low-pass (band-limited microphones)
     let tilt = rng.range(-0.5, 0.5);
     let mut previous = 0.0;
@@ -205,6 +215,100 @@ pub fn augment_with(utt: &Utterance, rng: &mut Rng, harsh: bool) -> Utterance {
     Utterance { id: utt.id.clone(), samples: x, phones, speaker: utt.speaker.clone() }
 }
 
+/// Shortest pause (seconds, labelled silence) that [`augment_full`] may put a sound into.
+pub const PAUSE_SOUND_MIN_SECONDS: f64 = 0.3;
+
+/// Puts a non-speech sound into pauses, their label staying silence: real speakers breathe,
+/// cough and smack their lips between phrases, and a model trained on clean synthetic pauses
+/// hears those sounds as speech and opens the mouth there. A breath (half the sounds) is
+/// band-limited noise swelling and fading over 0.2-0.7 s at -24 to -3 dB against the speech; a
+/// cough (three in ten) one or two bursts of noise with a decaying buzz at 0 to +6 dB; lip
+/// smacks (one in five) two to four clicks of a few ms. `lead` is the padding before the
+/// utterance's `utterance_len` samples in `x`.
+fn add_pause_sounds(x: &mut [f32], phones: &[PhoneInterval], lead: usize, utterance_len: usize, rng: &mut Rng, probability: f32) {
+    let rate = INTERNAL_RATE as f32;
+    let speech_rms = {
+        let (sum, count) = x.iter().filter(|v| v.abs() > 1e-5).fold((0.0f64, 0usize), |(s, c), v| (s + (*v as f64).powi(2), c + 1));
+        ((sum / count.max(1) as f64).sqrt() as f32).max(1e-6)
+    };
+    // the pauses in `x`'s samples: the padding before, the labelled ones, the padding after,
+    // joined where they touch
+    let at = |t: f64| lead + (t * rate as f64) as usize;
+    let spoken_end = lead + utterance_len;
+    let mut spans = vec![(0, lead)];
+    spans.extend(phones.iter().filter(|p| p.phone == "sil").map(|p| (at(p.start), at(p.end).min(spoken_end))));
+    spans.push((spoken_end, x.len()));
+    let mut pauses: Vec<(usize, usize)> = Vec::new();
+    for (start, end) in spans {
+        match pauses.last_mut() {
+            Some(last) if start <= last.1 + 1 => last.1 = last.1.max(end),
+            _ => pauses.push((start, end)),
+        }
+    }
+    let margin = (0.05 * rate) as usize;
+    for (start, end) in pauses {
+        let end = end.min(x.len());
+        if end <= start || ((end - start) as f64) < PAUSE_SOUND_MIN_SECONDS * rate as f64 || rng.uniform() >= probability {
+            continue;
+        }
+        let room = end - start - 2 * margin;
+        let kind = rng.uniform();
+        let mut sound = Vec::new();
+        if kind < 0.5 {
+            // breath: low-passed and high-passed noise under a swell
+            let n = ((rng.range(0.2, 0.7) * rate) as usize).min(room);
+            let level = 10f32.powf(rng.range(-24.0, -3.0) / 20.0);
+            let a = (-2.0 * std::f32::consts::PI * rng.range(1500.0, 5000.0) / rate).exp();
+            let (mut low, mut previous) = (0.0, 0.0);
+            for i in 0..n {
+                low = (1.0 - a) * rng.normal() + a * low;
+                let high = low - 0.9 * previous;
+                previous = low;
+                let envelope = (std::f32::consts::PI * i as f32 / n as f32).sin().powf(1.5);
+                sound.push(level * envelope * high);
+            }
+        } else if kind < 0.8 {
+            // cough: a burst, then noise and a buzz decaying
+            let level = 10f32.powf(rng.range(0.0, 6.0) / 20.0);
+            for _ in 0..1 + usize::from(rng.uniform() < 0.5) {
+                let burst = (rng.range(0.02, 0.04) * rate) as usize;
+                let tail = (rng.range(0.08, 0.25) * rate) as usize;
+                let period = (rate / rng.range(100.0, 250.0)) as usize;
+                let decay = (-1.0 / (0.3 * tail as f32)).exp();
+                let mut g = 1.0;
+                let mut buzz = 0.0;
+                for i in 0..burst + tail {
+                    let noise = rng.normal();
+                    let pulse = if i >= burst && (i - burst) % period.max(1) == 0 { 4.0 } else { 0.0 };
+                    buzz = 0.8 * buzz + pulse;
+                    let v = if i < burst { noise } else { g * (0.6 * noise + 0.4 * buzz) };
+                    if i >= burst {
+                        g *= decay;
+                    }
+                    sound.push(level * v);
+                }
+                sound.extend(std::iter::repeat_n(0.0, (rng.range(0.05, 0.15) * rate) as usize));
+            }
+            sound.truncate(room);
+        } else {
+            // lip smacks: a few short clicks
+            let level = 10f32.powf(rng.range(-12.0, 0.0) / 20.0);
+            for _ in 0..2 + (rng.uniform() * 3.0) as usize {
+                let click = (rng.range(0.003, 0.008) * rate) as usize;
+                for i in 0..click {
+                    sound.push(level * rng.normal() * (1.0 - i as f32 / click as f32));
+                }
+                sound.extend(std::iter::repeat_n(0.0, (rng.range(0.03, 0.12) * rate) as usize));
+            }
+            sound.truncate(room);
+        }
+        let at = start + margin + (rng.uniform() * (room - sound.len()) as f32) as usize;
+        for (v, s) in x[at..at + sound.len()].iter_mut().zip(&sound) {
+            *v += speech_rms * s;
+        }
+    }
+}
+
 /// Settings of [`fit`].
 #[derive(Clone, Debug)]
 pub struct TrainConfig {
@@ -234,6 +338,9 @@ pub struct TrainConfig {
     pub jaw_loss_weight: f32,
     /// Share of standardised inputs zeroed at random in each training step.
     pub input_dropout: f32,
+    /// Probability that a training copy's pause of at least [`PAUSE_SOUND_MIN_SECONDS`] gets a
+    /// breath, a cough or lip smacks, its label staying silence (0: none, as the shipped models).
+    pub pause_sounds: f32,
     /// Voices (manifest fourth column) held out for validation and the decision constants in
     /// addition to the automatic choice, e.g. whole voices of another synthesizer, so the
     /// constants are chosen where the classifier meets an unseen kind of voice, as on real speech.
@@ -256,6 +363,7 @@ impl Default for TrainConfig {
             warp_range: (0.85, 1.18),
             jaw_loss_weight: 3.0,
             input_dropout: 0.0,
+            pause_sounds: 0.0,
             hold_out: Vec::new(),
         }
     }
@@ -376,7 +484,7 @@ pub fn fit(corpus: &[Utterance], config: &TrainConfig, mut log: impl FnMut(&str)
     let mut augmented_train = Vec::new();
     for u in &train_utts {
         for _ in 0..config.copies {
-            augmented_train.push(augment(u, &mut rng));
+            augmented_train.push(augment_full(u, &mut rng, false, config.pause_sounds));
         }
     }
     let augmented_val: Vec<Utterance> = val_utts.iter().map(|u| augment_with(u, &mut rng, true)).collect();
@@ -648,4 +756,43 @@ pub fn choose_decision(
     }
     log(&format!("kernel {:?}, decision constants {:?}: held-out {}", best.0, best.1, best.2));
     (best.0, best.1, best.2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn utterance() -> Utterance {
+        // 0.5 s of tone, a 1 s pause, 0.5 s of tone, at the internal rate
+        let rate = INTERNAL_RATE as usize;
+        let tone = |n: usize| (0..n).map(|i| (i as f32 * 0.05).sin() * 0.5);
+        let samples: Vec<f32> = tone(rate / 2).chain(std::iter::repeat_n(0.0, rate)).chain(tone(rate / 2)).collect();
+        let phones = vec![
+            PhoneInterval { start: 0.0, end: 0.5, phone: "AA".into() },
+            PhoneInterval { start: 0.5, end: 1.5, phone: "sil".into() },
+            PhoneInterval { start: 1.5, end: 2.0, phone: "AA".into() },
+        ];
+        Utterance { id: "u".into(), samples, phones, speaker: String::new() }
+    }
+
+    #[test]
+    fn pause_sounds_fill_pauses_and_keep_their_labels() {
+        let utt = utterance();
+        // without them the augmentation draws exactly what it did before (the shipped models)
+        let (a, b) = (augment_with(&utt, &mut Rng::new(7), false), augment_full(&utt, &mut Rng::new(7), false, 0.0));
+        assert_eq!(a.samples, b.samples);
+        // with them the labels stay and every pause gets a sound, only inside it
+        let (a, b) = (augment_with(&utt, &mut Rng::new(7), false), augment_full(&utt, &mut Rng::new(7), false, 1.0));
+        assert!(a.phones.iter().zip(&b.phones).all(|(p, q)| p.phone == q.phone && p.start == q.start && p.end == q.end));
+        assert!(b.samples.iter().all(|v| v.is_finite()));
+        for seed in 0..20 {
+            let mut x = utt.samples.clone();
+            add_pause_sounds(&mut x, &utt.phones, 0, utt.samples.len(), &mut Rng::new(seed), 1.0);
+            let (pause, speech) = (8000..24000, 0..8000);
+            assert!(x[pause.clone()].iter().any(|v| v.abs() > 1e-4), "seed {seed}: the pause stayed silent");
+            assert_eq!(x[speech.clone()], utt.samples[speech], "seed {seed}: the speech changed");
+            // 50 ms from the pause's edges stay clear of the sound
+            assert!(x[8000..8800].iter().chain(&x[23200..24000]).all(|v| *v == 0.0), "seed {seed}");
+        }
+    }
 }

@@ -57,6 +57,10 @@ struct Args {
     /// Smallest and largest filter-bank warp (vocal-tract length perturbation).
     #[arg(long, num_args = 2, default_values_t = [0.85, 1.18])]
     warp: Vec<f32>,
+    /// Probability that a training copy's pause of 0.3 s or more gets a breath, a cough or lip
+    /// smacks, labelled silence (0: none, as the shipped models).
+    #[arg(long, default_value_t = 0.0)]
+    pause_sounds: f32,
     /// A voice (manifest fourth column) to hold out for validation and the decision constants,
     /// besides the automatic choice; repeatable.
     #[arg(long = "hold-out")]
@@ -83,6 +87,7 @@ fn main() {
     let config = TrainConfig { hidden: args.hidden, epochs: args.epochs, copies: args.copies,
         seed: args.seed,
         input_dropout: args.input_dropout,
+        pause_sounds: args.pause_sounds,
         warp_range: (args.warp[0], args.warp[1]),
         hold_out: args.hold_out.clone(),
         ..TrainConfig::default()
