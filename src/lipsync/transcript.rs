@@ -27,7 +27,10 @@
 //! words, `,` as the decimal mark and `.` between groups of three digits; each language's
 //! filled pauses (`euh`, `äh`, `ehm`, ...) are disfluencies; an inline pronunciation may be IPA
 //! (`Nguyen{ŋ u j ɛ n}`). Letters outside Latin-1 (Cyrillic, Greek, CJK) are unpronounceable, as
-//! in English.
+//! in English. Two rules run over the words after the lexicon: Spanish /b d/ between sounds are
+//! approximants, and Portuguese vowels follow the spelling's stress (the stressed /a/ open;
+//! European `pt` also reduces unstressed /o/ and final `-e` and keeps /t d/ plain before [i],
+//! where Brazilian `pt-BR` palatalises them as the lexicon does).
 //!
 //! Errors ([`TranscriptError`]): an empty text, a text with nothing to say (only punctuation or
 //! whitespace), more than [`MAX_WORDS`] words, a bad inline pronunciation, an unclosed bracket.
