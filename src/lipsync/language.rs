@@ -68,8 +68,9 @@ impl Language {
         let normal = tag.trim().replace('_', "-").to_ascii_lowercase();
         let mut subtags = normal.split('-');
         let primary = subtags.next().unwrap_or_default();
-        // a region is the first two-letter subtag after the primary (`pt-BR`, `pt-Latn-BR`)
-        let region = normal.split('-').skip(1).find(|s| s.len() == 2);
+        // a region is the first subtag of two letters or three digits after the primary (`pt-BR`,
+        // `pt-Latn-BR`, `pt-076`: Brazil's UN M.49 code)
+        let region = normal.split('-').skip(1).find(|s| s.len() == 2 || (s.len() == 3 && s.bytes().all(|b| b.is_ascii_digit())));
         let well_formed = (2..=3).contains(&primary.len())
             && primary.bytes().all(|b| b.is_ascii_lowercase())
             && subtags.all(|s| (1..=8).contains(&s.len()) && s.bytes().all(|b| b.is_ascii_alphanumeric()));
@@ -82,7 +83,7 @@ impl Language {
             "es" | "spa" => Ok(Language::Spanish),
             "de" | "deu" | "ger" => Ok(Language::German),
             "it" | "ita" => Ok(Language::Italian),
-            "pt" | "por" if region == Some("br") => Ok(Language::BrazilianPortuguese),
+            "pt" | "por" if matches!(region, Some("br" | "076")) => Ok(Language::BrazilianPortuguese),
             "pt" | "por" => Ok(Language::Portuguese),
             _ => Err(LanguageError::Unsupported { tag: tag.to_string() }),
         }
@@ -164,6 +165,8 @@ mod tests {
         assert_eq!(Language::from_tag("pt-Latn-BR"), Ok(Language::BrazilianPortuguese));
         assert_eq!(Language::from_tag("pt-PT"), Ok(Language::Portuguese));
         assert_eq!(Language::from_tag("pt-AO"), Ok(Language::Portuguese));
+        assert_eq!(Language::from_tag("pt-076"), Ok(Language::BrazilianPortuguese));
+        assert_eq!(Language::from_tag("por-BR"), Ok(Language::BrazilianPortuguese));
         assert_eq!(Language::from_tag("fr_CA"), Ok(Language::French));
         for tag in ["", "e", "english", "en--GB", "12", "en-toolongsubtag", "é"] {
             assert!(matches!(Language::from_tag(tag), Err(LanguageError::Malformed { .. })), "{tag}");
