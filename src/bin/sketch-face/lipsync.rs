@@ -49,9 +49,9 @@ pub struct LipsyncArgs {
     /// A speaker calibration (`*.calibration.ron`) applied to the built-in model.
     #[arg(long)]
     calibration: Option<PathBuf>,
-    /// The language of the lines' scripts, as a BCP-47 tag: `en`, `fr`, `es`, `de`, `it` or `pt`
-    /// (regions such as `en-GB` or `pt-BR` are accepted); any other tag is refused rather than
-    /// read with another language's spelling rules.
+    /// The language of the lines' scripts, as a BCP-47 tag: `en`, `fr`, `es`, `de`, `it`, `pt`
+    /// (European Portuguese) or `pt-BR` (Brazilian); regions such as `en-GB` are accepted, and
+    /// any other tag is refused rather than read with another language's spelling rules.
     #[arg(long, default_value = "en")]
     language: String,
     /// Threads (default: every core).
