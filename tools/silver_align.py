@@ -239,15 +239,17 @@ def silver(speaker, voice, text, audio_path, inventory, unknown, rng, stop_onset
     return out, cost, duration
 
 
-def read_manifest(path):
-    """A manifest's `(id, phones, audio)` rows, paths made absolute (relative ones are to its folder)."""
+def read_manifest(path, rest=False):
+    """A manifest's `(id, phones, audio)` rows, paths made absolute (relative ones are to its folder);
+    with `rest`, `(id, phones, audio, further columns)`."""
     base = os.path.dirname(os.path.abspath(path))
     rows = []
     for line in open(path, encoding="utf-8"):
         if line.startswith("#") or not line.strip():
             continue
-        ident, phones, audio = line.rstrip("\n").split("\t")[:3]
-        rows.append((ident, os.path.join(base, phones), os.path.join(base, audio)))
+        fields = line.rstrip("\n").split("\t")
+        row = (fields[0], os.path.join(base, fields[1]), os.path.join(base, fields[2]))
+        rows.append(row + (fields[3:],) if rest else row)
     return rows
 
 

@@ -73,20 +73,16 @@ def main():
     lines = [f"# {manifest} with stop onsets at the closure (tools/stop_onsets.py, {quiet_db:g} dBFS)\n"]
     total = 0
     moved = []
-    # the manifest's further columns (a voice for train_lipsync's --hold-out) are kept
-    extra = {}
-    for line in open(manifest, encoding="utf-8"):
-        if not line.startswith("#") and line.strip():
-            fields = line.rstrip("\n").split("\t")
-            extra[fields[0]] = "".join("\t" + f for f in fields[3:])
-    for ident, phones, audio in read_manifest(manifest):
+    for ident, phones, audio, further in read_manifest(manifest, rest=True):
         samples, rate = read_wav(audio)
-        rows, moves = move_onsets(read_phones(phones), samples, rate, quiet, stops)
-        total += sum(1 for r in read_phones(phones) if r[2] in stops)
+        labelled = read_phones(phones)
+        rows, moves = move_onsets(labelled, samples, rate, quiet, stops)
+        total += sum(1 for r in labelled if r[2] in stops)
         moved += moves
         with open(os.path.join(out, f"{ident}.phones.tsv"), "w") as f:
             f.writelines(f"{s:.4f}\t{e:.4f}\t{p}\n" for s, e, p in rows)
-        lines.append(f"{ident}\t{ident}.phones.tsv\t{os.path.abspath(audio)}{extra.get(ident, '')}\n")
+        # the further columns (a voice for train_lipsync's --hold-out) are kept
+        lines.append("\t".join([ident, f"{ident}.phones.tsv", os.path.abspath(audio)] + further) + "\n")
     with open(os.path.join(out, "all.manifest"), "w") as f:
         f.writelines(lines)
     for group in (("P", "B"), ("T", "D", "K", "G")):

@@ -179,10 +179,7 @@ pub fn augment_full(utt: &Utterance, rng: &mut Rng, harsh: bool, pause_sounds: f
             }
         }
     }
-    let speech_rms = {
-        let (sum, count) = x.iter().filter(|v| v.abs() > 1e-5).fold((0.0f64, 0usize), |(s, c), v| (s + (*v as f64).powi(2), c + 1));
-        ((sum / count.max(1) as f64).sqrt() as f32).max(1e-6)
-    };
+    let speech_rms = speech_rms(&x);
     let snr_db = if harsh {
         rng.range(5.0, 25.0)
     } else if rng.uniform() < 0.85 {
@@ -215,6 +212,12 @@ pub fn augment_full(utt: &Utterance, rng: &mut Rng, harsh: bool, pause_sounds: f
     Utterance { id: utt.id.clone(), samples: x, phones, speaker: utt.speaker.clone() }
 }
 
+/// RMS over the samples that are not digital silence (the speech's level, padding aside).
+fn speech_rms(x: &[f32]) -> f32 {
+    let (sum, count) = x.iter().filter(|v| v.abs() > 1e-5).fold((0.0f64, 0usize), |(s, c), v| (s + (*v as f64).powi(2), c + 1));
+    ((sum / count.max(1) as f64).sqrt() as f32).max(1e-6)
+}
+
 /// Shortest pause (seconds, labelled silence) that [`augment_full`] may put a sound into.
 pub const PAUSE_SOUND_MIN_SECONDS: f64 = 0.3;
 
@@ -227,10 +230,7 @@ pub const PAUSE_SOUND_MIN_SECONDS: f64 = 0.3;
 /// utterance's `utterance_len` samples in `x`.
 fn add_pause_sounds(x: &mut [f32], phones: &[PhoneInterval], lead: usize, utterance_len: usize, rng: &mut Rng, probability: f32) {
     let rate = INTERNAL_RATE as f32;
-    let speech_rms = {
-        let (sum, count) = x.iter().filter(|v| v.abs() > 1e-5).fold((0.0f64, 0usize), |(s, c), v| (s + (*v as f64).powi(2), c + 1));
-        ((sum / count.max(1) as f64).sqrt() as f32).max(1e-6)
-    };
+    let speech_rms = speech_rms(x);
     // the pauses in `x`'s samples: the padding before, the labelled ones, the padding after,
     // joined where they touch
     let at = |t: f64| lead + (t * rate as f64) as usize;
@@ -279,7 +279,7 @@ fn add_pause_sounds(x: &mut [f32], phones: &[PhoneInterval], lead: usize, uttera
                 let mut buzz = 0.0;
                 for i in 0..burst + tail {
                     let noise = rng.normal();
-                    let pulse = if i >= burst && (i - burst) % period.max(1) == 0 { 4.0 } else { 0.0 };
+                    let pulse = if i >= burst && (i - burst).is_multiple_of(period.max(1)) { 4.0 } else { 0.0 };
                     buzz = 0.8 * buzz + pulse;
                     let v = if i < burst { noise } else { g * (0.6 * noise + 0.4 * buzz) };
                     if i >= burst {
