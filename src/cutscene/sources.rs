@@ -156,6 +156,11 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
 /// 2: two-frame closure trim, Portuguese stressed /a/ and European vowels.
 const OTHER_LANGUAGES_REVISION: u8 = 2;
 
+/// The revision of the analysis every line goes through, which joins every lip-sync cache's
+/// hash (caches made before it was added hash without it and go stale).
+/// 1: pauses the voice-activity detector hears show rest.
+const ANALYSIS_REVISION: u8 = 1;
+
 impl PreparedCutscene {
     /// Prepares `cutscene` from the bytes of the files it names (see [`CutsceneInputs`]),
     /// analysing the audio unless a valid cache or a cue file provides the curve.
@@ -220,6 +225,7 @@ impl PreparedCutscene {
                         hasher.update(&[0xfc, OTHER_LANGUAGES_REVISION]);
                     }
                 }
+                hasher.update(&[0xfb, ANALYSIS_REVISION]);
                 let hash = *hasher.finalize().as_bytes();
                 // A scripted line's cache must also say where the script was followed (version 1
                 // files do not): without that it is rebuilt.
@@ -322,6 +328,18 @@ mod tests {
         assert!((third.duration() - 2.4).abs() < 1e-3);
         let (_, report) = PreparedCutscene::load(&path).unwrap();
         assert!(report.cache_hit);
+        // a cache hashed before the analysis had a revision goes stale; with it, it holds
+        let audio = std::fs::read(dir.join("line.wav")).unwrap();
+        let mut old = blake3::Hasher::new();
+        old.update(&audio);
+        old.update(&[0xff]);
+        old.update(&[0xff]);
+        let mut current = old.clone();
+        std::fs::write(dir.join("line.mouth"), third.mouth().unwrap().to_bytes(old.finalize().as_bytes(), &[])).unwrap();
+        assert!(!PreparedCutscene::load(&path).unwrap().1.cache_hit, "a cache of the previous revision is analysed again");
+        current.update(&[0xfb, ANALYSIS_REVISION]);
+        std::fs::write(dir.join("line.mouth"), third.mouth().unwrap().to_bytes(current.finalize().as_bytes(), &[])).unwrap();
+        assert!(PreparedCutscene::load(&path).unwrap().1.cache_hit);
         // a damaged cache is rebuilt, not an error
         std::fs::write(dir.join("line.mouth"), b"junk").unwrap();
         let (_, report) = PreparedCutscene::load(&path).unwrap();
@@ -359,11 +377,13 @@ mod tests {
         old.update(&[0xfd]);
         old.update(ModelParams::builtin_bytes_for(Language::French));
         let mut current = old.clone();
+        old.update(&[0xfb, ANALYSIS_REVISION]);
         std::fs::write(dir.join("line.mouth"), first.mouth().unwrap().to_bytes(old.finalize().as_bytes(), &[])).unwrap();
         let (_, report) = PreparedCutscene::load(&path).unwrap();
         assert!(!report.cache_hit, "a cache of the previous revision is analysed again");
         // (the same bytes with the revision are this revision's hash, so the one above is exact)
         current.update(&[0xfc, OTHER_LANGUAGES_REVISION]);
+        current.update(&[0xfb, ANALYSIS_REVISION]);
         std::fs::write(dir.join("line.mouth"), first.mouth().unwrap().to_bytes(current.finalize().as_bytes(), &[])).unwrap();
         assert!(PreparedCutscene::load(&path).unwrap().1.cache_hit);
         // the same audio as an English line: another model, so not this cache

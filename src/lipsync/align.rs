@@ -1210,9 +1210,15 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
         }
     }
     let plain_scores: Vec<[f32; MouthShape::COUNT]> = if p.edge_frames > 0 && p.edge_mix > 0.0 { frames.iter().map(|f| f.scores).collect() } else { Vec::new() };
+    // a pause the voice-activity detector heard stays at rest: the script's words may stretch
+    // over a breath, the mouth does not
+    let rests: Vec<(usize, FrameOutput)> = frames.iter().enumerate().filter(|(_, f)| f.pause).map(|(t, f)| (t, *f)).collect();
     rewrite(frames, &labels, &source, p);
     if !plain_scores.is_empty() {
         mix_gap_edges(frames, &plain_scores, &labels, &source, p);
+    }
+    for (t, rest) in rests {
+        frames[t] = FrameOutput { groups: frames[t].groups, ..rest };
     }
     report
 }
@@ -1458,11 +1464,9 @@ fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource
         .map(|t| {
             let phone = phone_of(t);
             let name = phone.unwrap_or("sil");
-            let mut groups = [0.0; PhoneGroup::COUNT];
-            groups[PhoneGroup::of_phone(name).index()] = 1.0;
             let mut shapes = [0.0; MouthShape::COUNT];
             shapes[primary_shape(name).index()] = 1.0;
-            (groups, shapes, phone_openness(name), phone_scores(phone, p))
+            (PhoneGroup::of_phone(name).one_hot(), shapes, phone_openness(name), phone_scores(phone, p))
         })
         .collect();
     let r = p.blend_radius as isize;
@@ -1470,7 +1474,14 @@ fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource
         if source[t] != StretchSource::Script {
             continue;
         }
-        let mut out = FrameOutput { index: frames[t].index, groups: [0.0; PhoneGroup::COUNT], shapes: [0.0; MouthShape::COUNT], jaw: 0.0, scores: [0.0; MouthShape::COUNT] };
+        let mut out = FrameOutput {
+            index: frames[t].index,
+            groups: [0.0; PhoneGroup::COUNT],
+            shapes: [0.0; MouthShape::COUNT],
+            jaw: 0.0,
+            scores: [0.0; MouthShape::COUNT],
+            pause: frames[t].pause,
+        };
         let mut total = 0.0;
         for o in -r..=r {
             let j = t as isize + o;
@@ -1511,7 +1522,7 @@ mod tests {
             for _ in 0..n {
                 let mut groups = [0.02 / 13.0; PhoneGroup::COUNT];
                 groups[g.index()] = 0.98;
-                out.push(FrameOutput { index: out.len() as u64, groups, shapes: [0.0; MouthShape::COUNT], jaw, scores: [0.0; MouthShape::COUNT] });
+                out.push(FrameOutput { index: out.len() as u64, groups, shapes: [0.0; MouthShape::COUNT], jaw, scores: [0.0; MouthShape::COUNT], pause: false });
             }
         }
         out
@@ -1565,6 +1576,40 @@ mod tests {
         }
         assert!(!report.fell_back(), "{report:?}");
         assert_eq!(frames[24].scores.iter().cloned().fold(f32::MIN, f32::max), frames[24].scores[MouthShape::A.index()]);
+    }
+
+    #[test]
+    fn a_pause_the_detector_heard_stays_at_rest_under_the_script() {
+        // "map" as above, with the vowel's middle frames marked as a heard pause (rest shown):
+        // the alignment is the same (it reads the groups), and those frames still show rest
+        let runs = [
+            (PhoneGroup::Silence, 0.0, 20),
+            (PhoneGroup::Bilabial, 0.0, 8),
+            (PhoneGroup::Mid, 0.8, 15),
+            (PhoneGroup::Bilabial, 0.0, 6),
+            (PhoneGroup::Silence, 0.0, 20),
+        ];
+        let transcript = Transcript::parse("map").unwrap();
+        let mut plain = frames_of(&runs);
+        let expected = apply_transcript(&mut plain, &transcript, &AlignParams::default());
+        let mut frames = frames_of(&runs);
+        let mut rest = [0.0; MouthShape::COUNT];
+        rest[MouthShape::X.index()] = 1.0;
+        for f in &mut frames[32..36] {
+            f.pause = true;
+            f.shapes = rest;
+            f.jaw = 0.0;
+            f.scores = rest;
+        }
+        let report = apply_transcript(&mut frames, &transcript, &AlignParams::default());
+        assert_eq!(report, expected);
+        for t in 0..frames.len() {
+            if (32..36).contains(&t) {
+                assert_eq!((frames[t].shapes, frames[t].jaw, frames[t].scores), (rest, 0.0, rest), "frame {t}");
+            } else {
+                assert_eq!(frames[t], plain[t], "frame {t}");
+            }
+        }
     }
 
     #[test]

@@ -16,6 +16,8 @@
 //! - `features`: 10 ms frames of MFCCs, energy, zero-crossing rate and voicing.
 //! - `model`: a small perceptron over stacked frames -> phone-group probabilities and jaw,
 //!   co-articulation smoothing, shape weights and decision scores.
+//! - `pauses`: WebRTC's voice-activity detector, level-normalised; frames inside a pause it
+//!   hears show rest (real pauses hold breaths and noise the model hears as speech).
 //! - `track`: [`LipSyncTrack`], readable at any frame rate and as mouth cues.
 //! - `lexicon`: words to phones (CMUdict for English, gruut's Wiktionary lexicons in IPA for
 //!   French, Spanish, German, Italian and Portuguese, and letter-to-sound rules learned from each).
@@ -56,6 +58,7 @@ pub(crate) mod ipa;
 pub(crate) mod language;
 pub(crate) mod lexicon;
 pub(crate) mod model;
+pub(crate) mod pauses;
 pub(crate) mod phones;
 pub(crate) mod samples;
 mod spelling;

@@ -25,6 +25,7 @@ use crate::face::MouthShape;
 
 use super::features::{FrameFeatures, FrontEnd, MFCC_COUNT};
 use super::language::Language;
+use super::pauses::PauseDetector;
 use super::phones::{PhoneGroup, allowed_shapes, shape_openness};
 
 /// Values per frame after normalisation: 12 MFCCs, 3 energy values, zero-crossing, voicing.
@@ -483,7 +484,7 @@ pub fn shape_scores(
 pub struct FrameOutput {
     /// Frame index (centre at `(index + 0.5) * 10 ms`).
     pub index: u64,
-    /// Smoothed group probabilities.
+    /// Smoothed group probabilities: what the model hears, also in a pause.
     pub groups: [f32; PhoneGroup::COUNT],
     /// Blend weights of the shapes (sum to 1), indexed by [`MouthShape::index`].
     pub shapes: [f32; MouthShape::COUNT],
@@ -491,6 +492,9 @@ pub struct FrameOutput {
     pub jaw: f32,
     /// Decision score of each shape; a cue track shows the highest.
     pub scores: [f32; MouthShape::COUNT],
+    /// Inside a pause the voice-activity detector heard (`super::pauses`): `shapes`, `jaw` and
+    /// `scores` show rest whatever `groups` say, and keep showing it after a script is aligned.
+    pub pause: bool,
 }
 
 /// Raw classifier output of one frame, before smoothing.
@@ -506,6 +510,8 @@ pub struct Analyzer {
     table: [[f32; MouthShape::COUNT]; PhoneGroup::COUNT],
     mixes: [[f32; MouthShape::COUNT]; PhoneGroup::COUNT],
     front: FrontEnd,
+    /// `None` only for the trainer's choice of decision constants, made on the model alone.
+    pauses: Option<PauseDetector>,
     normalizer: Normalizer,
     statics: VecDeque<[f32; STATIC_DIM]>,
     statics_base: usize,
@@ -531,6 +537,7 @@ impl Analyzer {
             table,
             mixes,
             front: FrontEnd::new(),
+            pauses: Some(PauseDetector::new()),
             normalizer,
             statics: VecDeque::with_capacity(MAX_PAST + MAX_FUTURE + 4),
             statics_base: 0,
@@ -545,9 +552,19 @@ impl Analyzer {
         }
     }
 
+    /// An analyser of the model alone: no pause detection (the trainer chooses the model's
+    /// decision constants so, independent of what follows the model).
+    #[cfg(feature = "training")]
+    pub(crate) fn without_pause_detection(model: ModelParams) -> Analyzer {
+        Analyzer { pauses: None, ..Analyzer::new(model) }
+    }
+
     /// Forgets all input, as if just made with the same model (scratch buffers are kept).
     pub fn reset(&mut self) {
         self.front = FrontEnd::new();
+        if let Some(p) = &mut self.pauses {
+            p.reset();
+        }
         self.normalizer = Normalizer::new(self.model.cepstral_mean, self.model.cepstral_var);
         self.statics.clear();
         self.statics_base = 0;
@@ -574,6 +591,9 @@ impl Analyzer {
     pub fn push(&mut self, samples: &[f32], mut emit: impl FnMut(&FrameOutput)) {
         let mut features = std::mem::take(&mut self.features);
         features.clear();
+        if let Some(p) = &mut self.pauses {
+            p.push(samples);
+        }
         self.front.push(samples, |f| features.push(*f));
         for f in &features {
             self.add_static(f);
@@ -586,6 +606,9 @@ impl Analyzer {
     pub fn finish(&mut self, mut emit: impl FnMut(&FrameOutput)) {
         let mut features = std::mem::take(&mut self.features);
         features.clear();
+        if let Some(p) = &mut self.pauses {
+            p.finish();
+        }
         self.front.finish(|f| features.push(*f));
         for f in &features {
             self.add_static(f);
@@ -622,7 +645,8 @@ impl Analyzer {
         }
         let known = self.next_input;
         while self.next_output < known && (at_end && known == self.statics_count || self.next_output + SMOOTH_RADIUS < known) {
-            let out = self.smoothed(self.next_output, known - 1);
+            let pause = self.pauses.as_mut().is_some_and(|p| p.is_pause(self.next_output, LOOKAHEAD_FRAMES, at_end));
+            let out = self.smoothed(self.next_output, known - 1, pause);
             emit(&out);
             self.next_output += 1;
             while self.posteriors_base + SMOOTH_RADIUS < self.next_output && self.posteriors.len() > 1 {
@@ -632,7 +656,8 @@ impl Analyzer {
         }
     }
 
-    fn smoothed(&self, i: usize, last: usize) -> FrameOutput {
+    /// Frame `i` smoothed over its neighbours; in a `pause` the detector heard, rest.
+    fn smoothed(&self, i: usize, last: usize, pause: bool) -> FrameOutput {
         let mut groups = [0.0f32; PhoneGroup::COUNT];
         let mut jaw = 0.0;
         let mut total = 0.0;
@@ -649,14 +674,17 @@ impl Analyzer {
             *g /= total;
         }
         jaw /= total;
+        // in a pause the face shows silence; the groups stay what the model heard, which is
+        // what an aligned script is placed by
+        let (shown, shown_jaw) = if pause { (PhoneGroup::Silence.one_hot(), 0.0) } else { (groups, jaw) };
         let mut shapes = [0.0f32; MouthShape::COUNT];
-        for (g, p) in groups.iter().enumerate() {
+        for (g, p) in shown.iter().enumerate() {
             for s in 0..MouthShape::COUNT {
                 shapes[s] += p * self.mixes[g][s];
             }
         }
-        let scores = shape_scores(&groups, jaw, &self.table, self.model.decision.jaw_weight);
-        FrameOutput { index: i as u64, groups, shapes, jaw, scores }
+        let scores = shape_scores(&shown, shown_jaw, &self.table, self.model.decision.jaw_weight);
+        FrameOutput { index: i as u64, groups, shapes, jaw: shown_jaw, scores, pause }
     }
 }
 
@@ -768,6 +796,33 @@ mod tests {
         assert!(jaw > 0.4, "jaw {jaw}");
         // and the silence around it is at rest
         assert_eq!(track.shape_at_frame(3, 30.0), MouthShape::X);
+    }
+
+    #[test]
+    fn a_pause_the_detector_hears_shows_rest_and_keeps_the_models_groups() {
+        // a vowel, 0.8 s of quiet noise (40 dB under the vowel), a vowel: once the detector has
+        // adapted to the noise (about 0.2 s) the pause's frames are a pause, shown as rest (X,
+        // jaw closed), while the groups stay what the model heard; the vowels are no pause
+        let model = ModelParams::builtin();
+        let vowel = test_signals::vowel(0.5, 0.0, test_signals::AA);
+        let mut state = 9u32;
+        let noise: Vec<f32> = (0..12800)
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 17;
+                state ^= state << 5;
+                (state as f32 / u32::MAX as f32 - 0.5) * 0.006
+            })
+            .collect();
+        let signal: Vec<f32> = vowel.iter().chain(&noise).chain(&vowel).copied().collect();
+        let track = LipSyncTrack::from_samples(&model, &signal);
+        let (start, end) = (50, 130);
+        assert!(track.frames[start + 30..end - 5].iter().all(|f| f.pause), "the adapted pause is a pause");
+        for f in track.frames.iter().filter(|f| f.pause) {
+            assert!(f.shapes[MouthShape::X.index()] > 0.99 && f.jaw == 0.0, "{f:?}");
+            assert!(f.groups.iter().all(|&g| g < 1.0), "the model's groups, not a one-hot: {f:?}");
+        }
+        assert!(track.frames[5..45].iter().chain(&track.frames[end + 5..end + 45]).all(|f| !f.pause), "the vowels are not");
     }
 
     #[test]

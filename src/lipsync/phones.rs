@@ -123,6 +123,13 @@ impl PhoneGroup {
         self as usize
     }
 
+    /// Probabilities all on this group.
+    pub fn one_hot(self) -> [f32; PhoneGroup::COUNT] {
+        let mut groups = [0.0; PhoneGroup::COUNT];
+        groups[self.index()] = 1.0;
+        groups
+    }
+
     /// The ARPAbet phones of this group.
     pub fn phones(self) -> &'static [&'static str] {
         match self {

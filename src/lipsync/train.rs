@@ -705,8 +705,17 @@ pub fn choose_decision(
     // Analyse once without smoothing, then re-smooth and re-decide from the stored posteriors.
     let mut raw_model = model.clone();
     raw_model.kernel = KERNELS[2];
-    let raw: Vec<super::track::LipSyncTrack> =
-        val.iter().map(|u| super::track::LipSyncTrack::from_samples(&raw_model, &u.samples)).collect();
+    // the model alone: pauses the voice-activity detector hears are not the model's to decide
+    let raw: Vec<super::track::LipSyncTrack> = val
+        .iter()
+        .map(|u| {
+            let mut analyzer = super::model::Analyzer::without_pause_detection(raw_model.clone());
+            let mut frames = Vec::with_capacity(u.samples.len() / super::features::HOP + 1);
+            analyzer.push(&u.samples, |f| frames.push(*f));
+            analyzer.finish(|f| frames.push(*f));
+            super::track::LipSyncTrack { frames, duration: u.samples.len() as f64 / super::audio::INTERNAL_RATE as f64 }
+        })
+        .collect();
     let mut best = (KERNELS[0], DecisionParams::default(), Scores::default(), f64::NEG_INFINITY);
     for kernel in KERNELS {
         let smoothed: Vec<super::track::LipSyncTrack> = raw
