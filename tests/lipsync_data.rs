@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use bevy_sketch_face::lipsync::parse_phones;
+use bevy_sketch_face::lipsync::{is_vowel, parse_phones};
 use bevy_sketch_face::lipsync::score::{ScoreAccumulator, Scores};
 use bevy_sketch_face::lipsync::train::read_manifest;
 use bevy_sketch_face::lipsync::{CueTrack, LipSync, LipSyncTrack};
@@ -90,6 +90,38 @@ fn real_speech_scores_hold() {
 }
 
 /// The synthetic espeak-ng files (the shipped model saw other espeak-ng sentences).
+/// The pause detector on real speech (dev.manifest, its reference alignments): the share of its
+/// vowel frames that are a pause, and of the 10 ms frames inside its silences of 0.3 s or more.
+/// Measured 0 of 1050 and 0.216 of 733: the detector is conservative (WebRTC's least aggressive
+/// mode) and where it stays silent the model already rests in dev's quiet pauses; its gain shows
+/// on a noisy recording (README, Benchmarks). A pause must never shut a vowel; it must still fire.
+#[test]
+fn the_pause_detector_rests_real_pauses_and_not_vowels() {
+    let Some(dir) = speech_dir() else { return };
+    let line = LipSync::new();
+    let (mut silence, mut silence_paused, mut vowels, mut vowels_paused) = (0usize, 0usize, 0usize, 0usize);
+    for entry in read_manifest(&dir.join("dev.manifest")).expect("manifest readable") {
+        let phones = parse_phones(&std::fs::read_to_string(&entry.phones).expect("alignment readable")).expect("alignment parses");
+        let track = line.analyze(&entry.audio).unwrap_or_else(|e| panic!("{}: {e}", entry.audio.display())).output;
+        for (i, frame) in track.frames.iter().enumerate() {
+            let t = (i as f64 + 0.5) * 0.01;
+            let Some(p) = phones.iter().find(|p| p.start <= t && t < p.end) else { continue };
+            if p.phone == "sil" && p.end - p.start >= 0.3 {
+                silence += 1;
+                silence_paused += frame.pause as usize;
+            } else if is_vowel(&p.phone) {
+                vowels += 1;
+                vowels_paused += frame.pause as usize;
+            }
+        }
+    }
+    let (s, v) = (silence_paused as f64 / silence as f64, vowels_paused as f64 / vowels as f64);
+    println!("dev: {s:.3} of {silence} long-silence frames and {v:.3} of {vowels} vowel frames are a pause");
+    assert!(silence > 300 && vowels > 500, "{silence} {vowels}");
+    assert!(v <= 0.005, "vowels shown as a pause: {v:.3}");
+    assert!(s >= 0.15, "long silences that are a pause: {s:.3}");
+}
+
 #[test]
 fn synthetic_speech_scores_hold() {
     let Some(dir) = speech_dir() else { return };
