@@ -305,6 +305,16 @@ mod tests {
         dir
     }
 
+    /// A cache hash of the audio at `path` with no script and no calibration, before any
+    /// language or revision joins it (what older caches were hashed as).
+    fn unrevised_hash(path: &std::path::Path) -> blake3::Hasher {
+        let mut hash = blake3::Hasher::new();
+        hash.update(&std::fs::read(path).unwrap());
+        hash.update(&[0xff]);
+        hash.update(&[0xff]);
+        hash
+    }
+
     #[test]
     fn audio_sets_the_length_and_a_cache_follows_the_audios_content() {
         let dir = dir("cache");
@@ -329,11 +339,7 @@ mod tests {
         let (_, report) = PreparedCutscene::load(&path).unwrap();
         assert!(report.cache_hit);
         // a cache hashed before the analysis had a revision goes stale; with it, it holds
-        let audio = std::fs::read(dir.join("line.wav")).unwrap();
-        let mut old = blake3::Hasher::new();
-        old.update(&audio);
-        old.update(&[0xff]);
-        old.update(&[0xff]);
+        let old = unrevised_hash(&dir.join("line.wav"));
         let mut current = old.clone();
         std::fs::write(dir.join("line.mouth"), third.mouth().unwrap().to_bytes(old.finalize().as_bytes(), &[])).unwrap();
         assert!(!PreparedCutscene::load(&path).unwrap().1.cache_hit, "a cache of the previous revision is analysed again");
@@ -367,11 +373,7 @@ mod tests {
         assert!(report.cache_hit, "the model's bytes hash the same each time");
         assert_eq!(**second.mouth().unwrap(), **first.mouth().unwrap());
         // a cache of the previous revision (hashed without it) goes stale
-        let audio = std::fs::read(dir.join("line.wav")).unwrap();
-        let mut old = blake3::Hasher::new();
-        old.update(&audio);
-        old.update(&[0xff]);
-        old.update(&[0xff]);
+        let mut old = unrevised_hash(&dir.join("line.wav"));
         old.update(&[0xfe]);
         old.update(b"fr");
         old.update(&[0xfd]);

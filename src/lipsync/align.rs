@@ -1556,16 +1556,20 @@ mod tests {
         assert!(summary.contains("(0 % of the 1.5 s of speech)") && !summary.contains("-0"), "{summary}");
     }
 
-    #[test]
-    fn phones_land_on_the_frames_that_sound_like_them() {
-        // "map": M AE P between silences
-        let mut frames = frames_of(&[
+    /// "map": M AE P between silences.
+    fn map_frames() -> Vec<FrameOutput> {
+        frames_of(&[
             (PhoneGroup::Silence, 0.0, 20),
             (PhoneGroup::Bilabial, 0.0, 8),
             (PhoneGroup::Mid, 0.8, 15),
             (PhoneGroup::Bilabial, 0.0, 6),
             (PhoneGroup::Silence, 0.0, 20),
-        ]);
+        ])
+    }
+
+    #[test]
+    fn phones_land_on_the_frames_that_sound_like_them() {
+        let mut frames = map_frames();
         let transcript = Transcript::parse("map").unwrap();
         let report = apply_transcript(&mut frames, &transcript, &AlignParams::default());
         let names: Vec<&str> = report.phones.iter().map(|p| p.phone.name()).collect();
@@ -1582,17 +1586,10 @@ mod tests {
     fn a_pause_the_detector_heard_stays_at_rest_under_the_script() {
         // "map" as above, with the vowel's middle frames marked as a heard pause (rest shown):
         // the alignment is the same (it reads the groups), and those frames still show rest
-        let runs = [
-            (PhoneGroup::Silence, 0.0, 20),
-            (PhoneGroup::Bilabial, 0.0, 8),
-            (PhoneGroup::Mid, 0.8, 15),
-            (PhoneGroup::Bilabial, 0.0, 6),
-            (PhoneGroup::Silence, 0.0, 20),
-        ];
         let transcript = Transcript::parse("map").unwrap();
-        let mut plain = frames_of(&runs);
+        let mut plain = map_frames();
         let expected = apply_transcript(&mut plain, &transcript, &AlignParams::default());
-        let mut frames = frames_of(&runs);
+        let mut frames = map_frames();
         let mut rest = [0.0; MouthShape::COUNT];
         rest[MouthShape::X.index()] = 1.0;
         for f in &mut frames[32..36] {

@@ -70,7 +70,7 @@ impl Language {
         let primary = subtags.next().unwrap_or_default();
         // a region is the first subtag of two letters or three digits after the primary (`pt-BR`,
         // `pt-Latn-BR`, `pt-076`: Brazil's UN M.49 code)
-        let region = normal.split('-').skip(1).find(|s| s.len() == 2 || (s.len() == 3 && s.bytes().all(|b| b.is_ascii_digit())));
+        let region = subtags.clone().find(|s| s.len() == 2 || (s.len() == 3 && s.bytes().all(|b| b.is_ascii_digit())));
         let well_formed = (2..=3).contains(&primary.len())
             && primary.bytes().all(|b| b.is_ascii_lowercase())
             && subtags.all(|s| (1..=8).contains(&s.len()) && s.bytes().all(|b| b.is_ascii_alphanumeric()));

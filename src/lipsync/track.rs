@@ -40,8 +40,13 @@ impl LipSyncTrack {
     /// The analysis of 16 kHz mono `samples` with `model` (what [`super::LipSync::analyze_samples`]
     /// runs once the options have made the model).
     pub(crate) fn from_samples(model: &ModelParams, samples: &[f32]) -> LipSyncTrack {
+        LipSyncTrack::from_analyzer(Analyzer::new(model.clone()), samples)
+    }
+
+    /// The analysis of 16 kHz mono `samples` by a fresh `analyzer`.
+    pub(crate) fn from_analyzer(analyzer: Analyzer, samples: &[f32]) -> LipSyncTrack {
         let mut frames = Vec::with_capacity(samples.len() / HOP + 1);
-        let duration = analyze_samples_with(model, samples, |f| frames.push(*f));
+        let duration = run_analyzer(analyzer, samples, |f| frames.push(*f));
         LipSyncTrack { frames, duration }
     }
 
@@ -179,8 +184,13 @@ impl<R: Read> AudioAnalysis<R> {
 }
 
 /// Analyses 16 kHz mono samples, calling `emit` for every 10 ms frame; returns their duration.
-pub(crate) fn analyze_samples_with(model: &ModelParams, samples: &[f32], mut emit: impl FnMut(&FrameOutput)) -> f64 {
-    let mut analyzer = Analyzer::new(model.clone());
+pub(crate) fn analyze_samples_with(model: &ModelParams, samples: &[f32], emit: impl FnMut(&FrameOutput)) -> f64 {
+    run_analyzer(Analyzer::new(model.clone()), samples, emit)
+}
+
+/// Runs a fresh `analyzer` over 16 kHz mono samples, calling `emit` for every 10 ms frame;
+/// returns their duration.
+fn run_analyzer(mut analyzer: Analyzer, samples: &[f32], mut emit: impl FnMut(&FrameOutput)) -> f64 {
     analyzer.push(samples, &mut emit);
     analyzer.finish(&mut emit);
     samples.len() as f64 / super::audio::INTERNAL_RATE as f64

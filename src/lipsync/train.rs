@@ -708,13 +708,7 @@ pub fn choose_decision(
     // the model alone: pauses the voice-activity detector hears are not the model's to decide
     let raw: Vec<super::track::LipSyncTrack> = val
         .iter()
-        .map(|u| {
-            let mut analyzer = super::model::Analyzer::without_pause_detection(raw_model.clone());
-            let mut frames = Vec::with_capacity(u.samples.len() / super::features::HOP + 1);
-            analyzer.push(&u.samples, |f| frames.push(*f));
-            analyzer.finish(|f| frames.push(*f));
-            super::track::LipSyncTrack { frames, duration: u.samples.len() as f64 / super::audio::INTERNAL_RATE as f64 }
-        })
+        .map(|u| super::track::LipSyncTrack::from_analyzer(super::model::Analyzer::without_pause_detection(raw_model.clone()), &u.samples))
         .collect();
     let mut best = (KERNELS[0], DecisionParams::default(), Scores::default(), f64::NEG_INFINITY);
     for kernel in KERNELS {
