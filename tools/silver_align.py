@@ -50,6 +50,12 @@ CEPS = 13
 FPS = 30
 PAUSE_COST = float(os.environ.get('SILVER_PAUSE_COST', '10'))
 CLOSED = {"P", "B", "M", "sil"}
+# The level (c0) weighs twice and the deltas half: with every dimension equal, a long steady
+# vowel (deltas near 0) matched the synthetic silence after the script better than its own
+# vowel, so sentence-final syllables were labelled as pauses. Chosen against real alignments
+# (README, "Real speech in other languages"); the environment variables reproduce the variants.
+C0_WEIGHT = float(os.environ.get('SILVER_C0_WEIGHT', '2'))
+DELTA_WEIGHT = float(os.environ.get('SILVER_DELTA_WEIGHT', '0.5'))
 
 
 def read_audio(path, rate=RATE):
@@ -80,7 +86,8 @@ DCT = np.cos(np.pi / MELS * (np.arange(MELS) + 0.5)[None, :] * np.arange(CEPS)[:
 
 
 def features(samples, rng):
-    """MFCCs with deltas, normalised per utterance, one row per 10 ms."""
+    """MFCCs with deltas, normalised per utterance and weighted (C0_WEIGHT, DELTA_WEIGHT), one row
+    per 10 ms."""
     x = samples + rng.normal(0.0, 1e-4, len(samples))  # a noise floor, so silence is not log(0)
     frames = max(1, 1 + (len(x) - WINDOW) // HOP)
     x = np.pad(x, (0, max(0, (frames - 1) * HOP + WINDOW - len(x))))
@@ -89,7 +96,10 @@ def features(samples, rng):
     ceps = np.log(spec @ BANK.T + 1e-10) @ DCT.T
     delta = np.gradient(ceps, axis=0)
     f = np.hstack([ceps, delta])
-    return (f - f.mean(0)) / (f.std(0) + 1e-8)
+    f = (f - f.mean(0)) / (f.std(0) + 1e-8)
+    f[:, 0] *= C0_WEIGHT
+    f[:, CEPS:] *= DELTA_WEIGHT
+    return f
 
 
 def dtw(a, b, pause_cost):
