@@ -253,14 +253,13 @@ fn a_french_script_read_as_english_falls_back_by_stretch() {
 }
 
 /// Issue 19's must-show on the shared five-language set, each script read in its language:
-/// at least 90 % of the audio from the script, pooled and per language; pooled, the scores with
-/// the script at least the no-script ones; without scripts every language above Rhubarb's
-/// phonetic recognizer (the folder's README). Measured with the multilingual model and the
-/// other languages' closure trim of two frames: 98.9 % of the speech time from the script; with
-/// it 0.961 / 0.742 / 0.984 / 0.050 / 0.776 against 0.915 / 0.755 / 0.950 / 0.049 / 0.717
-/// without. closed_f1 and vow_closed are not met there (paired intervals [-0.051, +0.022] and
-/// [-0.011, +0.011]: README, "Lip-sync in other languages"; with a one-frame trim vow_closed was
-/// 0.062, [+0.002, +0.024]), so they are held to the measured gaps plus a little.
+/// at least 90 % of the audio from the script, pooled and per language; pooled, every score with
+/// the script at least the no-script one; without scripts every language above Rhubarb's
+/// phonetic recognizer (the folder's README). Measured with the multilingual model, the other
+/// languages' closure trim of two frames and their closure edges mixed with the no-script
+/// decision: 98.9 % of the speech time from the script; with it 0.962 / 0.768 / 0.978 / 0.048 /
+/// 0.786 against 0.915 / 0.755 / 0.950 / 0.049 / 0.717 without (README, "Lip-sync in other
+/// languages").
 #[test]
 fn scripts_in_five_languages_align_in_their_language() {
     use bevy_sketch_face::lipsync::Transcript;
@@ -307,6 +306,5 @@ fn scripts_in_five_languages_align_in_their_language() {
     }
     let (p, w) = (plain.scores(), scripted.scores());
     println!("pooled: no script {p}; with the scripts {w}");
-    assert!(w.set_acc >= p.set_acc && w.pbm_rec >= p.pbm_rec && w.open_r >= p.open_r, "{w} against {p}");
-    assert!(w.closed_f1 >= p.closed_f1 - 0.015 && w.vow_closed <= p.vow_closed + 0.003, "{w} against {p}");
+    assert!(w.set_acc >= p.set_acc && w.closed_f1 >= p.closed_f1 && w.pbm_rec >= p.pbm_rec && w.vow_closed <= p.vow_closed && w.open_r >= p.open_r, "{w} against {p}");
 }

@@ -153,6 +153,12 @@ pub struct AlignParams {
     pub edge_frames: usize,
     /// Share of the no-transcript decision scores in that mix (0 to 1).
     pub edge_mix: f32,
+    /// Frames either side of each edge of a shown P/B/M closure (where it meets an open
+    /// phone) whose shape decision mixes in the no-transcript analysis's, as at gap edges: the
+    /// script says a closure is there, the audio when it starts and ends; 0 turns this off.
+    pub closure_edge_frames: usize,
+    /// Share of the no-transcript decision scores in that mix (0 to 1).
+    pub closure_edge_mix: f32,
 }
 
 /// Fewest frames of a gap in the speech whose edges mix in the no-transcript decision
@@ -166,11 +172,14 @@ impl AlignParams {
     /// ([`ModelParams::builtin_for`](super::ModelParams::builtin_for)) hears closures well
     /// enough to say when they happen; and two frames of a P/B/M next to a vowel go to the vowel
     /// ([`AlignParams::closure_trim`] 2), where the script's closures otherwise reach into
-    /// vowels (chosen on generated speech; README, "Lip-sync in other languages").
+    /// vowels; and within two frames of each closure's edge the shape decision is half the
+    /// no-transcript analysis's ([`AlignParams::closure_edge_frames`] 2,
+    /// [`AlignParams::closure_edge_mix`] 0.5), which says when a closure starts and ends
+    /// (chosen on generated speech; README, "Lip-sync in other languages").
     pub fn for_language(language: Language) -> AlignParams {
         match language {
             Language::English => AlignParams::default(),
-            _ => AlignParams { heard_closure_reach: 1, closure_trim: 2, ..AlignParams::default() },
+            _ => AlignParams { heard_closure_reach: 1, closure_trim: 2, closure_edge_frames: 2, closure_edge_mix: 0.5, ..AlignParams::default() },
         }
     }
 }
@@ -213,6 +222,8 @@ impl Default for AlignParams {
             min_filler_vowel_frames: 8,
             edge_frames: 6,
             edge_mix: 0.6,
+            closure_edge_frames: 0,
+            closure_edge_mix: 0.0,
         }
     }
 }
@@ -1209,13 +1220,14 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
             start = t;
         }
     }
-    let plain_scores: Vec<[f32; MouthShape::COUNT]> = if p.edge_frames > 0 && p.edge_mix > 0.0 { frames.iter().map(|f| f.scores).collect() } else { Vec::new() };
+    let mixes = (p.edge_frames > 0 && p.edge_mix > 0.0) || (p.closure_edge_frames > 0 && p.closure_edge_mix > 0.0);
+    let plain_scores: Vec<[f32; MouthShape::COUNT]> = if mixes { frames.iter().map(|f| f.scores).collect() } else { Vec::new() };
     // a pause the voice-activity detector heard stays at rest: the script's words may stretch
     // over a breath, the mouth does not
     let rests: Vec<(usize, FrameOutput)> = frames.iter().enumerate().filter(|(_, f)| f.pause).map(|(t, f)| (t, *f)).collect();
-    rewrite(frames, &labels, &source, p);
+    let shown = rewrite(frames, &labels, &source, p);
     if !plain_scores.is_empty() {
-        mix_gap_edges(frames, &plain_scores, &labels, &source, p);
+        mix_edges(frames, &plain_scores, &labels, &shown, &source, p);
     }
     for (t, rest) in rests {
         frames[t] = FrameOutput { groups: frames[t].groups, ..rest };
@@ -1224,13 +1236,19 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
 }
 
 /// Mixes the no-transcript decision scores `plain` into the script's within
-/// [`AlignParams::edge_frames`] of each edge of a gap in the aligned speech
-/// ([`EDGE_GAP_FRAMES`] or longer).
-fn mix_gap_edges(frames: &mut [FrameOutput], plain: &[[f32; MouthShape::COUNT]], labels: &[Label], source: &[StretchSource], p: &AlignParams) {
+/// [`AlignParams::edge_frames`] of each edge of a gap in the aligned speech `labels`
+/// ([`EDGE_GAP_FRAMES`] or longer), and within [`AlignParams::closure_edge_frames`] of each
+/// edge of a P/B/M closure in the `shown` labels where it meets an open phone; a frame near
+/// both takes the larger share.
+fn mix_edges(frames: &mut [FrameOutput], plain: &[[f32; MouthShape::COUNT]], labels: &[Label], shown: &[Label], source: &[StretchSource], p: &AlignParams) {
     let t_len = labels.len();
-    let mix = p.edge_mix.clamp(0.0, 1.0);
+    let mut share = vec![0.0f32; t_len];
+    let mut mark = |edge: usize, frames: usize, mix: f32| {
+        for s in &mut share[edge.saturating_sub(frames)..(edge + frames).min(t_len)] {
+            *s = s.max(mix.clamp(0.0, 1.0));
+        }
+    };
     let gap = |l: &Label| !matches!(l, Label::Phone(..));
-    let mut edges = Vec::new();
     let mut t = 0;
     while t < t_len {
         if !gap(&labels[t]) {
@@ -1241,17 +1259,25 @@ fn mix_gap_edges(frames: &mut [FrameOutput], plain: &[[f32; MouthShape::COUNT]],
         while end < t_len && gap(&labels[end]) {
             end += 1;
         }
-        if end - t >= EDGE_GAP_FRAMES {
-            edges.extend([t, end]);
+        if end - t >= EDGE_GAP_FRAMES && p.edge_frames > 0 {
+            mark(t, p.edge_frames, p.edge_mix);
+            mark(end, p.edge_frames, p.edge_mix);
         }
         t = end;
     }
-    for edge in edges {
-        for k in edge.saturating_sub(p.edge_frames)..(edge + p.edge_frames).min(t_len) {
-            if source[k] == StretchSource::Script {
-                for (a, b) in frames[k].scores.iter_mut().zip(&plain[k]) {
-                    *a = (1.0 - mix) * *a + mix * b;
-                }
+    if p.closure_edge_frames > 0 {
+        let open = |l: &Label| matches!(l, Label::Phone(..)) && !closes(l);
+        for t in 1..t_len {
+            let (a, b) = (&shown[t - 1], &shown[t]);
+            if (is_bilabial(a) && open(b)) || (open(a) && is_bilabial(b)) {
+                mark(t, p.closure_edge_frames, p.closure_edge_mix);
+            }
+        }
+    }
+    for (k, &mix) in share.iter().enumerate() {
+        if mix > 0.0 && source[k] == StretchSource::Script {
+            for (a, b) in frames[k].scores.iter_mut().zip(&plain[k]) {
+                *a = (1.0 - mix) * *a + mix * b;
             }
         }
     }
@@ -1451,10 +1477,13 @@ fn place_closures(labels: &[Label], heard_closed: &[bool], source: &[StretchSour
 /// What one scripted frame shows before blending: group one-hot, primary shape, jaw, decision scores.
 type FrameTarget = ([f32; PhoneGroup::COUNT], [f32; MouthShape::COUNT], f32, [f32; MouthShape::COUNT]);
 
-fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource], p: &AlignParams) {
+/// Writes the script's shapes over the scripted frames; returns the labels shown (after
+/// [`trim_closures`] and [`place_closures`]).
+fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource], p: &AlignParams) -> Vec<Label> {
     let t_len = frames.len();
     let heard_closed: Vec<bool> = frames.iter().map(shows_closed).collect();
-    let labels = &place_closures(&trim_closures(labels, p), &heard_closed, source, p);
+    let shown = place_closures(&trim_closures(labels, p), &heard_closed, source, p);
+    let labels = &shown;
     let phone_of = |t: usize| match labels[t] {
         Label::Phone(ph, _) => Some(ph.name()),
         _ => None,
@@ -1508,6 +1537,7 @@ fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource
         out.jaw /= total;
         frames[t] = out;
     }
+    shown
 }
 
 #[cfg(test)]
@@ -1842,5 +1872,40 @@ mod tests {
         // out of reach: the aligned closure stays where it is
         let short = AlignParams { heard_closure_reach: 1, snap_closures: true, ..AlignParams::default() };
         assert_eq!(shown(&short), [25, 26, 27]);
+    }
+
+    #[test]
+    fn the_audio_decides_near_a_closure_s_edges() {
+        // "pa"'s P aligned on 25..28 and heard one frame later, on 26..29
+        let mut original = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Bilabial, 0.0, 3),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        for (t, f) in original.iter_mut().enumerate() {
+            let closed = t < 10 || (26..29).contains(&t) || t >= 43;
+            f.scores[MouthShape::D.index()] = if closed { 0.0 } else { 1.0 };
+            f.scores[MouthShape::A.index()] = if closed { 1.0 } else { 0.0 };
+        }
+        let script = Transcript::parse("ah pa").unwrap();
+        let shown = |params: &AlignParams| {
+            let mut frames = original.clone();
+            let report = apply_transcript(&mut frames, &script, params);
+            assert_eq!(span_of(&report, "P"), (25, 28), "{report:?}");
+            (10..43).filter(|&t| shows_closed(&frames[t])).collect::<Vec<_>>()
+        };
+        assert_eq!(shown(&AlignParams::default()), [25, 26, 27]);
+        let follow = AlignParams { closure_edge_frames: 2, closure_edge_mix: 1.0, ..AlignParams::default() };
+        assert_eq!(shown(&follow), [26, 27, 28]);
+        // out of reach of the edges, the script decides: a heard closure in the vowel stays open
+        let mut far = original.clone();
+        for f in &mut far[15..17] {
+            f.scores[MouthShape::D.index()] = 0.0;
+            f.scores[MouthShape::A.index()] = 1.0;
+        }
+        apply_transcript(&mut far, &script, &follow);
+        assert!(!shows_closed(&far[15]) && !shows_closed(&far[16]));
     }
 }

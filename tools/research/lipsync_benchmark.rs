@@ -147,6 +147,8 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "min_filler_vowel_frames" => p.min_filler_vowel_frames = v as u16,
         "edge_frames" => p.edge_frames = v as usize,
         "edge_mix" => p.edge_mix = v,
+        "closure_edge_frames" => p.closure_edge_frames = v as usize,
+        "closure_edge_mix" => p.closure_edge_mix = v,
         other => fail(format!("--align: unknown constant {other:?}")),
     }
 }
