@@ -29,7 +29,9 @@
 //! [`AlignParams::min_closure_frames`] (so that it wins an output frame), and the M of a filled
 //! pause (`um`, `hmm`, `erm`) at least [`AlignParams::filled_pause_nasal_share`] of it. Near
 //! the edges of each gap in the speech the no-transcript decision is mixed in
-//! ([`AlignParams::edge_frames`]): the frame model hears speech stop sooner than phones end.
+//! ([`AlignParams::edge_frames`]): the frame model hears speech stop sooner than phones end;
+//! for the other languages near the edges of each shown closure too
+//! ([`AlignParams::closure_edge_frames`]): their model hears when the lips close and open.
 
 use std::collections::VecDeque;
 
