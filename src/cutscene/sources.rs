@@ -154,7 +154,8 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
 /// pronunciations and alignment constants), which joins their lip-sync cache's hash: when it
 /// changes, such caches go stale and are analysed again. English lines' caches do not hold it.
 /// 2: two-frame closure trim, Portuguese stressed /a/ and European vowels.
-const OTHER_LANGUAGES_REVISION: u8 = 2;
+/// 3: closure edges mix in the no-transcript decision.
+const OTHER_LANGUAGES_REVISION: u8 = 3;
 
 /// The revision of the analysis every line goes through, which joins every lip-sync cache's
 /// hash (caches made before it was added hash without it and go stale).
