@@ -1843,29 +1843,35 @@ mod tests {
         assert!(b - a < 10, "{report:?}");
     }
 
-    #[test]
-    fn closures_heard_near_an_aligned_bilabial_are_shown_too_or_instead() {
-        // the model's groups put "pa"'s P on frames 25..28, its shape decisions hear the lips
-        // closed on 29..32 instead
-        let mut original = frames_of(&[
+    /// "ah pa" with the model's groups putting the P on frames 25..28 and its shape decisions
+    /// hearing the lips closed (besides the silences) on `heard` instead.
+    fn pa_frames(heard: std::ops::Range<usize>) -> Vec<FrameOutput> {
+        let mut frames = frames_of(&[
             (PhoneGroup::Silence, 0.0, 10),
             (PhoneGroup::Open, 0.9, 15),
             (PhoneGroup::Bilabial, 0.0, 3),
             (PhoneGroup::Open, 0.9, 15),
             (PhoneGroup::Silence, 0.0, 10),
         ]);
-        for (t, f) in original.iter_mut().enumerate() {
-            let closed = t < 10 || (29..32).contains(&t) || t >= 43;
+        for (t, f) in frames.iter_mut().enumerate() {
+            let closed = t < 10 || heard.contains(&t) || t >= 43;
             f.scores[MouthShape::D.index()] = if closed { 0.0 } else { 1.0 };
             f.scores[MouthShape::A.index()] = if closed { 1.0 } else { 0.0 };
         }
-        let script = Transcript::parse("ah pa").unwrap();
-        let shown = |params: &AlignParams| {
-            let mut frames = original.clone();
-            let report = apply_transcript(&mut frames, &script, params);
-            assert_eq!(span_of(&report, "P"), (25, 28), "{report:?}");
-            (10..43).filter(|&t| shows_closed(&frames[t])).collect::<Vec<_>>()
-        };
+        frames
+    }
+
+    /// The frames between the silences of [`pa_frames`] shown closed once "ah pa" is aligned
+    /// with `params` (the P aligned on 25..28).
+    fn pa_shown_closed(mut frames: Vec<FrameOutput>, params: &AlignParams) -> Vec<usize> {
+        let report = apply_transcript(&mut frames, &Transcript::parse("ah pa").unwrap(), params);
+        assert_eq!(span_of(&report, "P"), (25, 28), "{report:?}");
+        (10..43).filter(|&t| shows_closed(&frames[t])).collect()
+    }
+
+    #[test]
+    fn closures_heard_near_an_aligned_bilabial_are_shown_too_or_instead() {
+        let shown = |params: &AlignParams| pa_shown_closed(pa_frames(29..32), params);
         assert_eq!(shown(&AlignParams::default()), [25, 26, 27]);
         let union = AlignParams { heard_closure_reach: 4, ..AlignParams::default() };
         assert_eq!(shown(&union), (25..32).collect::<Vec<_>>());
@@ -1878,36 +1884,17 @@ mod tests {
 
     #[test]
     fn the_audio_decides_near_a_closure_s_edges() {
-        // "pa"'s P aligned on 25..28 and heard one frame later, on 26..29
-        let mut original = frames_of(&[
-            (PhoneGroup::Silence, 0.0, 10),
-            (PhoneGroup::Open, 0.9, 15),
-            (PhoneGroup::Bilabial, 0.0, 3),
-            (PhoneGroup::Open, 0.9, 15),
-            (PhoneGroup::Silence, 0.0, 10),
-        ]);
-        for (t, f) in original.iter_mut().enumerate() {
-            let closed = t < 10 || (26..29).contains(&t) || t >= 43;
-            f.scores[MouthShape::D.index()] = if closed { 0.0 } else { 1.0 };
-            f.scores[MouthShape::A.index()] = if closed { 1.0 } else { 0.0 };
-        }
-        let script = Transcript::parse("ah pa").unwrap();
-        let shown = |params: &AlignParams| {
-            let mut frames = original.clone();
-            let report = apply_transcript(&mut frames, &script, params);
-            assert_eq!(span_of(&report, "P"), (25, 28), "{report:?}");
-            (10..43).filter(|&t| shows_closed(&frames[t])).collect::<Vec<_>>()
-        };
+        // the P heard one frame after it is aligned, on 26..29
+        let shown = |params: &AlignParams| pa_shown_closed(pa_frames(26..29), params);
         assert_eq!(shown(&AlignParams::default()), [25, 26, 27]);
         let follow = AlignParams { closure_edge_frames: 2, closure_edge_mix: 1.0, ..AlignParams::default() };
         assert_eq!(shown(&follow), [26, 27, 28]);
-        // out of reach of the edges, the script decides: a heard closure in the vowel stays open
-        let mut far = original.clone();
+        // out of reach of the edges, the script decides: closed lips heard in the vowel stay open
+        let mut far = pa_frames(26..29);
         for f in &mut far[15..17] {
             f.scores[MouthShape::D.index()] = 0.0;
             f.scores[MouthShape::A.index()] = 1.0;
         }
-        apply_transcript(&mut far, &script, &follow);
-        assert!(!shows_closed(&far[15]) && !shows_closed(&far[16]));
+        assert_eq!(pa_shown_closed(far, &follow), [26, 27, 28]);
     }
 }
