@@ -30,7 +30,7 @@
 //! in English. Two rules run over the words after the lexicon: Spanish /b d/ between sounds are
 //! approximants, and Portuguese vowels follow the spelling's stress (the stressed /a/ open;
 //! European `pt` also reduces unstressed /o/ and final `-e`, keeps /t d/ plain before [i],
-//! where Brazilian `pt-BR` palatalises them as the lexicon does, and ends a nasal vowel closed
+//! where Brazilian `pt-BR` palatalises them as the lexicon does; both end a nasal vowel closed
 //! by a spelled `m` or `n` in a nasal consonant).
 //!
 //! Errors ([`TranscriptError`]): an empty text, a text with nothing to say (only punctuation or
@@ -513,11 +513,10 @@ fn spanish_approximants(words: &mut [ScriptWord]) {
 /// after one, `-am`, `-em` or `-ens` stress their next-to-last vowel and the others their last.
 /// An /a/ before a nasal consonant stays AH (`cama` [ˈkɐmɐ], `branco`), and an unaccented word of
 /// one vowel ending in one (`a`, `da`, `mas`: clitics) and `para`, `pela`, `pelo` are left
-/// unstressed. In European Portuguese a vowel made nasal by an `m` or `n` that closes its
-/// syllable (`campo`, `branco`, `bom`, not `cama` or `manhã`) also ends in the nasal
-/// consonant the lexicon's nasal vowel leaves out, as the lips and tongue close for the next
-/// sound: M before P or B (`comprou` K UW M P ...), N before a coronal, NG before anything else
-/// and at the word's end. Without it the alignment has no phone for the murmur's frames, and
+/// unstressed. In both, a vowel made nasal by an `m` or `n` that closes its syllable (`campo`,
+/// `branco`, `bom`, not `cama` or `manhã`) also ends in the nasal consonant the lexicon's nasal
+/// vowel leaves out, as the lips and tongue close for the next sound: M before P or B (`comprou`
+/// K UW M P ...), N before a coronal, NG before anything else and at the word's end. Without it the alignment has no phone for the murmur's frames, and
 /// gives them to a pause or to the next consonant's closure.
 fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
     /// Words of two vowels said unstressed before the next word.
@@ -582,22 +581,22 @@ fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
             if final_e && k + 1 < nuclei.len() && word.phones[nuclei[nuclei.len() - 1]] == iy {
                 word.phones[nuclei[nuclei.len() - 1]] = ih;
             }
-            // a vowel nasal by an m or n closing its syllable ends in a nasal murmur, which the
-            // lexicon's nasal vowel omits: M before a bilabial, N before a coronal, else NG
-            for (j, &(_, end)) in groups.iter().enumerate().rev() {
-                let coda = matches!(letters.get(end), Some('m' | 'n')) && letters.get(end + 1).is_none_or(|&c| !is_vowel_letter(c) && c != 'h');
-                let after = nuclei[j] + 1;
-                let next = word.phones.get(after).map(|p| p.name());
-                if !coda || matches!(next, Some("M" | "N" | "NG")) {
-                    continue;
-                }
-                let murmur = match next {
-                    Some("P" | "B") => m,
-                    Some("T" | "D" | "S" | "Z" | "L" | "R" | "SH" | "ZH" | "CH" | "JH") => n,
-                    _ => ng,
-                };
-                word.phones.insert(after, murmur);
+        }
+        // a vowel nasal by an m or n closing its syllable ends in a nasal murmur, which the
+        // lexicon's nasal vowel omits: M before a bilabial, N before a coronal, else NG
+        for (j, &(_, end)) in groups.iter().enumerate().rev() {
+            let coda = matches!(letters.get(end), Some('m' | 'n')) && letters.get(end + 1).is_none_or(|&c| !is_vowel_letter(c) && c != 'h');
+            let after = nuclei[j] + 1;
+            let next = word.phones.get(after).map(|p| p.name());
+            if !coda || matches!(next, Some("M" | "N" | "NG")) {
+                continue;
             }
+            let murmur = match next {
+                Some("P" | "B") => m,
+                Some("T" | "D" | "S" | "Z" | "L" | "R" | "SH" | "ZH" | "CH" | "JH") => n,
+                _ => ng,
+            };
+            word.phones.insert(after, murmur);
         }
     }
 }
@@ -752,16 +751,16 @@ mod tests {
         assert_eq!(pt("obrigado", Language::Portuguese), "OW B D IY G AA D UW");
         assert_eq!(pt("noite", Language::BrazilianPortuguese), "N OW Y T SH IY");
         assert_eq!(pt("noite", Language::Portuguese), "N OW Y T IH");
-        // European Portuguese: a nasal vowel closed by a spelled m or n ends in a nasal consonant
-        // made where the next sound is; a nasal vowel written with a tilde, or an m or n that
-        // starts the next syllable (cama, manhã), adds none; Brazilian is left as the lexicon has it
+        // a nasal vowel closed by a spelled m or n ends in a nasal consonant made where the next
+        // sound is; a nasal vowel written with a tilde, or an m or n that starts the next
+        // syllable (cama, manhã), adds none
         assert_eq!(pt("comprou", Language::Portuguese), "K UW M P D OW W");
         assert_eq!(pt("um copo", Language::Portuguese), "UW NG K OW P UW");
         assert_eq!(pt("branca", Language::Portuguese), "B D AH NG K AH");
         assert_eq!(pt("cansado", Language::Portuguese), "K AH N S AA D UW");
         assert_eq!(pt("cama", Language::Portuguese), "K AH M AH");
         assert_eq!(pt("manhã", Language::Portuguese), "M AH N AH");
-        assert_eq!(pt("comprou", Language::BrazilianPortuguese), "K OW P D OW W");
+        assert_eq!(pt("comprou", Language::BrazilianPortuguese), "K OW M P D OW W");
         // a hiatus (dia) or a lexicon slip (aqui ɐ k j) leaves the word as the lexicon has it
         assert_eq!(pt("aqui", Language::Portuguese), pt("aqui", Language::BrazilianPortuguese));
         // the lips close for the bilabials of each language, and the rounded front vowel rounds
