@@ -516,7 +516,8 @@ fn spanish_approximants(words: &mut [ScriptWord]) {
 /// unstressed. In both, a vowel made nasal by an `m` or `n` that closes its syllable (`campo`,
 /// `branco`, `bom`, not `cama` or `manhã`) also ends in the nasal consonant the lexicon's nasal
 /// vowel leaves out, as the lips and tongue close for the next sound: M before P or B (`comprou`
-/// K UW M P ...), N before a coronal, NG before anything else and at the word's end. Without it the alignment has no phone for the murmur's frames, and
+/// K UW M P ...), N before a coronal, NG before anything else and at the word's end (after a
+/// nasal diphthong's glide: `também` T AH M B EY Y NG). Without it the alignment has no phone for the murmur's frames, and
 /// gives them to a pause or to the next consonant's closure.
 fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
     /// Words of two vowels said unstressed before the next word.
@@ -586,7 +587,11 @@ fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
         // lexicon's nasal vowel omits: M before a bilabial, N before a coronal, else NG
         for (j, &(_, end)) in groups.iter().enumerate().rev() {
             let coda = matches!(letters.get(end), Some('m' | 'n')) && letters.get(end + 1).is_none_or(|&c| !is_vowel_letter(c) && c != 'h');
-            let after = nuclei[j] + 1;
+            let mut after = nuclei[j] + 1;
+            // a nasal diphthong's glide comes first (`bem` [bẽj̃], `também`)
+            if word.phones.get(after).is_some_and(|p| matches!(p.name(), "Y" | "W")) {
+                after += 1;
+            }
             let next = word.phones.get(after).map(|p| p.name());
             if !coda || matches!(next, Some("M" | "N" | "NG")) {
                 continue;
@@ -760,6 +765,7 @@ mod tests {
         assert_eq!(pt("cansado", Language::Portuguese), "K AH N S AA D UW");
         assert_eq!(pt("cama", Language::Portuguese), "K AH M AH");
         assert_eq!(pt("manhã", Language::Portuguese), "M AH N AH");
+        assert_eq!(pt("também", Language::Portuguese), "T AH M B EY Y NG");
         assert_eq!(pt("comprou", Language::BrazilianPortuguese), "K OW M P D OW W");
         // a hiatus (dia) or a lexicon slip (aqui ɐ k j) leaves the word as the lexicon has it
         assert_eq!(pt("aqui", Language::Portuguese), pt("aqui", Language::BrazilianPortuguese));
