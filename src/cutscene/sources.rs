@@ -156,7 +156,8 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
 /// 2: two-frame closure trim, Portuguese stressed /a/ and European vowels.
 /// 3: closure edges mix in the no-transcript decision.
 /// 4: placed filled pauses show the no-transcript analysis.
-/// 5: Portuguese nasal vowels closed by a spelled m or n end in a nasal consonant.
+/// 5: Portuguese nasal vowels closed by a spelled m or n end in a nasal consonant; Brazilian
+/// /a/ before the stress is open.
 const OTHER_LANGUAGES_REVISION: u8 = 5;
 
 /// The revision of the analysis every line goes through, which joins every lip-sync cache's

@@ -28,10 +28,10 @@
 //! filled pauses (`euh`, `äh`, `ehm`, ...) are disfluencies; an inline pronunciation may be IPA
 //! (`Nguyen{ŋ u j ɛ n}`). Letters outside Latin-1 (Cyrillic, Greek, CJK) are unpronounceable, as
 //! in English. Two rules run over the words after the lexicon: Spanish /b d/ between sounds are
-//! approximants, and Portuguese vowels follow the spelling's stress (the stressed /a/ open;
-//! European `pt` also reduces unstressed /o/ and final `-e`, keeps /t d/ plain before [i],
-//! where Brazilian `pt-BR` palatalises them as the lexicon does; both end a nasal vowel closed
-//! by a spelled `m` or `n` in a nasal consonant).
+//! approximants, and Portuguese vowels follow the spelling's stress (the stressed /a/ open, and
+//! in Brazilian `pt-BR` the /a/ before it; European `pt` also reduces unstressed /o/ and final
+//! `-e`, keeps /t d/ plain before [i], where Brazilian `pt-BR` palatalises them as the lexicon
+//! does; both end a nasal vowel closed by a spelled `m` or `n` in a nasal consonant).
 //!
 //! Errors ([`TranscriptError`]): an empty text, a text with nothing to say (only punctuation or
 //! whitespace), more than [`MAX_WORDS`] words, a bad inline pronunciation, an unclosed bracket.
@@ -505,7 +505,8 @@ fn spanish_approximants(words: &mut [ScriptWord]) {
 
 /// Portuguese vowels from the spelling. The lexicon (gruut's) is Brazilian and writes every /a/
 /// as [ɐ], whose mouth (AH) is half open; stressed /a/ is open [a] (`casa` [ˈkazɐ], `está`,
-/// `almoçar`), so the stressed one becomes AA, in both. European Portuguese (`pt`) also closes
+/// `almoçar`), so the stressed one becomes AA, in both, and in Brazilian `pt-BR` an /a/ before
+/// the stress too (`casado` [kaˈzadu]). European Portuguese (`pt`) also closes
 /// unstressed /o/ before the stress to [u] (`bonito` [buˈnitu]) and a final `-e` to [ɨ]
 /// (`tarde` [ˈtaɾdɨ], IH), and never palatalises /t d/ before [i] (`gente` [ˈʒẽtɨ], not
 /// [ˈʒẽtʃi]). Stress follows the spelling: an acute, grave, circumflex or tilde accent marks it
@@ -570,6 +571,15 @@ fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
         let at = nuclei[k];
         if word.phones[at] == ah && !nasal {
             word.phones[at] = aa;
+        }
+        if !european {
+            // Brazilian /a/ before the stress is open too (`casado` [kaˈzadu]; European [kɐˈzadu])
+            for j in 0..k {
+                let (first, end) = groups[j];
+                if letters[first] == 'a' && word.phones[nuclei[j]] == ah && !matches!(letters.get(end), Some('m' | 'n')) {
+                    word.phones[nuclei[j]] = aa;
+                }
+            }
         }
         if european {
             // unstressed /o/ is [u], but not as the word's first sound (`obrigado` [ɔbɾiˈɣadu])
@@ -747,6 +757,8 @@ mod tests {
         // Portuguese closes unstressed /o/ and final -e and keeps t d plain before [i]
         let pt = |text: &str, language: Language| phones(&Transcript::parse_in(text, language).unwrap());
         assert_eq!(pt("casa", Language::BrazilianPortuguese), "K AA Z AH");
+        assert_eq!(pt("casado", Language::BrazilianPortuguese), "K AA Z AA D UW");
+        assert_eq!(pt("casado", Language::Portuguese), "K AH Z AA D UW");
         assert_eq!(pt("está", Language::BrazilianPortuguese), "EY S T AA");
         assert_eq!(pt("cama", Language::BrazilianPortuguese), "K AH M AH");
         assert_eq!(pt("a casa da mãe", Language::BrazilianPortuguese), "AH K AA Z AH D AH M AH Y");
