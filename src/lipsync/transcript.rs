@@ -275,7 +275,7 @@ impl Transcript {
             spanish_approximants(&mut words);
         }
         if matches!(language, Language::Portuguese | Language::BrazilianPortuguese) {
-            portuguese_vowels(&mut words, language == Language::Portuguese);
+            portuguese_from_spelling(&mut words, language == Language::Portuguese);
         }
         Ok(Transcript { words, language })
     }
@@ -503,24 +503,24 @@ fn spanish_approximants(words: &mut [ScriptWord]) {
     }
 }
 
-/// Portuguese vowels from the spelling. The lexicon (gruut's) is Brazilian and writes every /a/
-/// as [ɐ], whose mouth (AH) is half open; stressed /a/ is open [a] (`casa` [ˈkazɐ], `está`,
-/// `almoçar`), so the stressed one becomes AA, in both, and in Brazilian `pt-BR` an /a/ before
-/// the stress too (`casado` [kaˈzadu]). European Portuguese (`pt`) also closes
-/// unstressed /o/ before the stress to [u] (`bonito` [buˈnitu]) and a final `-e` to [ɨ]
-/// (`tarde` [ˈtaɾdɨ], IH), and never palatalises /t d/ before [i] (`gente` [ˈʒẽtɨ], not
-/// [ˈʒẽtʃi]). Stress follows the spelling: an acute, grave, circumflex or tilde accent marks it
-/// (the last two a nasal or closed vowel, which keeps AH); else words ending in a vowel, `-s`
-/// after one, `-am`, `-em` or `-ens` stress their next-to-last vowel and the others their last.
-/// An /a/ before a nasal consonant stays AH (`cama` [ˈkɐmɐ], `branco`), and an unaccented word of
-/// one vowel ending in one (`a`, `da`, `mas`: clitics) and `para`, `pela`, `pelo` are left
-/// unstressed. In both, a vowel made nasal by an `m` or `n` that closes its syllable (`campo`,
-/// `branco`, `bom`, not `cama` or `manhã`) also ends in the nasal consonant the lexicon's nasal
-/// vowel leaves out, as the lips and tongue close for the next sound: M before P or B (`comprou`
-/// K UW M P ...), N before a coronal, NG before anything else and at the word's end (after a
-/// nasal diphthong's glide: `também` T AH M B EY Y NG). Without it the alignment has no phone for the murmur's frames, and
-/// gives them to a pause or to the next consonant's closure.
-fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
+/// Portuguese vowels and nasal codas from the spelling. The lexicon (gruut's) is Brazilian and
+/// writes every /a/ as [ɐ], whose mouth (AH) is half open; stressed /a/ is open [a] (`casa`
+/// [ˈkazɐ], `está`, `almoçar`), so the stressed one becomes AA, in both, and in Brazilian `pt-BR`
+/// an /a/ before the stress too (`casado` [kaˈzadu]). European Portuguese (`pt`) also closes
+/// unstressed /o/ before the stress to [u] (`bonito` [buˈnitu]) and a final `-e` to [ɨ] (`tarde`
+/// [ˈtaɾdɨ], IH), and never palatalises /t d/ before [i] (`gente` [ˈʒẽtɨ], not [ˈʒẽtʃi]). Stress
+/// follows the spelling: an acute, grave, circumflex or tilde accent marks it (the last two a nasal
+/// or closed vowel, which keeps AH); else words ending in a vowel, `-s` after one, `-am`, `-em` or
+/// `-ens` stress their next-to-last vowel and the others their last. An /a/ before a nasal
+/// consonant stays AH (`cama` [ˈkɐmɐ], `branco`), and an unaccented word of one vowel ending in one
+/// (`a`, `da`, `mas`: clitics) and `para`, `pela`, `pelo` are left unstressed. In both, a vowel
+/// made nasal by an `m` or `n` that closes its syllable (`campo`, `branco`, `bom`, not `cama` or
+/// `manhã`) also ends in the nasal consonant the lexicon's nasal vowel leaves out, as the lips and
+/// tongue close for the next sound: M before P or B (`comprou` K UW M P ...), N before a coronal,
+/// NG before anything else and at the word's end (after a nasal diphthong's glide: `também` T AH M
+/// B EY Y NG). Without it the alignment has no phone for the murmur's frames, and gives them to a
+/// pause or to the next consonant's closure.
+fn portuguese_from_spelling(words: &mut [ScriptWord], european: bool) {
     /// Words of two vowels said unstressed before the next word.
     const UNSTRESSED_PT: [&str; 4] = ["para", "pela", "pelas", "pelo"];
     let is_vowel_letter = |c: char| "aeiouáàâãéêíóôõúü".contains(c);
@@ -572,15 +572,6 @@ fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
         if word.phones[at] == ah && !nasal {
             word.phones[at] = aa;
         }
-        if !european {
-            // Brazilian /a/ before the stress is open too (`casado` [kaˈzadu]; European [kɐˈzadu])
-            for j in 0..k {
-                let (first, end) = groups[j];
-                if letters[first] == 'a' && word.phones[nuclei[j]] == ah && !matches!(letters.get(end), Some('m' | 'n')) {
-                    word.phones[nuclei[j]] = aa;
-                }
-            }
-        }
         if european {
             // unstressed /o/ is [u], but not as the word's first sound (`obrigado` [ɔbɾiˈɣadu])
             for (j, &at) in nuclei.iter().enumerate() {
@@ -591,6 +582,14 @@ fn portuguese_vowels(words: &mut [ScriptWord], european: bool) {
             let final_e = letters.last() == Some(&'e') || letters.ends_with(&['e', 's']);
             if final_e && k + 1 < nuclei.len() && word.phones[nuclei[nuclei.len() - 1]] == iy {
                 word.phones[nuclei[nuclei.len() - 1]] = ih;
+            }
+        } else {
+            // Brazilian /a/ before the stress is open too (`casado` [kaˈzadu]; European [kɐˈzadu])
+            for j in 0..k {
+                let (first, end) = groups[j];
+                if letters[first] == 'a' && word.phones[nuclei[j]] == ah && !matches!(letters.get(end), Some('m' | 'n')) {
+                    word.phones[nuclei[j]] = aa;
+                }
             }
         }
         // a vowel nasal by an m or n closing its syllable ends in a nasal murmur, which the
