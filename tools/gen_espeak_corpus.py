@@ -225,7 +225,7 @@ def spontaneous(rng, text, fillers=FILLERS):
 
 def main():
     args = sys.argv[1:]
-    if not args:
+    if not args or args[0].startswith("-"):
         print(__doc__)
         sys.exit(2)
     out = args[0]

@@ -128,7 +128,7 @@ def phone_rows(events, end, rate, inventory, unknown):
 
 def main():
     args = sys.argv[1:]
-    if not args:
+    if not args or args[0].startswith("-"):
         print(__doc__)
         sys.exit(2)
     out = args[0]
