@@ -566,8 +566,10 @@ fn portuguese_from_spelling(words: &mut [ScriptWord], european: bool) {
             .or_else(|| groups.len().checked_sub(if penultimate { 2 } else { 1 }));
         let Some(k) = stressed else { continue };
         let (first, end) = groups[k];
+        // whether the vowel group ending at letter `end` is followed by an m or n
+        let before_nasal = |end: usize| matches!(letters.get(end), Some('m' | 'n'));
         // a circumflex or tilde, or an m or n after it, makes the vowel nasal or closed
-        let nasal = letters[first..end].iter().any(|&c| "âêôãõ".contains(c)) || matches!(letters.get(end), Some('m' | 'n'));
+        let nasal = letters[first..end].iter().any(|&c| "âêôãõ".contains(c)) || before_nasal(end);
         let at = nuclei[k];
         if word.phones[at] == ah && !nasal {
             word.phones[at] = aa;
@@ -585,24 +587,26 @@ fn portuguese_from_spelling(words: &mut [ScriptWord], european: bool) {
             }
         } else {
             // Brazilian /a/ before the stress is open too (`casado` [kaˈzadu]; European [kɐˈzadu])
-            for j in 0..k {
-                let (first, end) = groups[j];
-                if letters[first] == 'a' && word.phones[nuclei[j]] == ah && !matches!(letters.get(end), Some('m' | 'n')) {
-                    word.phones[nuclei[j]] = aa;
+            for (&(first, end), &at) in groups.iter().zip(&nuclei).take(k) {
+                if letters[first] == 'a' && word.phones[at] == ah && !before_nasal(end) {
+                    word.phones[at] = aa;
                 }
             }
         }
         // a vowel nasal by an m or n closing its syllable ends in a nasal murmur, which the
         // lexicon's nasal vowel omits: M before a bilabial, N before a coronal, else NG
-        for (j, &(_, end)) in groups.iter().enumerate().rev() {
-            let coda = matches!(letters.get(end), Some('m' | 'n')) && letters.get(end + 1).is_none_or(|&c| !is_vowel_letter(c) && c != 'h');
-            let mut after = nuclei[j] + 1;
+        for (&(_, end), &at) in groups.iter().zip(&nuclei).rev() {
+            let coda = before_nasal(end) && letters.get(end + 1).is_none_or(|&c| !is_vowel_letter(c) && c != 'h');
+            if !coda {
+                continue;
+            }
+            let mut after = at + 1;
             // a nasal diphthong's glide comes first (`bem` [bẽj̃], `também`)
             if word.phones.get(after).is_some_and(|p| matches!(p.name(), "Y" | "W")) {
                 after += 1;
             }
             let next = word.phones.get(after).map(|p| p.name());
-            if !coda || matches!(next, Some("M" | "N" | "NG")) {
+            if matches!(next, Some("M" | "N" | "NG")) {
                 continue;
             }
             let murmur = match next {
