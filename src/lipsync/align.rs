@@ -91,10 +91,10 @@ pub struct AlignParams {
     /// When more than this share of the words' time fits poorly, the whole line falls back
     /// (the script is not this line's).
     pub whole_fallback_share: f32,
-    /// Frames that a closed-lips stretch gives up on a side where a P/B/M meets a neighbouring
-    /// vowel (boundaries are uncertain by a frame or two, and lips shown closed on a vowel are
-    /// the worse error), keeping at least two frames.
-    pub closure_trim: usize,
+    /// Frames that a closed-lips stretch gives up where a P/B/M meets a neighbouring vowel,
+    /// (to the vowel before it, to the vowel after it), keeping at least two frames: boundaries
+    /// are uncertain by a frame or two, and lips shown closed on a vowel are the worse error.
+    pub closure_trim: (usize, usize),
     /// The same where a pause meets a vowel.
     pub pause_trim: usize,
     /// Unscripted speech inside a pause falls back when it lasts at least this many frames.
@@ -177,9 +177,9 @@ impl AlignParams {
     /// other languages closed lips heard within a frame of an aligned P/B/M shown too
     /// ([`AlignParams::heard_closure_reach`] 1): their model
     /// ([`ModelParams::builtin_for`](super::ModelParams::builtin_for)) hears closures well
-    /// enough to say when they happen; and two frames of a P/B/M next to a vowel go to the vowel
-    /// ([`AlignParams::closure_trim`] 2), where the script's closures otherwise reach into
-    /// vowels; and within two frames of each closure's edge the shape decision is half the
+    /// enough to say when they happen; and three frames of a P/B/M go to the vowel before it and
+    /// one to the vowel after it ([`AlignParams::closure_trim`] (3, 1)), where the script's
+    /// closures otherwise reach into the vowel before and open a frame early; and within two frames of each closure's edge the shape decision is half the
     /// no-transcript analysis's ([`AlignParams::closure_edge_frames`] 2,
     /// [`AlignParams::closure_edge_mix`] 0.5), which says when a closure starts and ends;
     /// and a filled pause the script omits shows the no-transcript analysis once placed
@@ -191,7 +191,7 @@ impl AlignParams {
             Language::English => AlignParams::default(),
             _ => AlignParams {
                 heard_closure_reach: 1,
-                closure_trim: 2,
+                closure_trim: (3, 1),
                 closure_edge_frames: 2,
                 closure_edge_mix: 0.5,
                 filled_pauses_from_audio: true,
@@ -218,7 +218,7 @@ impl Default for AlignParams {
             silent_word_tenths: 6,
             fit_context: 2,
             whole_fallback_share: 0.3,
-            closure_trim: 1,
+            closure_trim: (1, 1),
             pause_trim: 1,
             unscripted_frames: 1,
             closed_bonus: 0.5,
@@ -1376,11 +1376,12 @@ fn closes(l: &Label) -> bool {
 }
 
 /// Gives up to [`AlignParams::closure_trim`] frames of each closed run to a neighbouring vowel
-/// where the run's edge is a P/B/M, [`AlignParams::pause_trim`] where it is a pause.
+/// where the run's edge is a P/B/M (its first for the vowel before, its second for the vowel
+/// after), [`AlignParams::pause_trim`] where it is a pause.
 fn trim_closures(labels: &[Label], p: &AlignParams) -> Vec<Label> {
     let mut out = labels.to_vec();
     let vowel_at = |i: usize| matches!(labels[i], Label::Phone(ph, _) if is_vowel_phone(ph));
-    let trim_at = |i: usize| if is_bilabial(&labels[i]) { p.closure_trim } else { p.pause_trim };
+    let trim_at = |i: usize, closure_trim: usize| if is_bilabial(&labels[i]) { closure_trim } else { p.pause_trim };
     let mut t = 0;
     while t < labels.len() {
         if !closes(&labels[t]) {
@@ -1393,11 +1394,11 @@ fn trim_closures(labels: &[Label], p: &AlignParams) -> Vec<Label> {
         }
         let keep = (end - t).saturating_sub(2) / 2;
         if t > 0 && vowel_at(t - 1) {
-            let give = trim_at(t).min(keep);
+            let give = trim_at(t, p.closure_trim.0).min(keep);
             out[t..t + give].iter_mut().for_each(|l| *l = labels[t - 1]);
         }
         if end < labels.len() && vowel_at(end) {
-            let give = trim_at(end - 1).min(keep);
+            let give = trim_at(end - 1, p.closure_trim.1).min(keep);
             out[end - give..end].iter_mut().for_each(|l| *l = labels[end]);
         }
         t = end;
@@ -1912,6 +1913,27 @@ mod tests {
         // out of reach: the aligned closure stays where it is
         let short = AlignParams { heard_closure_reach: 1, snap_closures: true, ..AlignParams::default() };
         assert_eq!(shown(&short), [25, 26, 27]);
+    }
+
+    #[test]
+    fn a_closure_gives_each_neighbouring_vowel_its_own_trim() {
+        let phone = |name| Label::Phone(Phone::parse(name).unwrap(), 0);
+        let (aa, b) = (phone("AA"), phone("B"));
+        // "aba": 4 vowel frames, a 10-frame B, 4 vowel frames
+        let labels: Vec<Label> = [vec![aa; 4], vec![b; 10], vec![aa; 4]].concat();
+        let closed = |p: &AlignParams| -> Vec<usize> { trim_closures(&labels, p).iter().enumerate().filter(|(_, l)| **l == b).map(|(t, _)| t).collect() };
+        assert_eq!(closed(&AlignParams::default()), (5..13).collect::<Vec<_>>());
+        let other = AlignParams::for_language(Language::French);
+        assert_eq!(other.closure_trim, (3, 1));
+        assert_eq!(closed(&other), (7..13).collect::<Vec<_>>());
+        // a short closure keeps two frames whatever the trims ask
+        let short: Vec<Label> = [vec![aa; 4], vec![b; 4], vec![aa; 4]].concat();
+        let kept = trim_closures(&short, &AlignParams { closure_trim: (3, 3), ..AlignParams::default() });
+        assert_eq!(kept.iter().filter(|l| **l == b).count(), 2);
+        // a pause's edge keeps the pause trim
+        let paused: Vec<Label> = [vec![aa; 4], vec![Label::Pause; 10], vec![aa; 4]].concat();
+        let trimmed = trim_closures(&paused, &other);
+        assert_eq!(trimmed.iter().filter(|l| **l == Label::Pause).count(), 8);
     }
 
     #[test]
