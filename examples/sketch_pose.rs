@@ -24,7 +24,7 @@ const BUNDLED: &str = bevy_sketch_face::bundled::KIKO;
 fn main() -> AppExit {
     let profile = match std::env::args().nth(1) {
         None => SketchProfile::default_profile(),
-        Some(arg) => match SketchProfile::load(&PathBuf::from(&arg)) {
+        Some(arg) => match SketchProfile::load(PathBuf::from(&arg)) {
             Ok(profile) => profile,
             Err(err) => {
                 eprintln!("error: {err}");

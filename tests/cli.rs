@@ -320,7 +320,7 @@ fn transitions_rebuilds_the_shipped_library() {
     let doc = json(&out);
     assert_eq!(doc["takes"].as_array().unwrap().len(), 4);
     let rebuilt = TransitionLibrary::load(&out_path).unwrap();
-    let shipped = TransitionLibrary::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/transitions/default.transitions.ron")).unwrap();
+    let shipped = TransitionLibrary::load(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/transitions/default.transitions.ron")).unwrap();
     assert!(rebuilt.source.contains("sketch-face transitions"));
     assert_eq!(TransitionLibrary { source: String::new(), ..rebuilt }, TransitionLibrary { source: String::new(), ..shipped });
     let out = sketch_face(&["transitions", s(&dir.join("missing.csv")), "--out", s(&dir.join("x.ron")), "--weights"]);

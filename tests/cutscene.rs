@@ -65,7 +65,7 @@ fn temp_dir(name: &str) -> PathBuf {
 #[test]
 fn the_bundled_demo_cutscene_is_current_and_plays_the_bundled_line() {
     let generated = make_cutscene::demo_cutscene().unwrap();
-    let committed = Cutscene::load(&demo_path()).unwrap();
+    let committed = Cutscene::load(demo_path()).unwrap();
     assert_eq!(
         committed, generated,
         "assets/cutscenes/hello.cutscene.ron is stale: run `cargo run --example make_cutscene`"

@@ -3,7 +3,7 @@
 //! Without `SKETCH_FACE_DATA` every test prints "skipped: SKETCH_FACE_DATA not set" and returns;
 //! with it set, a missing file is a failure.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use bevy_sketch_face::lipsync::{is_vowel, parse_phones};
 use bevy_sketch_face::lipsync::score::{ScoreAccumulator, Scores};
@@ -25,7 +25,7 @@ fn speech_dir() -> Option<PathBuf> {
 }
 
 /// Pooled scores of cue files `DIR/ID{suffix}` against a manifest's alignments.
-fn score_cue_files(manifest: &PathBuf, cue_dir: &PathBuf, suffix: &str) -> Scores {
+fn score_cue_files(manifest: &Path, cue_dir: &Path, suffix: &str) -> Scores {
     let mut acc = ScoreAccumulator::new(30.0, 1);
     for entry in read_manifest(manifest).expect("manifest readable") {
         let phones = parse_phones(&std::fs::read_to_string(&entry.phones).expect("alignment readable")).expect("alignment parses");
@@ -58,7 +58,7 @@ fn rust_metrics_reproduce_the_reference_scores_of_rhubarb() {
 }
 
 /// Analyses a manifest with the built-in model and scores the cues as written to TSV.
-fn analyse_manifest(manifest: &PathBuf) -> Scores {
+fn analyse_manifest(manifest: &Path) -> Scores {
     let line = LipSync::new();
     let out = std::env::temp_dir().join(format!("lipsync_data_{}_{}", std::process::id(), manifest.file_stem().unwrap().to_string_lossy()));
     std::fs::create_dir_all(&out).unwrap();

@@ -658,9 +658,8 @@ fn kiko_and_the_ict_head_turn_their_eyes_through_their_look_targets() {
     }
     for (root, path) in cases {
         let mut app = headless_app(&root);
-        let mut pose = FacePose::default();
         // both eyes to the character's right and down: the left eye turns in, the right out
-        pose.gaze = EyeGaze::both([0.2, 0.1]);
+        let pose = FacePose { gaze: EyeGaze::both([0.2, 0.1]), ..FacePose::default() };
         let character = spawn_character(&mut app, &path, pose.clone());
         wait_bound(&mut app, character);
         let binding = app.world().get::<FaceBinding>(character).unwrap();

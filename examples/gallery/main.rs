@@ -135,9 +135,11 @@ fn main() -> ExitCode {
     let started = std::time::Instant::now();
     // Caption what this character's rig cannot show, from the rig as it will be bound.
     if let Ok(targets) = bevy_sketch_face::rig::inspect_gltf(
-        std::path::Path::new(&subject.character).is_file().then(|| std::path::PathBuf::from(&subject.character)).unwrap_or_else(|| {
+        if std::path::Path::new(&subject.character).is_file() {
+            std::path::PathBuf::from(&subject.character)
+        } else {
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets").join(&subject.character)
-        }),
+        },
     ) {
         let names = targets.all_names();
         let (rig, report) = bevy_sketch_face::rig::FaceRig::build(&names, subject.rig.as_ref());

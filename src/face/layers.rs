@@ -179,8 +179,7 @@ mod tests {
     #[test]
     fn partial_weights_mix_and_broken_weights_count_as_zero() {
         let base = FacePose::uniform(Expression::Neutral);
-        let mut layer = LayerPose::default();
-        layer.pose = FacePose::uniform(Expression::Happy);
+        let mut layer = LayerPose { pose: FacePose::uniform(Expression::Happy), ..LayerPose::default() };
         layer.weights.expressions = [0.25, f32::NAN, 7.0];
         layer.pose.set_override("jawLeft", 0.5);
         let mut out = FacePose::NEUTRAL;

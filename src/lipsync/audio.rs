@@ -808,7 +808,7 @@ mod tests {
                 } else {
                     // a 16-bit square-ish wave: low byte then high byte
                     let sample_index = (p - self.header.len()) / 2;
-                    let value: i16 = if (sample_index / 40) % 2 == 0 { 3000 } else { -3000 };
+                    let value: i16 = if (sample_index / 40).is_multiple_of(2) { 3000 } else { -3000 };
                     value.to_le_bytes()[(p - self.header.len()) % 2]
                 };
                 n += 1;

@@ -327,7 +327,7 @@ mod tests {
 
     #[test]
     fn curve_files_round_trip_and_reject_damage() {
-        let curve = crate::lipsync::LipSync::new().curve(&speechlike()).unwrap().output;
+        let curve = crate::lipsync::LipSync::new().curve(speechlike()).unwrap().output;
         let hash = [7u8; 32];
         let stretches = [
             Stretch { start: 0.0, end: 0.4, source: StretchSource::Script, speech: 0.3 },

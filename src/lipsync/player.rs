@@ -119,6 +119,7 @@ type AnalysisOutput = (MouthCurve, Option<String>);
 
 /// What to analyse, kept until the first update starts it (so builder calls such as
 /// [`LipSyncAnalysis::with_transcript`] can still change it).
+#[expect(clippy::large_enum_variant, reason = "one per analysis, moved once; boxing buys nothing")]
 enum AnalysisSource {
     Audio { source: SpeechSource<'static>, options: LipSync, transcript: Option<String> },
     Cues(PathBuf),
@@ -140,6 +141,7 @@ impl AnalysisSource {
     }
 }
 
+#[expect(clippy::large_enum_variant, reason = "one per analysis, moved once; boxing buys nothing")]
 enum AnalysisJob {
     Pending(AnalysisSource),
     Running(Task<Result<AnalysisOutput, LipSyncSourceError>>),

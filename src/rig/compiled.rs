@@ -327,6 +327,7 @@ fn sanitize(weight: f32) -> f32 {
 
 /// Clamps a target weight to `[0, 1]`, mapping NaN and `-0.0` to an exact `+0.0` so Bevy's
 /// shader skips the target.
+#[expect(clippy::manual_clamp, reason = "f32::clamp keeps a NaN, which must become 0")]
 fn clamp_weight(value: f32) -> f32 {
     // `max` returns the other operand for NaN, so NaN becomes 0 without a branch; `+ 0.0` turns
     // a `-0.0` into `+0.0`

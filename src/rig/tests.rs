@@ -557,7 +557,7 @@ fn compiled_evaluation_matches_the_plain_rules_bit_for_bit() {
                 *w = weight(&mut rng);
             }
             (pose.jaw, pose.speech, pose.blink) = (weight(&mut rng), weight(&mut rng), [weight(&mut rng), weight(&mut rng)]);
-            if rng.next_u64() % 4 == 0 {
+            if rng.next_u64().is_multiple_of(4) {
                 let name = &names[(rng.next_u64() % names.len() as u64) as usize];
                 pose.set_override(name, weight(&mut rng));
             }

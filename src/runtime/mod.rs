@@ -703,7 +703,7 @@ fn apply_face(
         }
         let state = &mut binding.lod;
         // staggered, so a far crowd spreads its evaluations over the frames
-        let due = (frame.number.wrapping_add(entity.to_bits() as u32)) % interval == 0;
+        let due = (frame.number.wrapping_add(entity.to_bits() as u32)).is_multiple_of(interval);
         if state.pending && due {
             state.from.clone_from(&state.shown);
             binding.rig.evaluate(pose.pose(), scratch, &mut binding.weights);

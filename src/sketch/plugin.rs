@@ -159,6 +159,7 @@ impl StrokeInProgress {
         StrokeInProgress { pointer, region, stroke, length: 0.0 }
     }
 
+    #[expect(clippy::neg_cmp_op_on_partial_ord, reason = "a NaN step must fail the test")]
     fn extend(&mut self, position: Vec2, t: f32, min_step: f32) {
         if let Some(last) = self.stroke.points.last() {
             let step = position.distance(Vec2::new(last.x, last.y));

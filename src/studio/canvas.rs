@@ -49,6 +49,7 @@ impl StrokeInProgress {
         StrokeInProgress { target, stroke, length: 0.0, start_time: time, last_time: time }
     }
 
+    #[expect(clippy::neg_cmp_op_on_partial_ord, reason = "a NaN step must fail the test")]
     fn extend(&mut self, at: egui::Vec2, time: f64) {
         self.last_time = time;
         if let Some(last) = self.stroke.points.last() {

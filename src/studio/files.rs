@@ -216,7 +216,7 @@ impl StudioState {
     /// its folder where possible; the document then belongs to that file.
     pub fn save_as(&mut self, path: &Path) -> bool {
         let path = with_cutscene_extension(&absolute(path));
-        let written = relativize(&self.document.cutscene(), &folder_of(&path));
+        let written = relativize(self.document.cutscene(), &folder_of(&path));
         if let Err(e) = written.save(&path) {
             self.error(format!("cannot save: {e}"));
             return false;

@@ -8,6 +8,7 @@ use std::sync::mpsc::{Receiver, TryRecvError};
 use super::media::{Media, MediaKey};
 
 /// What a finished job sent back.
+#[expect(clippy::large_enum_variant, reason = "one per finished job, moved once; boxing buys nothing")]
 pub enum JobResult {
     /// The media of the document whose key this is.
     Media {

@@ -181,6 +181,7 @@ impl Peaks {
 
     /// The lowest and highest sample between `t0` and `t1` seconds (`(0, 0)` outside the audio),
     /// read from the coarsest level whose buckets still fit twice into the range.
+    #[expect(clippy::neg_cmp_op_on_partial_ord, reason = "a NaN time must give the empty range")]
     pub fn range(&self, t0: f64, t1: f64) -> (f32, f32) {
         let (t0, t1) = (t0.max(0.0), t1.min(self.duration));
         if !(t1 > t0) {

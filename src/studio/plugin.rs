@@ -309,10 +309,10 @@ fn sync_cutscene(
     #[cfg(feature = "studio_profiling")]
     let start = std::time::Instant::now();
     // the game's sketch input (and anything else reading the active profile) reads the same way
-    if profile.profile() != state.profiles().active() || profile.recognizer().settings().mode != state.profiles().mode() {
-        if let Ok(active) = ActiveSketchProfile::new(state.profiles().active().clone(), state.profiles().mode()) {
-            *profile = active;
-        }
+    if (profile.profile() != state.profiles().active() || profile.recognizer().settings().mode != state.profiles().mode())
+        && let Ok(active) = ActiveSketchProfile::new(state.profiles().active().clone(), state.profiles().mode())
+    {
+        *profile = active;
     }
     if !open.0 || !stage.installed {
         #[cfg(feature = "studio_profiling")]

@@ -97,7 +97,7 @@ impl Profiles {
     /// Switches to the profile `name` (the built-in one or a file). A profile that cannot be
     /// read leaves the active one in use and returns the error.
     pub fn switch(&mut self, name: &str) -> Result<(), ProfileError> {
-        let profile = if name == DEFAULT_PROFILE { SketchProfile::default_profile() } else { SketchProfile::load(&self.path_of(name))? };
+        let profile = if name == DEFAULT_PROFILE { SketchProfile::default_profile() } else { SketchProfile::load(self.path_of(name))? };
         self.use_profile(name, profile)
     }
 
@@ -131,7 +131,7 @@ impl Profiles {
         let contents = if file == self.active_name && file != DEFAULT_PROFILE {
             Some(self.active.clone())
         } else {
-            SketchProfile::load(&self.path_of(file)).ok()
+            SketchProfile::load(self.path_of(file)).ok()
         };
         ProfileState { active: self.active_name.clone(), file: file.to_string(), contents }
     }

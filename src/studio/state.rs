@@ -302,7 +302,7 @@ impl StudioState {
 
     /// The document (paths absolute).
     pub fn cutscene(&self) -> &Cutscene {
-        &self.document.cutscene()
+        self.document.cutscene()
     }
 
     /// The file the document is saved to, if any.
@@ -514,7 +514,7 @@ impl StudioState {
         match result {
             JobResult::Media { key, result } => {
                 // the document changed while it ran: its own job is on the way
-                if MediaKey::of(&self.document.cutscene()) != key {
+                if MediaKey::of(self.document.cutscene()) != key {
                     return;
                 }
                 match result {
@@ -554,7 +554,7 @@ impl StudioState {
 
     /// Starts reading the document's media when they are not the ones loaded.
     fn start_media(&mut self) {
-        let key = MediaKey::of(&self.document.cutscene());
+        let key = MediaKey::of(self.document.cutscene());
         if self.media_key.as_ref() == Some(&key) {
             return;
         }
@@ -594,7 +594,7 @@ impl StudioState {
 
     /// Prepares the current document again (after its media arrived).
     fn reprepare(&mut self) {
-        match self.check(&self.document.cutscene()) {
+        match self.check(self.document.cutscene()) {
             Ok(prepared) => {
                 if let Some(p) = &prepared {
                     // sorting happened in validation; keep the document in the prepared order
@@ -677,7 +677,7 @@ impl StudioState {
         self.transport.playing = false;
         self.seek(0.0);
         // a document that validates may still fail against media not yet read: checked on arrival
-        let prepared = self.check(&self.document.cutscene()).ok().flatten();
+        let prepared = self.check(self.document.cutscene()).ok().flatten();
         // the same file names do not mean the same media: read them again
         self.media_key = None;
         self.document_replaced(&before, prepared);
@@ -741,7 +741,7 @@ impl StudioState {
     }
 
     fn after_history(&mut self, before: &Cutscene) {
-        let prepared = match self.check(&self.document.cutscene()) {
+        let prepared = match self.check(self.document.cutscene()) {
             Ok(p) => p,
             Err(e) => {
                 self.error(format!("the restored document cannot be played: {e}"));

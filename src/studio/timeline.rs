@@ -203,13 +203,12 @@ fn handle_input(ui: &egui::Ui, state: &mut StudioState, geometry: &TimelineGeome
     });
     for event in events {
         match event {
-            egui::Event::PointerButton { pos, pressed: true, .. } => {
+            egui::Event::PointerButton { pos, pressed: true, .. }
                 if gesture.is_none()
                     && geometry.lanes().expand2(egui::vec2(0.0, 2.0)).contains(pos)
-                    && topmost_at(ui, pos, layer)
-                {
-                    press(state, &mut gesture, geometry, pos);
-                }
+                    && topmost_at(ui, pos, layer) =>
+            {
+                press(state, &mut gesture, geometry, pos);
             }
             egui::Event::PointerMoved(pos) => follow(state, gesture, geometry, pos),
             egui::Event::PointerButton { pos, pressed: false, .. } => {

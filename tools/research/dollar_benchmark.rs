@@ -284,6 +284,7 @@ enum Recognizer {
     Protractor,
 }
 
+#[expect(clippy::large_enum_variant, reason = "a few per subject, built once")]
 enum Prepared {
     Sketch(StrokeDescriptor),
     Dollar(Vec<baselines::P>),
@@ -796,7 +797,7 @@ fn user_independent(args: &Args, root: &Path, recognizers: &[Recognizer], best: 
         args.ui_trials,
         args.seed
     );
-    println!("best: {}", describe_best(&best));
+    println!("best: {}", describe_best(best));
     let mut names: Vec<String> = candidates.clone();
     for s in &template_subjects {
         if !names.contains(s) {
