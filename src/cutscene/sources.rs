@@ -158,7 +158,8 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
 /// 4: placed filled pauses show the no-transcript analysis.
 /// 5: Portuguese nasal vowels closed by a spelled m or n end in a nasal consonant; Brazilian
 /// /a/ before the stress is open.
-/// 6: closure trims per side, three frames to the vowel before a P/B/M and one to the vowel after.
+/// 6: closure trims per side, three frames to the vowel before a P/B/M and one to the vowel after;
+/// a vowel's quiet end before a pause goes to the pause.
 const OTHER_LANGUAGES_REVISION: u8 = 6;
 
 /// The revision of the analysis every line goes through, which joins every lip-sync cache's

@@ -166,6 +166,14 @@ pub struct AlignParams {
     /// (reported as unscripted speech): the script says nothing of its vowel or its timing,
     /// and placing it still keeps the script's words off its frames.
     pub filled_pauses_from_audio: bool,
+    /// Up to this many frames at the end of a vowel or other sonorant before an aligned pause
+    /// go to the pause where the audio there is at least [`AlignParams::quiet_level`] below
+    /// the speech level: the model hears a vowel for 20-30 ms into digital silence, so the
+    /// aligned vowel runs on into the pause; 0 turns this off.
+    pub quiet_end_frames: usize,
+    /// How far below the tracked speech level a frame counts as quiet, nats of energy
+    /// ([`FrameOutput::level`]; 8 is 35 dB).
+    pub quiet_level: f32,
 }
 
 /// Fewest frames of a gap in the speech whose edges mix in the no-transcript decision
@@ -184,7 +192,8 @@ impl AlignParams {
     /// [`AlignParams::closure_edge_mix`] 0.5), which says when a closure starts and ends;
     /// and a filled pause the script omits shows the no-transcript analysis once placed
     /// ([`AlignParams::filled_pauses_from_audio`]): their fillers (`hã`, `eh`, `euh`) are
-    /// bare vowels whose end the model hears better than the aligned vowel's
+    /// bare vowels whose end the model hears better than the aligned vowel's; and the quiet
+    /// end of a vowel before a pause goes to the pause ([`AlignParams::quiet_end_frames`] 5)
     /// (chosen on generated speech; README, "Lip-sync in other languages").
     pub fn for_language(language: Language) -> AlignParams {
         match language {
@@ -195,6 +204,7 @@ impl AlignParams {
                 closure_edge_frames: 2,
                 closure_edge_mix: 0.5,
                 filled_pauses_from_audio: true,
+                quiet_end_frames: 5,
                 ..AlignParams::default()
             },
         }
@@ -242,6 +252,8 @@ impl Default for AlignParams {
             closure_edge_frames: 0,
             closure_edge_mix: 0.0,
             filled_pauses_from_audio: false,
+            quiet_end_frames: 0,
+            quiet_level: 8.0,
         }
     }
 }
@@ -1245,6 +1257,7 @@ pub fn apply_transcript(frames: &mut [FrameOutput], transcript: &Transcript, p: 
     // a pause the voice-activity detector heard stays at rest: the script's words may stretch
     // over a breath, the mouth does not
     let rests: Vec<(usize, FrameOutput)> = frames.iter().enumerate().filter(|(_, f)| f.pause).map(|(t, f)| (t, *f)).collect();
+    quiet_ends_to_pauses(&mut labels, frames, &source, p);
     let shown = rewrite(frames, &labels, &source, p);
     if !plain_scores.is_empty() {
         mix_edges(frames, &plain_scores, &labels, &shown, &source, p);
@@ -1300,6 +1313,32 @@ fn mix_edges(frames: &mut [FrameOutput], plain: &[[f32; MouthShape::COUNT]], lab
                 *a = (1.0 - mix) * *a + mix * b;
             }
         }
+    }
+}
+
+/// Gives the pause after a vowel or other sonorant up to [`AlignParams::quiet_end_frames`] of
+/// the sonorant's last frames where they are quiet ([`AlignParams::quiet_level`] below the
+/// speech level), inside scripted speech; the sonorant keeps at least one frame.
+fn quiet_ends_to_pauses(labels: &mut [Label], frames: &[FrameOutput], source: &[StretchSource], p: &AlignParams) {
+    if p.quiet_end_frames == 0 {
+        return;
+    }
+    let sonorant = |l: &Label| {
+        matches!(l, Label::Phone(ph, _) if !matches!(
+            PhoneGroup::of_phone(ph.name()),
+            PhoneGroup::Silence | PhoneGroup::Bilabial | PhoneGroup::Labiodental | PhoneGroup::Sibilant | PhoneGroup::Alveolar | PhoneGroup::Velar
+        ))
+    };
+    for t in 1..labels.len() {
+        if labels[t] != Label::Pause || !sonorant(&labels[t - 1]) || source[t] != StretchSource::Script || source[t - 1] != StretchSource::Script {
+            continue;
+        }
+        let phone = labels[t - 1];
+        let mut start = t;
+        while start > 1 && t - start < p.quiet_end_frames && labels[start - 1] == phone && labels[start - 2] == phone && frames[start - 1].level < -p.quiet_level {
+            start -= 1;
+        }
+        labels[start..t].iter_mut().for_each(|l| *l = Label::Pause);
     }
 }
 
@@ -1531,6 +1570,7 @@ fn rewrite(frames: &mut [FrameOutput], labels: &[Label], source: &[StretchSource
             jaw: 0.0,
             scores: [0.0; MouthShape::COUNT],
             pause: frames[t].pause,
+            level: frames[t].level,
         };
         let mut total = 0.0;
         for o in -r..=r {
@@ -1573,7 +1613,7 @@ mod tests {
             for _ in 0..n {
                 let mut groups = [0.02 / 13.0; PhoneGroup::COUNT];
                 groups[g.index()] = 0.98;
-                out.push(FrameOutput { index: out.len() as u64, groups, shapes: [0.0; MouthShape::COUNT], jaw, scores: [0.0; MouthShape::COUNT], pause: false });
+                out.push(FrameOutput { index: out.len() as u64, groups, shapes: [0.0; MouthShape::COUNT], jaw, scores: [0.0; MouthShape::COUNT], pause: false, level: 0.0 });
             }
         }
         out
@@ -1934,6 +1974,29 @@ mod tests {
         let paused: Vec<Label> = [vec![aa; 4], vec![Label::Pause; 10], vec![aa; 4]].concat();
         let trimmed = trim_closures(&paused, &other);
         assert_eq!(trimmed.iter().filter(|l| **l == Label::Pause).count(), 8);
+    }
+
+    #[test]
+    fn a_vowel_s_quiet_end_goes_to_the_pause_after_it() {
+        let aa = Label::Phone(Phone::parse("AA").unwrap(), 0);
+        let frame = |level: f32| FrameOutput { index: 0, groups: [0.0; PhoneGroup::COUNT], shapes: [0.0; MouthShape::COUNT], jaw: 0.0, scores: [0.0; MouthShape::COUNT], pause: false, level };
+        let labels: Vec<Label> = [vec![aa; 6], vec![Label::Pause; 4]].concat();
+        let source = vec![StretchSource::Script; labels.len()];
+        let run = |levels: &[f32], p: &AlignParams| {
+            let frames: Vec<FrameOutput> = levels.iter().map(|&l| frame(l)).collect();
+            let mut out = labels.clone();
+            quiet_ends_to_pauses(&mut out, &frames, &source, p);
+            out.iter().filter(|l| **l == aa).count()
+        };
+        let other = AlignParams::for_language(Language::Spanish);
+        // the audio stops two frames before the aligned vowel ends
+        let stops_early = [0.0, 0.0, 0.0, 0.0, -16.0, -16.0, -16.0, -16.0, -16.0, -16.0];
+        assert_eq!(run(&stops_early, &other), 4);
+        // English keeps the script's vowel, and a quiet that is not quiet enough keeps it too
+        assert_eq!(run(&stops_early, &AlignParams::default()), 6);
+        assert_eq!(run(&[-5.0; 10], &other), 6);
+        // a vowel quiet all through keeps a frame
+        assert_eq!(run(&[-16.0; 10], &other), 1);
     }
 
     #[test]

@@ -495,6 +495,9 @@ pub struct FrameOutput {
     /// Inside a pause the voice-activity detector heard (`super::pauses`): `shapes`, `jaw` and
     /// `scores` show rest whatever `groups` say, and keep showing it after a script is aligned.
     pub pause: bool,
+    /// Log energy relative to the tracked speech level, nats (0 at the level, about -16 in
+    /// digital silence).
+    pub level: f32,
 }
 
 /// Raw classifier output of one frame, before smoothing.
@@ -502,6 +505,7 @@ pub struct FrameOutput {
 struct Posterior {
     groups: [f32; PhoneGroup::COUNT],
     jaw: f32,
+    level: f32,
 }
 
 /// Streaming analysis from 16 kHz samples to [`FrameOutput`]s (see the module doc).
@@ -635,7 +639,8 @@ impl Analyzer {
             assemble_input(i, last, |j| &statics[j - base], &mut self.input);
             let mut groups = [0.0; PhoneGroup::COUNT];
             let jaw = self.model.classify(&mut self.input, &mut self.hidden, &mut groups);
-            self.posteriors.push_back(Posterior { groups, jaw });
+            let level = statics[i - base][12];
+            self.posteriors.push_back(Posterior { groups, jaw, level });
             self.next_input += 1;
             // keep only the statics later inputs can reach
             while self.statics_base + MAX_PAST < self.next_input && self.statics.len() > 1 {
@@ -684,7 +689,8 @@ impl Analyzer {
             }
         }
         let scores = shape_scores(&shown, shown_jaw, &self.table, self.model.decision.jaw_weight);
-        FrameOutput { index: i as u64, groups, shapes, jaw: shown_jaw, scores, pause }
+        let level = self.posteriors[i - self.posteriors_base].level;
+        FrameOutput { index: i as u64, groups, shapes, jaw: shown_jaw, scores, pause, level }
     }
 }
 

@@ -131,6 +131,8 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "closure_trim_before" => p.closure_trim.0 = v as usize,
         "closure_trim_after" => p.closure_trim.1 = v as usize,
         "pause_trim" => p.pause_trim = v as usize,
+        "quiet_end_frames" => p.quiet_end_frames = v as usize,
+        "quiet_level" => p.quiet_level = v,
         "closed_bonus" => p.closed_bonus = v,
         "bilabial_bonus" => p.bilabial_bonus = v,
         "shape_jaw_weight" => p.shape_jaw_weight = v,
