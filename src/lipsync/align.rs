@@ -91,9 +91,9 @@ pub struct AlignParams {
     /// When more than this share of the words' time fits poorly, the whole line falls back
     /// (the script is not this line's).
     pub whole_fallback_share: f32,
-    /// Frames that a closed-lips stretch gives up where a P/B/M meets a neighbouring vowel,
-    /// (to the vowel before it, to the vowel after it), keeping at least two frames: boundaries
-    /// are uncertain by a frame or two, and lips shown closed on a vowel are the worse error.
+    /// Frames that a closed-lips stretch gives up where a P/B/M meets a neighbouring vowel (to
+    /// the vowel before it, to the vowel after it), keeping at least two frames: boundaries are
+    /// uncertain by a frame or two, and lips shown closed on a vowel are the worse error.
     pub closure_trim: (usize, usize),
     /// The same where a pause meets a vowel.
     pub pause_trim: usize,
@@ -187,9 +187,10 @@ impl AlignParams {
     /// ([`ModelParams::builtin_for`](super::ModelParams::builtin_for)) hears closures well
     /// enough to say when they happen; and three frames of a P/B/M go to the vowel before it and
     /// one to the vowel after it ([`AlignParams::closure_trim`] (3, 1)), where the script's
-    /// closures otherwise reach into the vowel before and open a frame early; and within two frames of each closure's edge the shape decision is half the
-    /// no-transcript analysis's ([`AlignParams::closure_edge_frames`] 2,
-    /// [`AlignParams::closure_edge_mix`] 0.5), which says when a closure starts and ends;
+    /// closures otherwise reach into the vowel before and open a frame early; and within two
+    /// frames of each closure's edge the shape decision is half the no-transcript analysis's
+    /// ([`AlignParams::closure_edge_frames`] 2, [`AlignParams::closure_edge_mix`] 0.5), which
+    /// says when a closure starts and ends;
     /// and a filled pause the script omits shows the no-transcript analysis once placed
     /// ([`AlignParams::filled_pauses_from_audio`]): their fillers (`hã`, `eh`, `euh`) are
     /// bare vowels whose end the model hears better than the aligned vowel's; and the quiet
