@@ -258,11 +258,11 @@ fn a_french_script_read_as_english_falls_back_by_stretch() {
 /// phonetic recognizer (the folder's README). Measured with the multilingual model, the other
 /// languages' closure trims (three frames to the vowel before, one to the vowel after), their
 /// closure edges mixed with the no-script decision, their placed filled pauses shown from the
-/// audio, a vowel's quiet end before a pause given to the pause, and Portuguese nasal vowels
-/// ending in a nasal consonant where the spelling closes them: 99.0 % of the speech time from the
-/// script; with it 0.963 / 0.781 / 0.981 / 0.049 / 0.791 against 0.915 / 0.755 / 0.950 / 0.049 /
-/// 0.717 without, vow_closed tied at 64 of 1,313 vowel frames (README, "Lip-sync in other
-/// languages").
+/// audio, a vowel's quiet end before a pause given to the pause, a T, K, CH or JH allowed its
+/// silent closure, and Portuguese nasal vowels ending in a nasal consonant where the spelling
+/// closes them: 99.0 % of the speech time from the script; with it 0.965 / 0.795 / 0.981 / 0.037
+/// / 0.796 against 0.915 / 0.755 / 0.950 / 0.049 / 0.717 without, vow_closed 48 against 64 of
+/// 1,313 vowel frames (README, "Lip-sync in other languages").
 #[test]
 fn scripts_in_five_languages_align_in_their_language() {
     use bevy_sketch_face::lipsync::Transcript;

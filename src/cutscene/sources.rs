@@ -160,7 +160,8 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
 /// /a/ before the stress is open.
 /// 6: closure trims per side, three frames to the vowel before a P/B/M and one to the vowel after;
 /// a vowel's quiet end before a pause goes to the pause.
-const OTHER_LANGUAGES_REVISION: u8 = 6;
+/// 7: a T, K, CH or JH may take silent frames (its closure).
+const OTHER_LANGUAGES_REVISION: u8 = 7;
 
 /// The revision of the analysis every line goes through, which joins every lip-sync cache's
 /// hash (caches made before it was added hash without it and go stale).

@@ -68,6 +68,10 @@ pub struct AlignParams {
     /// Cost per frame of a P or B taking a frame that sounds like silence (its closure); a
     /// large value turns this off.
     pub closure_cost: f32,
+    /// Cost per frame of a T, K, CH or JH taking a frame that sounds like silence: a long
+    /// closure (Italian `mattina`, French `cette table`) is then the stop's, not a pause the
+    /// script does not have; infinite turns this off.
+    pub stop_closure_cost: f32,
     /// Cost per frame of an M taking a frame that sounds like another nasal (N, NG); a large
     /// value turns this off.
     pub nasal_cost: f32,
@@ -202,6 +206,7 @@ impl AlignParams {
             _ => AlignParams {
                 heard_closure_reach: 1,
                 closure_trim: (3, 1),
+                stop_closure_cost: 0.5,
                 closure_edge_frames: 2,
                 closure_edge_mix: 0.5,
                 filled_pauses_from_audio: true,
@@ -220,6 +225,7 @@ impl Default for AlignParams {
             min_frames: (3, 2),
             max_frames: (60, 40),
             closure_cost: 0.0,
+            stop_closure_cost: f32::INFINITY,
             nasal_cost: 0.5,
             max_disfluency_frames: 150,
             pause_cost: [4.0, 2.0, 0.5],
@@ -525,6 +531,9 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
                 // a stop's closure sounds like silence: P and B may take silent frames (at a cost),
                 // which keeps the lips closed through the whole closure
                 let stop = matches!(ph.name(), "P" | "B");
+                // not D or G: they also stand for the tap (es `pero`) and the velar approximant
+                // (es `lago`), which never go silent
+                let other_stop = matches!(ph.name(), "T" | "K" | "CH" | "JH");
                 // the script says which nasal it is: an M may take frames the model hears as
                 // another nasal (place is a weak cue, and a hummed M sounds like N to a model
                 // trained on read speech), at a cost
@@ -533,6 +542,9 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
                     let mut v = phone_score(f, ph.name());
                     if stop {
                         v = v.max(group_score(f, PhoneGroup::Silence.index()) - p.closure_cost);
+                    }
+                    if other_stop {
+                        v = v.max(group_score(f, PhoneGroup::Silence.index()) - p.stop_closure_cost);
                     }
                     if nasal {
                         v = v.max(group_score(f, PhoneGroup::Nasal.index()) - p.nasal_cost);
@@ -1954,6 +1966,32 @@ mod tests {
         // out of reach: the aligned closure stays where it is
         let short = AlignParams { heard_closure_reach: 1, snap_closures: true, ..AlignParams::default() };
         assert_eq!(shown(&short), [25, 26, 27]);
+    }
+
+    /// "satta" with a geminate's long closure (12 silent frames inside the word): with the
+    /// other languages' stop closure cost the T spans the closure and its release; without it
+    /// the T keeps to the frames that sound alveolar.
+    #[test]
+    fn a_long_stop_closure_inside_a_word_is_the_stop_s() {
+        let original = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Sibilant, 0.2, 5),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Silence, 0.0, 12),
+            (PhoneGroup::Alveolar, 0.3, 3),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        let script = Transcript::parse_in("satta", Language::Italian).unwrap();
+        let other = AlignParams::for_language(Language::Italian);
+        assert_eq!(other.stop_closure_cost, 0.5);
+        let report = apply_transcript(&mut original.clone(), &script, &other);
+        assert!(!report.fell_back(), "{report:?}");
+        let (a, b) = span_of(&report, "T");
+        assert!(a.abs_diff(30) <= 1 && b.abs_diff(45) <= 1, "{report:?}");
+        let report = apply_transcript(&mut original.clone(), &script, &AlignParams::default());
+        let (a, b) = span_of(&report, "T");
+        assert!(b - a <= 4, "{report:?}");
     }
 
     #[test]
