@@ -17,7 +17,8 @@
 //! mean probability over the file (so frequent groups do not win by default), less
 //! `jaw_weight` times the squared gap between the model's jaw channel and the phone's openness.
 //! The script knows more than the model: a P or B may take frames that sound like silence (its
-//! closure), an M frames that sound like another nasal. A word's fit is its mean per-frame gap to
+//! closure; in the other languages a T, K, CH or JH too, [`AlignParams::stop_closure_cost`]), an
+//! M frames that sound like another nasal. A word's fit is its mean per-frame gap to
 //! a free phone loop over the same frames: a word the audio does not hold scores far below what
 //! the audio itself suggests.
 //!
