@@ -253,8 +253,8 @@ fn a_french_script_read_as_english_falls_back_by_stretch() {
 }
 
 /// Issue 19's must-show on the shared five-language set, each script read in its language:
-/// at least 90 % of the audio from the script, pooled and per language; pooled, every score with
-/// the script at least the no-script one; without scripts every language above Rhubarb's
+/// at least 90 % of the audio from the script, pooled and per language; pooled, and in Spanish,
+/// German and Italian, every score with the script at least the no-script one; without scripts every language above Rhubarb's
 /// phonetic recognizer (the folder's README). Measured with the multilingual model, the other
 /// languages' closure trims (three frames to the vowel before, one to the vowel after), their
 /// closure edges mixed with the no-script decision, their placed filled pauses shown from the
@@ -278,7 +278,7 @@ fn scripts_in_five_languages_align_in_their_language() {
     ];
     let (mut plain, mut scripted) = (ScoreAccumulator::new(30.0, 1), ScoreAccumulator::new(30.0, 1));
     for (tag, rhubarb) in rhubarb {
-        let (mut language_plain, mut total, mut fell_back) = (ScoreAccumulator::new(30.0, 1), 0.0, 0.0);
+        let (mut language_plain, mut language_scripted, mut total, mut fell_back) = (ScoreAccumulator::new(30.0, 1), ScoreAccumulator::new(30.0, 1), 0.0, 0.0);
         for line in table.lines().filter(|l| !l.starts_with('#')) {
             let mut parts = line.splitn(3, '\t');
             let (Some(id), Some(language), Some(text)) = (parts.next(), parts.next(), parts.next()) else { continue };
@@ -299,13 +299,20 @@ fn scripts_in_five_languages_align_in_their_language() {
             for acc in [&mut plain, &mut language_plain] {
                 acc.add(&phones, &plain_cues.cues);
             }
-            scripted.add(&phones, &cues.cues);
+            for acc in [&mut scripted, &mut language_scripted] {
+                acc.add(&phones, &cues.cues);
+            }
         }
         let share = 1.0 - fell_back / total;
-        let s = language_plain.scores();
-        println!("{tag}: {:.1} % of {total:.1} s from the script; no script {s}", 100.0 * share);
+        let (s, w) = (language_plain.scores(), language_scripted.scores());
+        println!("{tag}: {:.1} % of {total:.1} s from the script; no script {s}; with it {w}", 100.0 * share);
         assert!(share >= 0.9, "{tag}: {:.1} % from the script", 100.0 * share);
         assert!(s.set_acc > rhubarb[0] && s.closed_f1 > rhubarb[1] && s.pbm_rec > rhubarb[2] && s.vow_closed < rhubarb[3] && s.open_r > rhubarb[4], "{tag}: {s} against Rhubarb {rhubarb:?}");
+        // French's vow_closed and Portuguese's closed_f1 are still below the no-script ones
+        // (README, "Not met"); the other three languages are at least as good on all five
+        if matches!(tag, "es" | "de" | "it") {
+            assert!(w.set_acc >= s.set_acc && w.closed_f1 >= s.closed_f1 && w.pbm_rec >= s.pbm_rec && w.vow_closed <= s.vow_closed && w.open_r >= s.open_r, "{tag}: {w} against {s}");
+        }
     }
     let (p, w) = (plain.scores(), scripted.scores());
     println!("pooled: no script {p}; with the scripts {w}");
