@@ -254,8 +254,8 @@ fn a_french_script_read_as_english_falls_back_by_stretch() {
 
 /// Issue 19's must-show on the shared five-language set, each script read in its language:
 /// at least 90 % of the audio from the script, pooled and per language; pooled, and in Spanish,
-/// German and Italian, every score with the script at least the no-script one; without scripts every language above Rhubarb's
-/// phonetic recognizer (the folder's README). Measured with the multilingual model, the other
+/// German and Italian, every score with the script at least the no-script one; without scripts
+/// every language above Rhubarb's phonetic recognizer (the folder's README). Measured with the multilingual model, the other
 /// languages' closure trims (three frames to the vowel before, one to the vowel after), their
 /// closure edges mixed with the no-script decision, their placed filled pauses shown from the
 /// audio, a vowel's quiet end before a pause given to the pause, a T, K, CH or JH allowed its

@@ -529,23 +529,23 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
                 let mut sum = Vec::with_capacity(n + 1);
                 let mut acc = 0.0f64;
                 sum.push(0.0);
-                // a stop's closure sounds like silence: P and B may take silent frames (at a cost),
-                // which keeps the lips closed through the whole closure
-                let stop = matches!(ph.name(), "P" | "B");
-                // not D or G: they also stand for the tap (es `pero`) and the velar approximant
-                // (es `lago`), which never go silent
-                let other_stop = matches!(ph.name(), "T" | "K" | "CH" | "JH");
+                // a stop's closure sounds like silence: a P or B may take silent frames (at a cost),
+                // which keeps the lips closed through the whole closure, and so may a T, K, CH or JH
+                // where `stop_closure_cost` allows it; not D or G: they also stand for the tap (es
+                // `pero`) and the velar approximant (es `lago`), which never go silent
+                let silence_cost = match ph.name() {
+                    "P" | "B" => Some(p.closure_cost),
+                    "T" | "K" | "CH" | "JH" => Some(p.stop_closure_cost),
+                    _ => None,
+                };
                 // the script says which nasal it is: an M may take frames the model hears as
                 // another nasal (place is a weak cue, and a hummed M sounds like N to a model
                 // trained on read speech), at a cost
                 let nasal = ph.name() == "M";
                 for f in frames {
                     let mut v = phone_score(f, ph.name());
-                    if stop {
-                        v = v.max(group_score(f, PhoneGroup::Silence.index()) - p.closure_cost);
-                    }
-                    if other_stop {
-                        v = v.max(group_score(f, PhoneGroup::Silence.index()) - p.stop_closure_cost);
+                    if let Some(cost) = silence_cost {
+                        v = v.max(group_score(f, PhoneGroup::Silence.index()) - cost);
                     }
                     if nasal {
                         v = v.max(group_score(f, PhoneGroup::Nasal.index()) - p.nasal_cost);

@@ -32,6 +32,9 @@ use super::phones::{PhoneGroup, allowed_shapes, shape_openness};
 pub const STATIC_DIM: usize = 17;
 /// Leading static values that also get deltas (MFCCs and energies).
 pub const DELTA_DIM: usize = 15;
+/// Index in the statics of the log energy relative to the tracked speech level
+/// ([`FrameOutput::level`]).
+const LEVEL_INDEX: usize = 12;
 /// Values per frame in the context stack (statics then deltas).
 pub const FRAME_DIM: usize = STATIC_DIM + DELTA_DIM;
 /// Frame offsets stacked into one classifier input: a long past (syllable rhythm, free of
@@ -96,7 +99,7 @@ impl Normalizer {
         for k in 0..MFCC_COUNT - 1 {
             s[k] = (f.mfcc[k + 1] - self.cepstral_mean[k]) / self.cepstral_var[k].max(1e-4).sqrt();
         }
-        s[12] = e - self.level;
+        s[LEVEL_INDEX] = e - self.level;
         s[13] = e - self.floor;
         s[14] = self.level - self.floor;
         s[15] = f.zero_crossing;
@@ -639,7 +642,7 @@ impl Analyzer {
             assemble_input(i, last, |j| &statics[j - base], &mut self.input);
             let mut groups = [0.0; PhoneGroup::COUNT];
             let jaw = self.model.classify(&mut self.input, &mut self.hidden, &mut groups);
-            let level = statics[i - base][12];
+            let level = statics[i - base][LEVEL_INDEX];
             self.posteriors.push_back(Posterior { groups, jaw, level });
             self.next_input += 1;
             // keep only the statics later inputs can reach
