@@ -76,8 +76,13 @@ INIT = INIT_PHONEME_EVENTS_DONT_EXIT | 0x0002
 
 
 def read_inventory():
-    """The inventory as IPA -> ARPAbet mouth phones (none for `-`)."""
-    return {ipa: [] if arpabet == "-" else arpabet.split() for ipa, arpabet in lexicon_tool.read_inventory().items()}
+    """The inventory as IPA -> ARPAbet mouth phones (none for `-`). The tap's DX is written D:
+    the scorer's ARPAbet (CMUdict's 39) has no tap, D is the phone its mouth shows, and the
+    acoustic models were trained on labels written so."""
+    return {
+        ipa: [] if arpabet == "-" else ["D" if p == "DX" else p for p in arpabet.split()]
+        for ipa, arpabet in lexicon_tool.read_inventory().items()
+    }
 
 
 def mouth_phones(name, inventory, unknown):

@@ -97,7 +97,7 @@ pub fn parse(text: &str) -> Result<Vec<&'static IpaPhone>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lipsync::phones::{allowed_shapes, is_closed, primary_shape};
+    use crate::lipsync::phones::{PhoneGroup, allowed_shapes, is_closed, phone_openness, primary_shape};
 
     fn mouth(symbol: &str) -> Vec<&'static str> {
         phone(symbol).unwrap_or_else(|| panic!("{symbol} is not in the inventory")).mouth.iter().map(|p| p.name()).collect()
@@ -135,6 +135,14 @@ mod tests {
         for c in ["p", "b", "m"] {
             assert!(is_closed(primary_shape(mouth(c)[0])), "{c}");
         }
+        // the tap is its own phone: drawn as D, heard as a brief R (the trill is R)
+        assert_eq!(mouth("ɾ"), ["DX"]);
+        assert_eq!(mouth("r"), ["R"]);
+        assert_eq!(allowed_shapes("DX"), allowed_shapes("D"));
+        assert_eq!(primary_shape("DX"), primary_shape("D"));
+        assert_eq!(phone_openness("DX"), phone_openness("D"));
+        assert_eq!(PhoneGroup::of_phone("DX"), PhoneGroup::Rhotic);
+        assert!(!PhoneGroup::Rhotic.phones().contains(&"DX"), "the no-transcript decision table stays English's");
         assert_eq!(mouth("ʔ"), Vec::<&str>::new());
         assert_eq!(mouth("ts"), ["T", "S"]);
         assert_eq!(mouth("ˈaː"), mouth("a"), "marks are removed");

@@ -7,10 +7,12 @@ use crate::face::MouthShape;
 
 use super::features::FRAME_SECONDS;
 
-/// ARPAbet phones in the asset's index order (CMUdict's 39).
-pub const ARPABET: [&str; 39] = [
+/// ARPAbet phones in the asset's index order: CMUdict's 39, then the tap `DX` (TIMIT's flap: es
+/// `pero`, pt `branco`), which CMUdict does not write but the other languages' pronunciations
+/// need (it sounds like a brief R, and the mouth shows it as a D).
+pub const ARPABET: [&str; 40] = [
     "AA", "AE", "AH", "AO", "AW", "AY", "B", "CH", "D", "DH", "EH", "ER", "EY", "F", "G", "HH", "IH", "IY", "JH", "K", "L", "M",
-    "N", "NG", "OW", "OY", "P", "R", "S", "SH", "T", "TH", "UH", "UW", "V", "W", "Y", "Z", "ZH",
+    "N", "NG", "OW", "OY", "P", "R", "S", "SH", "T", "TH", "UH", "UW", "V", "W", "Y", "Z", "ZH", "DX",
 ];
 
 /// One phone of a pronunciation: an ARPAbet phone with an optional stress mark.
@@ -154,6 +156,12 @@ impl PhoneGroup {
     /// count as silence.
     pub fn of_phone(phone: &str) -> PhoneGroup {
         let phone = phone.trim_end_matches(|c: char| c.is_ascii_digit());
+        // the tap sounds like a brief R (espeak-ng says `branco`'s as an approximant): the
+        // alignment hears it so, while its mouth is D's; it is not one of the group's phones,
+        // whose shapes set the no-transcript decision table (English's, which never has a tap)
+        if phone.eq_ignore_ascii_case("DX") {
+            return PhoneGroup::Rhotic;
+        }
         PhoneGroup::ALL
             .into_iter()
             .find(|g| g.phones().iter().any(|p| p.eq_ignore_ascii_case(phone)))
@@ -182,7 +190,7 @@ pub fn allowed_shapes(phone: &str) -> Option<&'static str> {
         "OY" => "EB",
         "ER" => "EBC",
         "P" | "B" | "M" => "A",
-        "T" | "D" => "BFBCDEFGH",
+        "T" | "D" | "DX" => "BFBCDEFGH",
         "K" | "G" => OPEN,
         "CH" | "JH" => "BF",
         "F" | "V" => "G",
@@ -210,7 +218,7 @@ pub fn primary_shape(phone: &str) -> MouthShape {
         "W" | "UH" | "UW" => MouthShape::F,
         "AA" | "AY" | "AW" => MouthShape::D,
         "AO" | "ER" | "OW" | "OY" => MouthShape::E,
-        "TH" | "DH" | "T" | "D" | "NG" | "CH" | "JH" | "SH" | "ZH" | "S" | "Z" | "N" | "R" | "Y" | "IH" | "IY" => MouthShape::B,
+        "TH" | "DH" | "T" | "D" | "DX" | "NG" | "CH" | "JH" | "SH" | "ZH" | "S" | "Z" | "N" | "R" | "Y" | "IH" | "IY" => MouthShape::B,
         _ => MouthShape::X,
     }
 }
@@ -240,7 +248,7 @@ pub fn phone_openness(phone: &str) -> f32 {
         "EH" | "OY" => 0.6,
         "ER" => 0.4,
         "EY" | "OW" | "HH" => 0.5,
-        "IH" | "UH" | "R" | "T" | "D" | "N" => 0.3,
+        "IH" | "UH" | "R" | "T" | "D" | "DX" | "N" => 0.3,
         "IY" | "UW" | "TH" | "DH" | "S" | "Z" | "Y" => 0.2,
         "P" | "B" | "M" | "sil" => 0.0,
         "F" | "V" => 0.1,

@@ -611,7 +611,7 @@ fn portuguese_from_spelling(words: &mut [ScriptWord], european: bool) {
             }
             let murmur = match next {
                 Some("P" | "B") => m,
-                Some("T" | "D" | "S" | "Z" | "L" | "R" | "SH" | "ZH" | "CH" | "JH") => n,
+                Some("T" | "D" | "DX" | "S" | "Z" | "L" | "R" | "SH" | "ZH" | "CH" | "JH") => n,
                 _ => ng,
             };
             word.phones.insert(after, murmur);
@@ -750,6 +750,9 @@ mod tests {
         assert_eq!(phones(&Transcript::parse_in("nada", Language::Spanish).unwrap()), "N AA DH AA");
         assert_eq!(phones(&Transcript::parse_in("Bueno, un beso", Language::Spanish).unwrap()), "B W EY N OW UW N B EY S OW");
         assert_eq!(phones(&Transcript::parse_in("la boca", Language::Spanish).unwrap()), "L AA V OW K AA");
+        // the tap is its own phone (DX), the trill is R
+        assert_eq!(phones(&Transcript::parse_in("pero", Language::Spanish).unwrap()), "P EY DX OW");
+        assert_eq!(phones(&Transcript::parse_in("perro", Language::Spanish).unwrap()), "P EY R OW");
         let de = Transcript::parse_in("Äh, wie geht's? Über 21 Brücken, ähm.", Language::German).unwrap();
         assert_eq!(words(&de), "äh wie geht 's über ein und zwanzig brücken ähm");
         let it = Transcript::parse_in("Dell'arte, un po' di 23 pizze.", Language::Italian).unwrap();
@@ -768,20 +771,20 @@ mod tests {
         assert_eq!(pt("bonito", Language::BrazilianPortuguese), "B OW N IY T UW");
         assert_eq!(pt("bonito", Language::Portuguese), "B UW N IY T UW");
         assert_eq!(pt("almoçar", Language::Portuguese), "AH W M UW S AA R");
-        assert_eq!(pt("obrigado", Language::Portuguese), "OW B D IY G AA D UW");
+        assert_eq!(pt("obrigado", Language::Portuguese), "OW B DX IY G AA D UW");
         assert_eq!(pt("noite", Language::BrazilianPortuguese), "N OW Y T SH IY");
         assert_eq!(pt("noite", Language::Portuguese), "N OW Y T IH");
         // a nasal vowel closed by a spelled m or n ends in a nasal consonant made where the next
         // sound is; a nasal vowel written with a tilde, or an m or n that starts the next
         // syllable (cama, manhã), adds none
-        assert_eq!(pt("comprou", Language::Portuguese), "K UW M P D OW W");
+        assert_eq!(pt("comprou", Language::Portuguese), "K UW M P DX OW W");
         assert_eq!(pt("um copo", Language::Portuguese), "UW NG K OW P UW");
-        assert_eq!(pt("branca", Language::Portuguese), "B D AH NG K AH");
+        assert_eq!(pt("branca", Language::Portuguese), "B DX AH NG K AH");
         assert_eq!(pt("cansado", Language::Portuguese), "K AH N S AA D UW");
         assert_eq!(pt("cama", Language::Portuguese), "K AH M AH");
         assert_eq!(pt("manhã", Language::Portuguese), "M AH N AH");
         assert_eq!(pt("também", Language::Portuguese), "T AH M B EY Y NG");
-        assert_eq!(pt("comprou", Language::BrazilianPortuguese), "K OW M P D OW W");
+        assert_eq!(pt("comprou", Language::BrazilianPortuguese), "K OW M P DX OW W");
         // a hiatus (dia) or a lexicon slip (aqui ɐ k j) leaves the word as the lexicon has it
         assert_eq!(pt("aqui", Language::Portuguese), pt("aqui", Language::BrazilianPortuguese));
         // the lips close for the bilabials of each language, and the rounded front vowel rounds
