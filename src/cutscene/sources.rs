@@ -161,7 +161,9 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
 /// 6: closure trims per side, three frames to the vowel before a P/B/M and one to the vowel after;
 /// a vowel's quiet end before a pause goes to the pause.
 /// 7: a T, K, CH or JH may take silent frames (its closure).
-const OTHER_LANGUAGES_REVISION: u8 = 7;
+/// 8: the tap is its own phone (DX, heard as a brief R); a pause between words may take quiet
+/// frames heard as closed lips.
+const OTHER_LANGUAGES_REVISION: u8 = 8;
 
 /// The revision of the analysis every line goes through, which joins every lip-sync cache's
 /// hash (caches made before it was added hash without it and go stale).

@@ -18,7 +18,9 @@
 //! `jaw_weight` times the squared gap between the model's jaw channel and the phone's openness.
 //! The script knows more than the model: a P or B may take frames that sound like silence (its
 //! closure; in the other languages a T, K, CH or JH too, [`AlignParams::stop_closure_cost`]), an
-//! M frames that sound like another nasal. A word's fit is its mean per-frame gap to
+//! M frames that sound like another nasal, and in the other languages a pause between words
+//! quiet frames that sound like closed lips ([`AlignParams::pause_closure_cost`]); a tap (DX)
+//! sounds like a brief R. A word's fit is its mean per-frame gap to
 //! a free phone loop over the same frames: a word the audio does not hold scores far below what
 //! the audio itself suggests.
 //!
@@ -73,6 +75,12 @@ pub struct AlignParams {
     /// closure (Italian `mattina`, French `cette table`) is then the stop's, not a pause the
     /// script does not have; infinite turns this off.
     pub stop_closure_cost: f32,
+    /// Cost per frame of a pause between words taking a quiet frame (at least
+    /// [`AlignParams::quiet_level`] below the speech level) that the model hears as closed lips
+    /// rather than silence: a short silent gap inside speech sounds like a closure to a frame
+    /// model, so the pause scored worse there than a vowel stretched over the gap (Portuguese
+    /// `já | ele`); infinite turns this off.
+    pub pause_closure_cost: f32,
     /// Cost per frame of an M taking a frame that sounds like another nasal (N, NG); a large
     /// value turns this off.
     pub nasal_cost: f32,
@@ -196,6 +204,8 @@ impl AlignParams {
     /// frames of each closure's edge the shape decision is half the no-transcript analysis's
     /// ([`AlignParams::closure_edge_frames`] 2, [`AlignParams::closure_edge_mix`] 0.5), which
     /// says when a closure starts and ends;
+    /// and a pause between words may take quiet frames heard as closed lips
+    /// ([`AlignParams::pause_closure_cost`] 0.5);
     /// and a filled pause the script omits shows the no-transcript analysis once placed
     /// ([`AlignParams::filled_pauses_from_audio`]): their fillers (`hã`, `eh`, `euh`) are
     /// bare vowels whose end the model hears better than the aligned vowel's; and the quiet
@@ -208,6 +218,7 @@ impl AlignParams {
                 heard_closure_reach: 1,
                 closure_trim: (3, 1),
                 stop_closure_cost: 0.5,
+                pause_closure_cost: 0.5,
                 closure_edge_frames: 2,
                 closure_edge_mix: 0.5,
                 filled_pauses_from_audio: true,
@@ -227,6 +238,7 @@ impl Default for AlignParams {
             max_frames: (60, 40),
             closure_cost: 0.0,
             stop_closure_cost: f32::INFINITY,
+            pause_closure_cost: f32::INFINITY,
             nasal_cost: 0.5,
             max_disfluency_frames: 150,
             pause_cost: [4.0, 2.0, 0.5],
@@ -531,8 +543,9 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
                 sum.push(0.0);
                 // a stop's closure sounds like silence: a P or B may take silent frames (at a cost),
                 // which keeps the lips closed through the whole closure, and so may a T, K, CH or JH
-                // where `stop_closure_cost` allows it; not D or G: they also stand for the tap (es
-                // `pero`) and the velar approximant (es `lago`), which never go silent
+                // where `stop_closure_cost` allows it; not G: it also stands for the velar
+                // approximant (es `lago`), which never goes silent, nor D, left out with it while it
+                // stood for the tap too (the tap is DX now; D alone was not scored again)
                 let silence_cost = match ph.name() {
                     "P" | "B" => Some(p.closure_cost),
                     "T" | "K" | "CH" | "JH" => Some(p.stop_closure_cost),
@@ -563,8 +576,12 @@ fn emissions(frames: &[FrameOutput], transcript: &Transcript, p: &AlignParams) -
     let mut pause_frame = Vec::with_capacity(n);
     let mut acc = 0.0f64;
     silence.push(0.0);
+    let bilabial = PhoneGroup::Bilabial.index();
     for f in frames {
-        let s = group_score(f, sil);
+        let mut s = group_score(f, sil);
+        if f.level < -p.quiet_level {
+            s = s.max(group_score(f, bilabial) - p.pause_closure_cost);
+        }
         acc += s as f64;
         silence.push(acc);
         let speech = super::phones::ARPABET.iter().map(|name| phone_score(f, name)).fold(f32::NEG_INFINITY, f32::max);
@@ -1993,6 +2010,44 @@ mod tests {
         let report = apply_transcript(&mut original.clone(), &script, &AlignParams::default());
         let (a, b) = span_of(&report, "T");
         assert!(b - a <= 4, "{report:?}");
+    }
+
+    /// "sa a" with a quiet 12-frame gap between the words that the model hears as closed lips,
+    /// not as silence: with the other languages' pause closure cost the gap is a pause of the
+    /// script (the lips rest there); without it the gap sounds like speech the script does not
+    /// have and falls back (or a vowel is stretched over it, as in Portuguese `já | ele`).
+    #[test]
+    fn a_quiet_gap_heard_as_closed_lips_is_a_pause() {
+        let mut original = frames_of(&[
+            (PhoneGroup::Silence, 0.0, 10),
+            (PhoneGroup::Sibilant, 0.2, 5),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Bilabial, 0.0, 12),
+            (PhoneGroup::Open, 0.9, 15),
+            (PhoneGroup::Silence, 0.0, 10),
+        ]);
+        for f in &mut original[30..42] {
+            f.level = -10.0;
+        }
+        let script = Transcript::parse_in("sa a", Language::Italian).unwrap();
+        let other = AlignParams::for_language(Language::Italian);
+        assert_eq!(other.pause_closure_cost, 0.5);
+        let frame = |s: f64| (s / FRAME_SECONDS).round() as usize;
+        // no vowel on the gap and every stretch from the script
+        let gap_is_a_pause = |report: &AlignmentReport| {
+            let vowel = report.phones.iter().filter(|p| p.phone.name() == "AA").map(|p| frame(p.end).min(42).saturating_sub(frame(p.start).max(30))).sum::<usize>();
+            vowel <= 1 && report.stretches.iter().all(|s| s.source == StretchSource::Script)
+        };
+        let report = apply_transcript(&mut original.clone(), &script, &other);
+        assert!(gap_is_a_pause(&report), "{report:?}");
+        let off = AlignParams { pause_closure_cost: f32::INFINITY, ..other };
+        let report = apply_transcript(&mut original.clone(), &script, &off);
+        assert!(!gap_is_a_pause(&report), "{report:?}");
+        // a gap at the speech level is not a pause's: the closure cost needs quiet frames
+        let mut loud = original.clone();
+        loud[30..42].iter_mut().for_each(|f| f.level = 0.0);
+        let report = apply_transcript(&mut loud, &script, &other);
+        assert!(!gap_is_a_pause(&report), "{report:?}");
     }
 
     #[test]

@@ -116,6 +116,7 @@ fn set_param(p: &mut AlignParams, spec: &str) {
         "max_consonant" => p.max_frames.1 = v as u16,
         "closure_cost" => p.closure_cost = v,
         "stop_closure_cost" => p.stop_closure_cost = v,
+        "pause_closure_cost" => p.pause_closure_cost = v,
         "nasal_cost" => p.nasal_cost = v,
         "max_disfluency_frames" => p.max_disfluency_frames = v as u16,
         "pause_none" => p.pause_cost[0] = v,
