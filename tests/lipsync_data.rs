@@ -253,18 +253,18 @@ fn a_french_script_read_as_english_falls_back_by_stretch() {
 }
 
 /// Issue 19's must-show on the shared five-language set, each script read in its language:
-/// at least 90 % of the audio from the script, pooled and per language; pooled, and in Spanish,
-/// German, Italian and Portuguese, every score with the script at least the no-script one
-/// (French: four of five, below); without scripts every language above Rhubarb's phonetic
-/// recognizer (the folder's README). Measured with the multilingual model, the other
-/// languages' closure trims (three frames to the vowel before, one to the vowel after), their
-/// closure edges mixed with the no-script decision, their placed filled pauses shown from the
-/// audio, a vowel's quiet end before a pause given to the pause, a T, K, CH or JH allowed its
-/// silent closure, a pause between words allowed quiet frames heard as closed lips, the tap as
-/// its own phone (heard as a brief R), and Portuguese nasal vowels ending in a nasal consonant
-/// where the spelling closes them: 99.2 % of the speech time from the script; with it 0.965 /
-/// 0.800 / 0.984 / 0.036 / 0.796 against 0.915 / 0.755 / 0.950 / 0.049 / 0.717 without,
-/// vow_closed 47 against 64 of 1,313 vowel frames (README, "Lip-sync in other languages").
+/// at least 90 % of the audio from the script, pooled and per language; pooled and in each
+/// language every score with the script at least the no-script one; without scripts every
+/// language above Rhubarb's phonetic recognizer (the folder's README). Measured with the
+/// multilingual model, the other languages' closure trims (three frames to the vowel before, one
+/// to the vowel after; French four and two), their closure edges mixed with the no-script
+/// decision, their placed filled pauses shown from the audio, a vowel's quiet end before a pause
+/// given to the pause, a T, K, CH or JH allowed its silent closure, a pause between words allowed
+/// quiet frames heard as closed lips, the tap as its own phone (heard as a brief R), and
+/// Portuguese nasal vowels ending in a nasal consonant where the spelling closes them: 99.2 % of
+/// the speech time from the script; with it 0.965 / 0.802 / 0.984 / 0.034 / 0.799 against 0.915
+/// / 0.755 / 0.950 / 0.049 / 0.717 without, vow_closed 44 against 64 of 1,313 vowel frames
+/// (French 14 against 14 of 251; README, "Lip-sync in other languages").
 #[test]
 fn scripts_in_five_languages_align_in_their_language() {
     use bevy_sketch_face::lipsync::Transcript;
@@ -310,13 +310,7 @@ fn scripts_in_five_languages_align_in_their_language() {
         println!("{tag}: {:.1} % of {total:.1} s from the script; no script {s}; with it {w}", 100.0 * share);
         assert!(share >= 0.9, "{tag}: {:.1} % from the script", 100.0 * share);
         assert!(s.set_acc > rhubarb[0] && s.closed_f1 > rhubarb[1] && s.pbm_rec > rhubarb[2] && s.vow_closed < rhubarb[3] && s.open_r > rhubarb[4], "{tag}: {s} against Rhubarb {rhubarb:?}");
-        // French's vow_closed is still above the no-script one (17 against 14 of 251 vowel
-        // frames: README, "Not met"), its other four scores better; the other four languages
-        // are at least as good on all five
-        assert!(w.set_acc >= s.set_acc && w.closed_f1 >= s.closed_f1 && w.pbm_rec >= s.pbm_rec && w.open_r >= s.open_r, "{tag}: {w} against {s}");
-        if tag != "fr" {
-            assert!(w.vow_closed <= s.vow_closed, "{tag}: {w} against {s}");
-        }
+        assert!(w.set_acc >= s.set_acc && w.closed_f1 >= s.closed_f1 && w.pbm_rec >= s.pbm_rec && w.vow_closed <= s.vow_closed && w.open_r >= s.open_r, "{tag}: {w} against {s}");
     }
     let (p, w) = (plain.scores(), scripted.scores());
     println!("pooled: no script {p}; with the scripts {w}");

@@ -162,7 +162,7 @@ pub fn lip_sync_options(cutscene: &Cutscene, inputs: &CutsceneInputs) -> Result<
 /// a vowel's quiet end before a pause goes to the pause.
 /// 7: a T, K, CH or JH may take silent frames (its closure).
 /// 8: the tap is its own phone (DX, heard as a brief R); a pause between words may take quiet
-/// frames heard as closed lips.
+/// frames heard as closed lips; French closure trims (4, 2).
 const OTHER_LANGUAGES_REVISION: u8 = 8;
 
 /// The revision of the analysis every line goes through, which joins every lip-sync cache's

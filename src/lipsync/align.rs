@@ -199,8 +199,10 @@ impl AlignParams {
     /// ([`AlignParams::heard_closure_reach`] 1): their model
     /// ([`ModelParams::builtin_for`](super::ModelParams::builtin_for)) hears closures well
     /// enough to say when they happen; and three frames of a P/B/M go to the vowel before it and
-    /// one to the vowel after it ([`AlignParams::closure_trim`] (3, 1)), where the script's
-    /// closures otherwise reach into the vowel before and open a frame early; and within two
+    /// one to the vowel after it ([`AlignParams::closure_trim`] (3, 1); French (4, 2): on the
+    /// generated sets French alone showed more vowel frames closed with the script than without),
+    /// where the script's closures otherwise reach into the vowel before and open a frame
+    /// early; and within two
     /// frames of each closure's edge the shape decision is half the no-transcript analysis's
     /// ([`AlignParams::closure_edge_frames`] 2, [`AlignParams::closure_edge_mix`] 0.5), which
     /// says when a closure starts and ends;
@@ -214,6 +216,7 @@ impl AlignParams {
     pub fn for_language(language: Language) -> AlignParams {
         match language {
             Language::English => AlignParams::default(),
+            Language::French => AlignParams { closure_trim: (4, 2), ..AlignParams::for_language(Language::Spanish) },
             _ => AlignParams {
                 heard_closure_reach: 1,
                 closure_trim: (3, 1),
@@ -2058,9 +2061,14 @@ mod tests {
         let labels: Vec<Label> = [vec![aa; 4], vec![b; 10], vec![aa; 4]].concat();
         let closed = |p: &AlignParams| -> Vec<usize> { trim_closures(&labels, p).iter().enumerate().filter(|(_, l)| **l == b).map(|(t, _)| t).collect() };
         assert_eq!(closed(&AlignParams::default()), (5..13).collect::<Vec<_>>());
-        let other = AlignParams::for_language(Language::French);
+        let other = AlignParams::for_language(Language::Italian);
         assert_eq!(other.closure_trim, (3, 1));
         assert_eq!(closed(&other), (7..13).collect::<Vec<_>>());
+        // French gives four to the vowel before and two to the vowel after
+        let french = AlignParams::for_language(Language::French);
+        assert_eq!(french.closure_trim, (4, 2));
+        assert_eq!(closed(&french), (8..12).collect::<Vec<_>>());
+        assert_eq!(AlignParams { closure_trim: (3, 1), ..french }, other, "French differs only in its trims");
         // a short closure keeps two frames whatever the trims ask
         let short: Vec<Label> = [vec![aa; 4], vec![b; 4], vec![aa; 4]].concat();
         let kept = trim_closures(&short, &AlignParams { closure_trim: (3, 3), ..AlignParams::default() });
