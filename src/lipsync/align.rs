@@ -214,20 +214,23 @@ impl AlignParams {
     /// end of a vowel before a pause goes to the pause ([`AlignParams::quiet_end_frames`] 5)
     /// (chosen on generated speech; README, "Lip-sync in other languages").
     pub fn for_language(language: Language) -> AlignParams {
+        if language == Language::English {
+            return AlignParams::default();
+        }
+        let other = AlignParams {
+            heard_closure_reach: 1,
+            closure_trim: (3, 1),
+            stop_closure_cost: 0.5,
+            pause_closure_cost: 0.5,
+            closure_edge_frames: 2,
+            closure_edge_mix: 0.5,
+            filled_pauses_from_audio: true,
+            quiet_end_frames: 5,
+            ..AlignParams::default()
+        };
         match language {
-            Language::English => AlignParams::default(),
-            Language::French => AlignParams { closure_trim: (4, 2), ..AlignParams::for_language(Language::Spanish) },
-            _ => AlignParams {
-                heard_closure_reach: 1,
-                closure_trim: (3, 1),
-                stop_closure_cost: 0.5,
-                pause_closure_cost: 0.5,
-                closure_edge_frames: 2,
-                closure_edge_mix: 0.5,
-                filled_pauses_from_audio: true,
-                quiet_end_frames: 5,
-                ..AlignParams::default()
-            },
+            Language::French => AlignParams { closure_trim: (4, 2), ..other },
+            _ => other,
         }
     }
 }
